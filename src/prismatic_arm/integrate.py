@@ -1,0 +1,259 @@
+"""Fixed-step integration of the arm with located stick/slip events.
+
+The physics step ``h = dt / n_substeps`` is separate from the control period ``dt``. Each physics
+step is one classical Runge–Kutta (RK4) step of the smooth dynamics of the current friction mode.
+Under Coulomb friction the mode changes at events that are located inside the step (Illinois
+regula falsi on the RK4 map, to ``EVENT_TOL`` of the step) rather than stepped over:
+
+* sliding (mode ±1): the event is ``mode * dq3 = 0``; the slider is then set to exactly rest and
+  the stiction test decides whether it sticks or reverses;
+* stuck (mode 0, ``dq3 = ddq3 = 0`` enforced): the event is ``mu_s |N| - |F| = 0``; the slider then
+  breaks free in the direction of the force it was held against.
+
+The ``paper`` friction model is integrated as printed (``sign(dq3)`` in every stage, no events):
+it is discontinuous at ``dq3 = 0``, and the fixed-step solution chatters there.
+
+All functions are compiled; the batch step runs every state of a batch in one call, with no
+Python-level work per stage and no allocation in the inner loop.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+from numpy.typing import NDArray
+
+from prismatic_arm.dynamics import (
+    N_EPS,
+    STATUS_EVENT_LIMIT,
+    STATUS_NONFINITE,
+    STATUS_OK,
+    STATUS_OUT_OF_TRAVEL,
+    STATUS_PAINLEVE_NONE,
+    STATUS_SINGULAR,
+    _accel,
+)
+from prismatic_arm.params import FRIC_COULOMB, P_FRIC, P_IC3, P_Q3MAX, P_Q3MIN
+
+_jit = nb.njit(cache=True, fastmath=False, error_model="numpy")
+
+# Event location: stop when the bracket is below this fraction of the physics step.
+EVENT_TOL = 1e-12
+MAX_EVENTS = 16  # per physics step
+MAX_ROOT_ITERS = 60
+
+# Layout of the per-step output row.
+O_N, O_P, O_P_DEFINED, O_FRICTION, O_STUCK, O_M01, O_M12, O_F23, O_A1, O_A2, O_A3 = range(11)
+N_OUT = 11
+
+
+@_jit
+def _rk4(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
+    """One RK4 step of length h in a fixed friction mode. Returns (x', status)."""
+    a1, a2, a3, _, _, _, _, _, _, s1 = _accel(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3)
+    hh = 0.5 * h
+    y0 = x0 + hh * x3
+    y1 = x1 + hh * x4
+    y2 = x2 + hh * x5
+    y3 = x3 + hh * a1
+    y4 = x4 + hh * a2
+    y5 = x5 + hh * a3
+    b1, b2, b3, _, _, _, _, _, _, s2 = _accel(P, C, y0, y1, y2, y3, y4, y5, mode, u1, u2, u3)
+    z0 = x0 + hh * y3
+    z1 = x1 + hh * y4
+    z2 = x2 + hh * y5
+    z3 = x3 + hh * b1
+    z4 = x4 + hh * b2
+    z5 = x5 + hh * b3
+    c1, c2, c3, _, _, _, _, _, _, s3 = _accel(P, C, z0, z1, z2, z3, z4, z5, mode, u1, u2, u3)
+    w0 = x0 + h * z3
+    w1 = x1 + h * z4
+    w2 = x2 + h * z5
+    w3 = x3 + h * c1
+    w4 = x4 + h * c2
+    w5 = x5 + h * c3
+    d1, d2, d3, _, _, _, _, _, _, s4 = _accel(P, C, w0, w1, w2, w3, w4, w5, mode, u1, u2, u3)
+    h6 = h / 6.0
+    n0 = x0 + h6 * (x3 + 2.0 * (y3 + z3) + w3)
+    n1 = x1 + h6 * (x4 + 2.0 * (y4 + z4) + w4)
+    n2 = x2 + h6 * (x5 + 2.0 * (y5 + z5) + w5)
+    n3 = x3 + h6 * (a1 + 2.0 * (b1 + c1) + d1)
+    n4 = x4 + h6 * (a2 + 2.0 * (b2 + c2) + d2)
+    n5 = x5 + h6 * (a3 + 2.0 * (b3 + c3) + d3)
+    st = max(max(s1, s2), max(s3, s4))
+    return n0, n1, n2, n3, n4, n5, st
+
+
+@_jit
+def _event(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3):  # type: ignore[no-untyped-def]
+    """Event function: positive while the current friction mode holds."""
+    if mode != 0:
+        return mode * x5
+    return _accel(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3)[8]
+
+
+@_jit
+def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
+    """Advance x (in place, shape (6,)) by h. Returns (mode, status)."""
+    coulomb = P[P_FRIC] == FRIC_COULOMB
+    if not coulomb:
+        n0, n1, n2, n3, n4, n5, st = _rk4(P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode,
+                                          u1, u2, u3, h)
+        if st >= STATUS_PAINLEVE_NONE:
+            return mode, st
+        x[0], x[1], x[2], x[3], x[4], x[5] = n0, n1, n2, n3, n4, n5
+        return mode, STATUS_OK
+    remaining = h
+    for _ in range(MAX_EVENTS):
+        if mode == 0:
+            acc = _accel(P, C, x[0], x[1], x[2], x[3], x[4], x[5], 0.0, u1, u2, u3)
+            if acc[9] >= STATUS_PAINLEVE_NONE:
+                return mode, acc[9]
+            if acc[8] < 0.0:
+                # Break-away, opposite to the friction that could no longer hold the slider.
+                mode = -1.0 if acc[4] > 0.0 else 1.0
+        n0, n1, n2, n3, n4, n5, st = _rk4(P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode,
+                                          u1, u2, u3, remaining)
+        if st >= STATUS_PAINLEVE_NONE:
+            return mode, st
+        g_end = _event(P, C, n0, n1, n2, n3, n4, n5, mode, u1, u2, u3)
+        if g_end > 0.0 or (mode == 0 and g_end >= 0.0) or remaining == 0.0:
+            x[0], x[1], x[2], x[3], x[4], x[5] = n0, n1, n2, n3, n4, n5
+            return mode, STATUS_OK
+        # An event lies in (0, remaining]: bracket [lo, hi] with g(lo) > 0 >= g(hi).
+        lo = 0.0
+        g_lo = _event(P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode, u1, u2, u3)
+        hi = remaining
+        g_hi = g_end
+        if g_lo <= 0.0:
+            # Just left a transition (g = 0 at the start): find a point where the mode holds.
+            probe = remaining
+            found = False
+            for _k in range(40):
+                probe *= 0.5
+                p0, p1, p2, p3, p4, p5, _s = _rk4(P, C, x[0], x[1], x[2], x[3], x[4], x[5],
+                                                  mode, u1, u2, u3, probe)
+                gp = _event(P, C, p0, p1, p2, p3, p4, p5, mode, u1, u2, u3)
+                if gp > 0.0:
+                    lo = probe
+                    g_lo = gp
+                    found = True
+                    break
+            if not found:
+                return mode, STATUS_EVENT_LIMIT
+        side = 0
+        for _k in range(MAX_ROOT_ITERS):
+            if hi - lo <= EVENT_TOL * h:
+                break
+            t = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
+            if not (lo < t < hi):
+                t = 0.5 * (lo + hi)
+            p0, p1, p2, p3, p4, p5, _s = _rk4(P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode,
+                                              u1, u2, u3, t)
+            gt = _event(P, C, p0, p1, p2, p3, p4, p5, mode, u1, u2, u3)
+            if gt > 0.0:
+                lo = t
+                g_lo = gt
+                if side == 1:
+                    g_hi *= 0.5  # Illinois: halve the stale end
+                side = 1
+            else:
+                hi = t
+                g_hi = gt
+                if side == -1:
+                    g_lo *= 0.5
+                side = -1
+        n0, n1, n2, n3, n4, n5, st = _rk4(P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode,
+                                          u1, u2, u3, hi)
+        x[0], x[1], x[2], x[3], x[4], x[5] = n0, n1, n2, n3, n4, n5
+        remaining -= hi
+        if remaining < 0.0:
+            remaining = 0.0
+        if mode != 0:
+            x[5] = 0.0  # the slider has come to rest; the stiction test runs next
+            mode = 0.0
+        else:
+            acc = _accel(P, C, x[0], x[1], x[2], x[3], x[4], x[5], 0.0, u1, u2, u3)
+            mode = -1.0 if acc[4] > 0.0 else 1.0
+    return mode, STATUS_EVENT_LIMIT
+
+
+@_jit
+def _control_step(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: ignore[no-untyped-def]
+    """One control period on one state. x (6,) in place, u (3,), out (N_OUT,).
+
+    On a physics failure (Painlevé case, singular system, non-finite state) the state and mode
+    are restored to their values before the call and the status says why.
+    """
+    s0, s1, s2, s3, s4, s5 = x[0], x[1], x[2], x[3], x[4], x[5]
+    mode0 = mode
+    h = dt / n_sub
+    status = STATUS_OK
+    for _ in range(n_sub):
+        mode, st = _advance(P, C, x, mode, u[0], u[1], u[2], h)
+        if st != STATUS_OK:
+            status = st
+            if st != STATUS_EVENT_LIMIT:
+                break
+    finite = True
+    for i in range(6):
+        if not math.isfinite(x[i]):
+            finite = False
+    if status >= STATUS_PAINLEVE_NONE and status != STATUS_EVENT_LIMIT or not finite:
+        x[0], x[1], x[2], x[3], x[4], x[5] = s0, s1, s2, s3, s4, s5
+        if finite:
+            return mode0, status
+        return mode0, STATUS_NONFINITE
+    if want_out:
+        a1, a2, a3, N, F, e1, e2, e3, _sl, st = _accel(P, C, x[0], x[1], x[2], x[3], x[4],
+                                                     x[5], mode, u[0], u[1], u[2])
+        out[0] = N
+        if abs(N) > N_EPS:
+            out[1] = x[2] + P[P_IC3] * a2 / N
+            out[2] = 1.0
+        else:
+            out[1] = math.nan
+            out[2] = 0.0
+        out[3] = F
+        out[4] = 1.0 if (P[P_FRIC] == FRIC_COULOMB and mode == 0) else 0.0
+        out[5] = e1
+        out[6] = e2
+        out[7] = e3
+        out[8] = a1
+        out[9] = a2
+        out[10] = a3
+        if st == STATUS_SINGULAR or st >= STATUS_PAINLEVE_NONE and st != STATUS_EVENT_LIMIT:
+            status = st
+    if status == STATUS_OK and (x[2] < P[P_Q3MIN] or x[2] > P[P_Q3MAX]):
+        status = STATUS_OUT_OF_TRAVEL
+    return mode, status
+
+
+def _step_batch_py(P, C, X, modes, U, dt, n_sub, out, status, want_out):  # type: ignore[no-untyped-def]
+    """Step every row of a batch: P (n, NP), C (n, NC), X (n, 6), modes (n,), U (n, 3)."""
+    n = X.shape[0]
+    for i in nb.prange(n):
+        m, st = _control_step(P[i], C[i], X[i], modes[i], U[i], dt, n_sub, out[i], want_out)
+        modes[i] = m
+        status[i] = st
+
+
+step_batch = nb.njit(cache=True, error_model="numpy")(_step_batch_py)
+step_batch_parallel = nb.njit(cache=True, parallel=True, error_model="numpy")(_step_batch_py)
+
+
+def step(
+    P: NDArray[np.float64],
+    C: NDArray[np.float64],
+    x: NDArray[np.float64],
+    mode: float,
+    u: NDArray[np.float64],
+    dt: float,
+    n_sub: int,
+    out: NDArray[np.float64],
+) -> tuple[float, int]:
+    """One control period for one state (x is updated in place). Returns (mode, status)."""
+    m, st = _control_step(P, C, x, float(mode), u, float(dt), int(n_sub), out, True)
+    return float(m), int(st)

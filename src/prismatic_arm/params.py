@@ -1,0 +1,210 @@
+"""Physical parameters of the paper's arms, declared once with unit, default and valid range.
+
+Every parameter of the three-link R–R–P arm (the paper's Fig. 2) lives in :class:`ArmParams`, a
+frozen dataclass validated at construction; the Fig. 1 R–P chain has :class:`RPChainParams`.
+The compiled kernel never sees these objects: :meth:`ArmParams.packed` flattens them into the
+float64 vector whose layout is given by the ``P_*`` indices below.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, replace
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+Kinematics = Literal["chain", "paper"]
+Friction = Literal["coulomb", "paper", "none"]
+
+KINEMATICS: tuple[str, ...] = ("chain", "paper")
+FRICTION_MODELS: tuple[str, ...] = ("coulomb", "paper", "none")
+
+# Layout of the packed parameter vector read by the compiled kernel.
+P_L1, P_L2, P_M1, P_M2, P_M3, P_IC1, P_IC2, P_IC3 = 0, 1, 2, 3, 4, 5, 6, 7
+P_MU, P_MUS, P_G, P_KIN, P_FRIC, P_Q3MIN, P_Q3MAX = 8, 9, 10, 11, 12, 13, 14
+N_PARAMS = 15
+
+KIN_CHAIN, KIN_PAPER = 0, 1
+FRIC_NONE, FRIC_PAPER, FRIC_COULOMB = 0, 1, 2
+_KIN_CODE = {"chain": KIN_CHAIN, "paper": KIN_PAPER}
+_FRIC_CODE = {"none": FRIC_NONE, "paper": FRIC_PAPER, "coulomb": FRIC_COULOMB}
+
+
+def _param(default: float, unit: str, low: float, *, strict: bool, doc: str) -> Any:
+    """A float field carrying its unit and lower bound (``strict``: the bound itself is invalid)."""
+    return field(default=default, metadata={"unit": unit, "low": low, "strict": strict, "doc": doc})
+
+
+def _check_number(name: str, value: Any, unit: str, low: float, strict: bool) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ValueError(f"{name} must be a real number in {unit}, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {v!r} {unit}")
+    if (strict and v <= low) or (not strict and v < low):
+        bound = ">" if strict else ">="
+        raise ValueError(f"{name} must be {bound} {low:g} {unit}, got {v!r}")
+    return v
+
+
+@dataclass(frozen=True)
+class ArmParams:
+    """Parameters of the three-link planar R–R–P arm of the paper's Fig. 2.
+
+    Defaults are the paper's "Results" values; ``I_C3`` (the slider's central moment of inertia)
+    is the quantity the paper varies (0, 0.05, 0.10, 0.15 kg·m² in Table 1).
+
+    Conventions (the paper's): x to the right, y up, gravity ``-g`` along y. ``q1`` and ``q2`` are
+    *absolute* angles of links 1 and 2 from the x axis, ``q3 = |A C3|`` is the slider's position
+    along link 2 measured from the revolute joint A.
+
+    ``kinematics`` selects how eq. 14 is read:
+
+    * ``"chain"`` — link 2 hangs from A, which moves with link 1:
+      ``r_C2 = L1 i1 + (L2/2) i2``, ``r_C3 = L1 i1 + q3 i2``. The physically consistent arm.
+    * ``"paper"`` — eq. 14 read literally, ``r_C2 = (L2/2) i2``, ``r_C3 = q3 i2``, as if links 2
+      and 3 turned about O. The reading under which the paper's Table 1 is reproduced.
+
+    ``friction`` selects the model of the prismatic joint's friction force along link 2:
+
+    * ``"coulomb"`` — ``-mu |N| sign(dq3)`` while sliding, stiction ``|F| <= mu_s |N|`` while
+      stuck, with located stick/slip transitions.
+    * ``"paper"`` — ``-mu N sign(dq3)`` with ``sign(0) = 0``, eq. 17 as printed (no stiction, and it
+      pushes the slider along when ``N < 0``).
+    * ``"none"`` — frictionless.
+    """
+
+    L1: float = _param(0.1, "m", 0.0, strict=True, doc="length of link 1, |OA|")
+    L2: float = _param(0.1, "m", 0.0, strict=True, doc="length of link 2")
+    m1: float = _param(1.0, "kg", 0.0, strict=True, doc="mass of link 1")
+    m2: float = _param(1.0, "kg", 0.0, strict=True, doc="mass of link 2")
+    m3: float = _param(0.2, "kg", 0.0, strict=True, doc="mass of the slider (link 3)")
+    I_C1: float = _param(0.01, "kg·m²", 0.0, strict=False, doc="central inertia of link 1")
+    I_C2: float = _param(0.01, "kg·m²", 0.0, strict=False, doc="central inertia of link 2")
+    I_C3: float = _param(0.0, "kg·m²", 0.0, strict=False, doc="central inertia of the slider")
+    mu: float = _param(0.5, "1", 0.0, strict=False, doc="kinetic friction coefficient, joint 2-3")
+    mu_s: float | None = field(
+        default=None,
+        metadata={"unit": "1", "doc": "static friction coefficient (>= mu); None means mu"},
+    )
+    g: float = _param(9.807, "m/s²", 0.0, strict=False, doc="gravitational acceleration")
+    q3_min: float = field(default=0.0, metadata={"unit": "m", "doc": "slider travel, lower end"})
+    q3_max: float = field(default=0.125, metadata={"unit": "m", "doc": "slider travel, upper end"})
+    kinematics: Kinematics = "chain"
+    friction: Friction = "coulomb"
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            meta = f.metadata
+            if "low" in meta:
+                v = _check_number(f.name, getattr(self, f.name), meta["unit"], meta["low"],
+                                  meta["strict"])
+                object.__setattr__(self, f.name, v)
+        mu_s = self.mu if self.mu_s is None else _check_number("mu_s", self.mu_s, "1", 0.0, False)
+        if mu_s < self.mu:
+            raise ValueError(f"mu_s must be >= mu ({self.mu!r}), got {mu_s!r}")
+        object.__setattr__(self, "mu_s", mu_s)
+        lo = _check_number("q3_min", self.q3_min, "m", -math.inf, False)
+        hi = _check_number("q3_max", self.q3_max, "m", -math.inf, False)
+        if not lo < hi:
+            raise ValueError(f"q3_min must be < q3_max, got q3_min={lo!r} m, q3_max={hi!r} m")
+        object.__setattr__(self, "q3_min", lo)
+        object.__setattr__(self, "q3_max", hi)
+        if self.kinematics not in KINEMATICS:
+            raise ValueError(f"kinematics must be one of {KINEMATICS}, got {self.kinematics!r}")
+        if self.friction not in FRICTION_MODELS:
+            raise ValueError(f"friction must be one of {FRICTION_MODELS}, got {self.friction!r}")
+
+    def replace(self, **changes: Any) -> ArmParams:
+        """A copy with ``changes`` applied (validated like a new instance)."""
+        if "mu" in changes and "mu_s" not in changes and self.mu_s == self.mu:
+            changes["mu_s"] = None  # keep "mu_s defaults to mu" when only mu changes
+        return replace(self, **changes)
+
+    def packed(self) -> NDArray[np.float64]:
+        """The float64 vector (length ``N_PARAMS``, layout ``P_*``) the kernel reads."""
+        P = np.empty(N_PARAMS, dtype=np.float64)
+        P[P_L1], P[P_L2] = self.L1, self.L2
+        P[P_M1], P[P_M2], P[P_M3] = self.m1, self.m2, self.m3
+        P[P_IC1], P[P_IC2], P[P_IC3] = self.I_C1, self.I_C2, self.I_C3
+        P[P_MU] = self.mu
+        P[P_MUS] = self.mu_s
+        P[P_G] = self.g
+        P[P_KIN] = _KIN_CODE[self.kinematics]
+        P[P_FRIC] = _FRIC_CODE[self.friction]
+        P[P_Q3MIN], P[P_Q3MAX] = self.q3_min, self.q3_max
+        return P
+
+    @classmethod
+    def describe(cls) -> list[tuple[str, str, str, str]]:
+        """(name, unit, default, meaning) for each physical parameter, for docs and tests."""
+        rows = []
+        for f in fields(cls):
+            if "unit" in f.metadata:
+                rows.append((f.name, f.metadata["unit"], repr(f.default), f.metadata["doc"]))
+        return rows
+
+
+@dataclass(frozen=True)
+class RPChainParams:
+    """Parameters of the paper's Fig. 1 R–P chain: a rod turning about O with a slider on it.
+
+    The rod (link 1: length ``L``, mass ``m1``, central inertia ``I_C1``, so
+    ``I_O = I_C1 + m1 (L/2)²``) turns about the fixed point O by the angle φ; the slider (link 2:
+    mass ``m2``, central inertia ``I_C2``) sits at distance ``r = |O C2|`` along it. The paper gives
+    no numbers for Fig. 1; the defaults are those of link 2 and the slider of the Fig. 2 arm.
+    """
+
+    L: float = _param(0.1, "m", 0.0, strict=True, doc="length of the rod")
+    m1: float = _param(1.0, "kg", 0.0, strict=True, doc="mass of the rod")
+    m2: float = _param(0.2, "kg", 0.0, strict=True, doc="mass of the slider")
+    I_C1: float = _param(0.01, "kg·m²", 0.0, strict=False, doc="central inertia of the rod")
+    I_C2: float = _param(0.0, "kg·m²", 0.0, strict=False, doc="central inertia of the slider")
+    mu: float = _param(0.5, "1", 0.0, strict=False, doc="kinetic friction coefficient")
+    mu_s: float | None = field(
+        default=None, metadata={"unit": "1", "doc": "static friction coefficient (>= mu)"}
+    )
+    g: float = _param(9.807, "m/s²", 0.0, strict=False, doc="gravitational acceleration")
+    r_min: float = field(default=0.0, metadata={"unit": "m", "doc": "slider travel, lower end"})
+    r_max: float = field(default=0.125, metadata={"unit": "m", "doc": "slider travel, upper end"})
+    friction: Friction = "coulomb"
+
+    @property
+    def I_O(self) -> float:
+        """Moment of inertia of the rod about O, kg·m²."""
+        return self.I_C1 + self.m1 * (self.L / 2.0) ** 2
+
+    def as_arm(self) -> ArmParams:
+        """The same mechanics as an :class:`ArmParams` under the ``paper`` reading.
+
+        Under that reading link 2 and the slider turn about the fixed point O, uncoupled from
+        link 1: exactly the Fig. 1 chain (rod = link 2, slider = link 3). Link 1 becomes an inert,
+        decoupled rod that the R–P chain never drives. This is how the one kernel serves Fig. 1.
+        """
+        return ArmParams(
+            L1=1.0, m1=1.0, I_C1=1.0,
+            L2=self.L, m2=self.m1, I_C2=self.I_C1,
+            m3=self.m2, I_C3=self.I_C2,
+            mu=self.mu, mu_s=self.mu_s, g=self.g,
+            q3_min=self.r_min, q3_max=self.r_max,
+            kinematics="paper", friction=self.friction,
+        )
+
+    def __post_init__(self) -> None:
+        # Validation is ArmParams'; re-raise with this class's parameter names.
+        names = {"L2": "L", "m2": "m1", "I_C2": "I_C1", "m3": "m2", "I_C3": "I_C2",
+                 "q3_min": "r_min", "q3_max": "r_max"}
+        try:
+            arm = self.as_arm()
+        except ValueError as exc:
+            msg = str(exc)
+            for arm_name, own in names.items():
+                if msg.startswith(arm_name + " "):
+                    msg = own + msg[len(arm_name):]
+                    break
+            raise ValueError(msg.replace("q3_min", "r_min").replace("q3_max", "r_max")) from None
+        object.__setattr__(self, "mu_s", arm.mu_s)
+        for name in ("L", "m1", "m2", "I_C1", "I_C2", "mu", "g", "r_min", "r_max"):
+            object.__setattr__(self, name, float(getattr(self, name)))
