@@ -60,7 +60,6 @@ from numpy.typing import ArrayLike, NDArray
 
 from prismatic_arm.params import (
     FRIC_COULOMB,
-    FRIC_NONE,
     FRIC_PAPER,
     KIN_CHAIN,
     P_G,
@@ -347,8 +346,11 @@ def _as3(x: ArrayLike, name: str) -> NDArray[np.float64]:
 
 
 def initial_mode(params: ArmParams, v3: float) -> int:
-    """Friction mode for a state with slider speed v3: sign(v3), or 0 (stuck) at rest."""
-    if params.friction != "coulomb":
+    """Friction mode for a state with slider speed v3: sign(v3), or 0 (stuck) at rest.
+
+    Only Coulomb friction has modes; the other models ignore it (it is then 1).
+    """
+    if params.packed()[P_FRIC] != FRIC_COULOMB:
         return 1
     return int(_sign(float(v3)))
 
@@ -357,7 +359,7 @@ def application_point(I_C3: float, q3: float, qdd2: float, N: float) -> tuple[fl
     """p = q3 + I_C3 qdd2 / N (eq. 20), or (NaN, False) where |N| <= N_EPS."""
     if abs(N) <= N_EPS:
         return math.nan, False
-    return q3 + I_C3 * qdd2 / N, True
+    return float(q3 + I_C3 * qdd2 / N), True
 
 
 def forward_dynamics(
@@ -380,7 +382,7 @@ def forward_dynamics(
     m = initial_mode(params, va[2]) if mode is None else int(mode)
     a1, a2, a3, N, F, e1, e2, e3, slack, st = _accel(P, C, *qa, *va, float(m), *ua)
     p, p_ok = application_point(params.I_C3, qa[2], a2, N)
-    stuck = params.friction == "coulomb" and m == 0
+    stuck = bool(P[P_FRIC] == FRIC_COULOMB and m == 0)
     return Dynamics(np.array([a1, a2, a3]), N, p, p_ok, F, stuck, np.array([e1, e2, e3]),
                     slack, int(st))
 
@@ -408,6 +410,19 @@ def generalized_forces(efforts: ArrayLike) -> NDArray[np.float64]:
     """Q = (M_c01 - M_c12, M_c12, F_c23) for absolute angles."""
     e = _as3(efforts, "efforts")
     return np.array([e[0] - e[1], e[1], e[2]])
+
+
+def inverse_dynamics(
+    params: ArmParams, q: ArrayLike, v: ArrayLike, qdd: ArrayLike
+) -> NDArray[np.float64]:
+    """Actuator efforts (M_c01, M_c12, F_c23) that give accelerations qdd without friction."""
+    out = _model(params.packed(), *_as3(q, "q"), *_as3(v, "v"))
+    M11, M12, M13, M22, M33, c1, c2, c3, g1, g2, g3 = out[:11]
+    a = _as3(qdd, "qdd")
+    Q1 = M11 * a[0] + M12 * a[1] + M13 * a[2] + c1 + g1
+    Q2 = M12 * a[0] + M22 * a[1] + c2 + g2
+    Q3 = M13 * a[0] + M33 * a[2] + c3 + g3
+    return np.array([Q1 + Q2, Q2, Q3])
 
 
 def normal_force(params: ArmParams, q: ArrayLike, v: ArrayLike, qdd: ArrayLike) -> float:

@@ -133,7 +133,9 @@ class ArmParams:
         P[P_MUS] = self.mu_s
         P[P_G] = self.g
         P[P_KIN] = _KIN_CODE[self.kinematics]
-        P[P_FRIC] = _FRIC_CODE[self.friction]
+        # Coulomb friction with mu = mu_s = 0 is frictionless: pack it so, bitwise.
+        frictionless = self.friction == "coulomb" and self.mu_s == 0.0
+        P[P_FRIC] = FRIC_NONE if frictionless else _FRIC_CODE[self.friction]
         P[P_Q3MIN], P[P_Q3MAX] = self.q3_min, self.q3_max
         return P
 
