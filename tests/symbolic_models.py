@@ -94,9 +94,7 @@ def arm_model(kinematics: str) -> ArmModel:
     """Kane's equations of the Fig. 2 arm under ``kinematics`` ("chain" or "paper")."""
     if kinematics not in ("chain", "paper"):
         raise ValueError(kinematics)
-    L1, L2, m1, m2, m3, IC1, IC2, IC3, g = sp.symbols(
-        "L1 L2 m1 m2 m3 I_C1 I_C2 I_C3 g", real=True
-    )
+    L1, L2, m1, m2, m3, IC1, IC2, IC3, g = sp.symbols("L1 L2 m1 m2 m3 I_C1 I_C2 I_C3 g", real=True)
     M01, M12, F23, Ff, Nn, Mc = sp.symbols("M_c01 M_c12 F_c23 F N M_c", real=True)
     q1, q2, q3 = dynamicsymbols("q1 q2 q3")
     u1, u2, u3, u4, u5 = dynamicsymbols("u1 u2 u3 u4 u5")
@@ -149,8 +147,7 @@ def arm_model(kinematics: str) -> ArmModel:
         (B, -Mc * Nf.z),
     ]
     kd = [q1.diff(t) - u1, q2.diff(t) - u2, q3.diff(t) - u3]
-    kane = KanesMethod(Nf, q_ind=[q1, q2, q3], u_ind=[u1, u2, u3], kd_eqs=kd,
-                       u_auxiliary=[u4, u5])
+    kane = KanesMethod(Nf, q_ind=[q1, q2, q3], u_ind=[u1, u2, u3], kd_eqs=kd, u_auxiliary=[u4, u5])
     kane.kanes_equations(bodies, loads)
     MM = kane.mass_matrix
     forcing = kane.forcing
@@ -206,8 +203,9 @@ def arm_model(kinematics: str) -> ArmModel:
         return np.array(f_M(tuple(P), tuple(q)), dtype=float)
 
     def forcing_fn(P, q, v, e=(0.0, 0.0, 0.0), F=0.0):  # type: ignore[no-untyped-def]
-        return np.array(f_F(tuple(P), tuple(q), tuple(v), tuple(e), float(F)),
-                        dtype=float).reshape(3)
+        return np.array(f_F(tuple(P), tuple(q), tuple(v), tuple(e), float(F)), dtype=float).reshape(
+            3
+        )
 
     def normal_force(P, q, v, a):  # type: ignore[no-untyped-def]
         return float(f_N(tuple(P), tuple(q), tuple(v), tuple(a)))
@@ -221,10 +219,28 @@ def arm_model(kinematics: str) -> ArmModel:
     def potential_energy(P, q):  # type: ignore[no-untyped-def]
         return float(f_V(tuple(P), tuple(q)))
 
-    symbolic = {"M": MMp, "forcing": Fp, "N": N_expr, "Mc": Mc_expr, "T": T_expr, "V": V_expr,
-                "params": Ps, "q": qs, "v": vs, "a": as_}
-    return ArmModel(kinematics, mass_matrix, forcing_fn, normal_force, constraint_couple,
-                    kinetic_energy, potential_energy, symbolic)
+    symbolic = {
+        "M": MMp,
+        "forcing": Fp,
+        "N": N_expr,
+        "Mc": Mc_expr,
+        "T": T_expr,
+        "V": V_expr,
+        "params": Ps,
+        "q": qs,
+        "v": vs,
+        "a": as_,
+    }
+    return ArmModel(
+        kinematics,
+        mass_matrix,
+        forcing_fn,
+        normal_force,
+        constraint_couple,
+        kinetic_energy,
+        potential_energy,
+        symbolic,
+    )
 
 
 class RPModel(NamedTuple):
@@ -302,8 +318,9 @@ def rp_chain_model() -> RPModel:
 
     def solve(P, q, qd, M=0.0, F=0.0):  # type: ignore[no-untyped-def]
         Am = np.array(f_A(tuple(P), tuple(q), tuple(qd), float(M), float(F)), dtype=float)
-        bv = np.array(f_b(tuple(P), tuple(q), tuple(qd), float(M), float(F)),
-                      dtype=float).reshape(4)
+        bv = np.array(f_b(tuple(P), tuple(q), tuple(qd), float(M), float(F)), dtype=float).reshape(
+            4
+        )
         x = np.linalg.solve(Am, bv)
         return x[:3], float(x[3])
 

@@ -37,18 +37,25 @@ def _stable(keys: tuple) -> int:
 
 
 def _random_state(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    q = np.array([rng.uniform(-math.pi, math.pi), rng.uniform(-math.pi, math.pi),
-                  rng.uniform(0.0, 0.125)])
+    q = np.array(
+        [rng.uniform(-math.pi, math.pi), rng.uniform(-math.pi, math.pi), rng.uniform(0.0, 0.125)]
+    )
     v = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-1, 1)])
     return q, v
 
 
 def _random_arm_params(rng: np.random.Generator, kinematics: str, **kw: object) -> ArmParams:
     return ArmParams(
-        L1=rng.uniform(0.05, 0.5), L2=rng.uniform(0.05, 0.5),
-        m1=rng.uniform(0.1, 5), m2=rng.uniform(0.1, 5), m3=rng.uniform(0.1, 5),
-        I_C1=rng.uniform(0, 0.2), I_C2=rng.uniform(0, 0.2), I_C3=rng.uniform(0, 0.15),
-        kinematics=kinematics, **kw,
+        L1=rng.uniform(0.05, 0.5),
+        L2=rng.uniform(0.05, 0.5),
+        m1=rng.uniform(0.1, 5),
+        m2=rng.uniform(0.1, 5),
+        m3=rng.uniform(0.1, 5),
+        I_C1=rng.uniform(0, 0.2),
+        I_C2=rng.uniform(0, 0.2),
+        I_C3=rng.uniform(0, 0.15),
+        kinematics=kinematics,
+        **kw,
     )
 
 
@@ -228,8 +235,9 @@ def test_paper_friction_satisfies_kane(kinematics: str, case: str) -> None:
         N_ref = ref.normal_force(P, q, v, a_ref)
         worst_N = max(worst_N, _n_err(dyn.N, N_ref, p.m3, p.g))
         # eq. 17 with the reported N (relative to mu (m3 g + |N|), the friction's own scale)
-        worst_F = max(worst_F, abs(F + p.mu * dyn.N * np.sign(v[2]))
-                      / (p.mu * (p.m3 * p.g + abs(dyn.N))))
+        worst_F = max(
+            worst_F, abs(F + p.mu * dyn.N * np.sign(v[2])) / (p.mu * (p.m3 * p.g + abs(dyn.N)))
+        )
         n_nonzero += abs(F) > 1e-6
         # the friction must change the motion: the frictionless solution differs
         a_free = _kane_accel(ref, P, q, v, e, 0.0)
@@ -262,8 +270,9 @@ def test_coulomb_sliding_satisfies_kane(kinematics: str, case: str) -> None:
         worst_a = max(worst_a, _acc_err(dyn.qdd, a_ref))
         N_ref = ref.normal_force(P, q, v, a_ref)
         worst_N = max(worst_N, _n_err(dyn.N, N_ref, p.m3, p.g))
-        worst_F = max(worst_F, abs(F + p.mu * abs(dyn.N) * np.sign(v[2]))
-                      / (p.mu * (p.m3 * p.g + abs(dyn.N))))
+        worst_F = max(
+            worst_F, abs(F + p.mu * abs(dyn.N) * np.sign(v[2])) / (p.mu * (p.m3 * p.g + abs(dyn.N)))
+        )
     assert n_ok >= 0.9 * N_STATES, n_ok
     assert worst_a <= RTOL, worst_a
     assert worst_N <= RTOL, worst_N
@@ -338,8 +347,14 @@ def test_mass_matrix_symmetric_positive_definite(kinematics: str, case: str) -> 
 
 
 def _random_rp_params(rng: np.random.Generator) -> RPChainParams:
-    return RPChainParams(L=rng.uniform(0.05, 0.5), m1=rng.uniform(0.1, 5), m2=rng.uniform(0.1, 5),
-                         I_C1=rng.uniform(0, 0.2), I_C2=rng.uniform(0, 0.15), friction="none")
+    return RPChainParams(
+        L=rng.uniform(0.05, 0.5),
+        m1=rng.uniform(0.1, 5),
+        m2=rng.uniform(0.1, 5),
+        I_C1=rng.uniform(0, 0.2),
+        I_C2=rng.uniform(0, 0.15),
+        friction="none",
+    )
 
 
 @pytest.mark.parametrize("case", ("defaults", "random"))
@@ -349,8 +364,11 @@ def test_rp_chain_matches_lagrange(case: str) -> None:
     worst_a = worst_lam = worst_p = worst_bal = 0.0
     n_p = 0
     for _ in range(N_STATES):
-        rp = (RPChainParams(I_C2=0.1, friction="none") if case == "defaults"
-              else _random_rp_params(rng))
+        rp = (
+            RPChainParams(I_C2=0.1, friction="none")
+            if case == "defaults"
+            else _random_rp_params(rng)
+        )
         arm = rp.as_arm()
         P = rp_param_vector(rp)
         phi = rng.uniform(-math.pi, math.pi)
@@ -390,7 +408,11 @@ def test_rp_as_arm_dummy_link_is_decoupled() -> None:
         v = (0.0, rng.uniform(-5, 5), rng.uniform(-1, 1))
         e = (0.0, rng.uniform(-2, 2), rng.uniform(-2, 2))
         a0 = d.forward_dynamics(arm, (0.0, phi, r), v, e)
-        a1 = d.forward_dynamics(arm, (rng.uniform(-3, 3), phi, r), (rng.uniform(-5, 5),) + v[1:],
-                                (rng.uniform(-5, 5),) + e[1:])
+        a1 = d.forward_dynamics(
+            arm,
+            (rng.uniform(-3, 3), phi, r),
+            (rng.uniform(-5, 5),) + v[1:],
+            (rng.uniform(-5, 5),) + e[1:],
+        )
         np.testing.assert_array_equal(a0.qdd[1:], a1.qdd[1:])
         assert a0.N == a1.N

@@ -51,8 +51,7 @@ def reference(p, x0, T, dt, C=NO_LAW, mode=1.0, rtol=1e-12):
         return [x[3], x[4], x[5], a[0], a[1], a[2]]
 
     ts = np.arange(int(round(T / dt)) + 1) * dt
-    sol = solve_ivp(f, (0.0, ts[-1]), x0, method="DOP853", rtol=rtol, atol=rtol * 1e-2,
-                    t_eval=ts)
+    sol = solve_ivp(f, (0.0, ts[-1]), x0, method="DOP853", rtol=rtol, atol=rtol * 1e-2, t_eval=ts)
     assert sol.success
     return sol.y.T
 
@@ -61,7 +60,7 @@ def total_energy(p, X):
     return np.array([sum(d.energies(p, x[:3], x[3:])) for x in X])
 
 
-# ---- Parameters ---------------------------------------------------------------------------------
+# ---- Parameters ----
 
 
 @pytest.mark.parametrize(
@@ -96,7 +95,7 @@ def test_defaults_are_the_papers_values():
     assert ArmParams(mu_s=0.9).replace(mu=0.6).mu_s == 0.9
 
 
-# ---- Mass matrix, inverse dynamics ---------------------------------------------------------------
+# ---- Mass matrix, inverse dynamics ----
 
 
 @pytest.mark.parametrize("kin", READINGS)
@@ -114,7 +113,7 @@ def test_inverse_then_forward_dynamics_round_trip(kin):
         np.testing.assert_allclose(got.qdd, a, rtol=0, atol=1e-12 * np.abs(a).max())
 
 
-# ---- Energy and momentum -------------------------------------------------------------------------
+# ---- Energy and momentum ----
 
 
 @pytest.mark.parametrize("kin", READINGS)
@@ -179,7 +178,7 @@ def test_angular_momentum_about_O_is_conserved_without_gravity_and_base_torque(k
     assert np.abs(Ls - Ls[0]).max() < 1e-9 * max(abs(Ls[0]), 1e-3)
 
 
-# ---- Statics -----------------------------------------------------------------------------------
+# ---- Statics ----
 
 
 @pytest.mark.parametrize("kin", READINGS)
@@ -254,7 +253,7 @@ def test_zero_friction_coulomb_is_bitwise_frictionless():
     assert np.array_equal(a, b) and np.array_equal(a, c)
 
 
-# ---- Friction and energy ------------------------------------------------------------------------
+# ---- Friction and energy ----
 
 
 @pytest.mark.parametrize("kin", READINGS)
@@ -291,7 +290,7 @@ def test_friction_is_bounded_by_mu_N_while_sliding():
         assert abs(res.friction_force) == pytest.approx(p.mu * abs(res.N), rel=1e-12, abs=1e-15)
 
 
-# ---- Normal force solve: Painlevé cases -----------------------------------------------------------
+# ---- Normal force solve: Painlevé cases ----
 
 # Found by a random search: a heavy slider on light links, where mu |kappa| > 1 with kappa the
 # sensitivity of N to the slider force through M^-1.
@@ -318,10 +317,12 @@ def test_painleve_is_reported_never_silently_resolved():
 def test_painleve_failure_restores_the_state():
     x = np.concatenate([PAINLEVE_Q, [0.0, 0.0, 0.1]])
     before = x.copy()
-    mode, status = it.step(PAINLEVE.packed(), NO_LAW, x, 1.0, np.zeros(3), 0.01, 1,
-                           np.zeros(it.N_OUT))
-    mode2, status2 = it.step(PAINLEVE.packed(), NO_LAW, x, -1.0, np.zeros(3), 0.01, 1,
-                             np.zeros(it.N_OUT))
+    mode, status = it.step(
+        PAINLEVE.packed(), NO_LAW, x, 1.0, np.zeros(3), 0.01, 1, np.zeros(it.N_OUT)
+    )
+    mode2, status2 = it.step(
+        PAINLEVE.packed(), NO_LAW, x, -1.0, np.zeros(3), 0.01, 1, np.zeros(it.N_OUT)
+    )
     assert {status, status2} <= {d.STATUS_PAINLEVE_TWO, d.STATUS_PAINLEVE_NONE}
     assert np.array_equal(x, before)
 
@@ -349,7 +350,7 @@ def test_application_point_is_flagged_undefined_where_N_vanishes():
     assert res.p == pytest.approx(0.05 + 0.1 * res.qdd[1] / res.N, rel=1e-14)
 
 
-# ---- Integrator accuracy -------------------------------------------------------------------------
+# ---- Integrator accuracy ----
 
 
 def test_measured_convergence_order_is_four():
@@ -382,7 +383,7 @@ def test_paper_scenario_within_1e6_of_dop853(kin, law, friction, I_C3):
     assert np.abs(X[:, :3] - R[:, :3]).max() < 1e-6
 
 
-# ---- Stick-slip with located events ----------------------------------------------------------------
+# ---- Stick-slip with located events ----
 
 
 def hybrid_reference(p, x0, T, dt, u_of_t):
@@ -401,18 +402,17 @@ def hybrid_reference(p, x0, T, dt, u_of_t):
                 if acc[8] < 0:
                     mode = -1.0 if acc[4] > 0 else 1.0
 
-            def f(_t, y, mode=mode):
+            def f(_t, y, mode=mode, u=u):
                 a = d._accel(P, C, *y, mode, *u)
                 return [y[3], y[4], y[5], a[0], a[1], a[2]]
 
-            def ev(_t, y, mode=mode):
+            def ev(_t, y, mode=mode, u=u):
                 if mode != 0.0:
                     return y[5] * mode
                 return d._accel(P, C, *y, 0.0, *u)[8]
 
             ev.terminal, ev.direction = True, -1
-            sol = solve_ivp(f, (t, t_end), x, method="DOP853", rtol=1e-12, atol=1e-14,
-                            events=ev)
+            sol = solve_ivp(f, (t, t_end), x, method="DOP853", rtol=1e-12, atol=1e-14, events=ev)
             x = sol.y[:, -1].copy()
             if sol.status == 1 and sol.t[-1] < t_end - 1e-15:
                 t = sol.t[-1]

@@ -32,7 +32,8 @@ b = m2 L2/2 + m3 q3 the first moment of links 2 and 3 about A)::
     c3  = -m3 L1 cos(delta) v1² - m3 q3 v2²
     g1  = (m1 L1/2 + (m2 + m3) L1) g cos q1,   g2 = b g cos q2,   g3 = m3 g sin q2
 
-The paper reading drops every L1 term of links 2 and 3 (M12 = M13 = 0, c1 = 0, g1 = m1 g L1/2 cos q1).
+The paper reading drops every L1 term of links 2 and 3 (M12 = M13 = 0, c1 = 0,
+g1 = m1 g L1/2 cos q1).
 
 The normal force N that link 2 exerts on the slider along j2 (eq. 17) is Newton's law for the
 slider across the rod, the paper's eq. 27 for its auxiliary speed u4::
@@ -62,11 +63,11 @@ from prismatic_arm.params import (
     FRIC_COULOMB,
     FRIC_PAPER,
     KIN_CHAIN,
+    P_FRIC,
     P_G,
     P_IC1,
     P_IC2,
     P_IC3,
-    P_FRIC,
     P_KIN,
     P_L1,
     P_L2,
@@ -78,12 +79,12 @@ from prismatic_arm.params import (
     ArmParams,
 )
 
-# ---- In-the-loop control laws (see controllers.py for the policies built on them) ------------
+# ---- In-the-loop control laws (see controllers.py for the policies built on them) ----
 LAW_NONE, LAW_PAPER, LAW_EXACT = 0, 1, 2
 C_LAW, C_C1, C_C2, C_C3, C_C4, C_C5, C_C6, C_Q1F, C_Q2F, C_Q3F = range(10)
 N_CONTROL = 10
 
-# ---- Status codes returned by the kernel -----------------------------------------------------
+# ---- Status codes returned by the kernel ----
 STATUS_OK = 0
 STATUS_OUT_OF_TRAVEL = 1  # q3 left [q3_min, q3_max]; the state is valid
 STATUS_NONFINITE = 2  # the state became non-finite; the step was undone
@@ -106,9 +107,10 @@ STATUS_NAMES = {
 N_EPS = 1e-12
 
 _jit = nb.njit(cache=True, fastmath=False, error_model="numpy")
+_jit_inline = nb.njit(cache=True, fastmath=False, error_model="numpy", inline="always")
 
 
-@_jit
+@_jit_inline
 def _sign(x: float) -> float:
     """sign with sign(0) = 0, as the paper uses it."""
     if x > 0.0:
@@ -118,7 +120,7 @@ def _sign(x: float) -> float:
     return 0.0
 
 
-@_jit
+@_jit_inline
 def _model(P, q1, q2, q3, v1, v2, v3):  # type: ignore[no-untyped-def]
     """Entries of M(q), c(q, v), g(q) and the normal-force coefficients (k1, k2, n0)."""
     L1 = P[P_L1]
@@ -162,7 +164,7 @@ def _model(P, q1, q2, q3, v1, v2, v3):  # type: ignore[no-untyped-def]
     return M11, M12, M13, M22, M33, c1, c2, c3, g1, g2, g3, k1, k2, n0
 
 
-@_jit
+@_jit_inline
 def _law(P, C, q1, q2, q3, v1, v2, v3, mode, g1, g2, g3):  # type: ignore[no-untyped-def]
     """In-the-loop control law: efforts (M_c01, M_c12, F_c23 without its N terms) and the
     coefficients (c_lin, c_abs) of its friction compensation c_lin N + c_abs |N| on F_c23.
@@ -201,7 +203,7 @@ def _law(P, C, q1, q2, q3, v1, v2, v3, mode, g1, g2, g3):  # type: ignore[no-unt
     return pd1 + g1 + g2, pd2 + g2, pd3 + g3, c_lin, c_abs
 
 
-@_jit
+@_jit_inline
 def _accel(P, C, q1, q2, q3, v1, v2, v3, mode, u1, u2, u3):  # type: ignore[no-untyped-def]
     """Accelerations and joint forces at one state.
 
@@ -213,9 +215,7 @@ def _accel(P, C, q1, q2, q3, v1, v2, v3, mode, u1, u2, u3):  # type: ignore[no-u
     with its N terms), F_fric the friction force on the slider along i2, and slack the distance
     to break-away while stuck (mu_s |N| - |F_fric|, negative means the slider breaks free).
     """
-    M11, M12, M13, M22, M33, c1, c2, c3, g1, g2, g3, k1, k2, n0 = _model(
-        P, q1, q2, q3, v1, v2, v3
-    )
+    M11, M12, M13, M22, M33, c1, c2, c3, g1, g2, g3, k1, k2, n0 = _model(P, q1, q2, q3, v1, v2, v3)
     e1, e2, e3, c_lin, c_abs = _law(P, C, q1, q2, q3, v1, v2, v3, mode, g1, g2, g3)
     e1 += u1
     e2 += u2
@@ -242,13 +242,13 @@ def _accel(P, C, q1, q2, q3, v1, v2, v3, mode, u1, u2, u3):  # type: ignore[no-u
     elif fric == FRIC_COULOMB:
         c_abs -= mu * mode
     # M^-1 of the symmetric M with M23 = 0, by cofactors.
-    det = M11 * M22 * M33 - M12 * M12 * M33 - M13 * M13 * M22
-    i11 = M22 * M33 / det
-    i12 = -M12 * M33 / det
-    i13 = -M13 * M22 / det
-    i22 = (M11 * M33 - M13 * M13) / det
-    i23 = M12 * M13 / det
-    i33 = (M11 * M22 - M12 * M12) / det
+    inv_det = 1.0 / (M11 * M22 * M33 - M12 * M12 * M33 - M13 * M13 * M22)
+    i11 = M22 * M33 * inv_det
+    i12 = -M12 * M33 * inv_det
+    i13 = -M13 * M22 * inv_det
+    i22 = (M11 * M33 - M13 * M13) * inv_det
+    i23 = M12 * M13 * inv_det
+    i33 = (M11 * M22 - M12 * M12) * inv_det
     a01 = i11 * r1 + i12 * r2 + i13 * r3
     a02 = i12 * r1 + i22 * r2 + i23 * r3
     a03 = i13 * r1 + i23 * r2 + i33 * r3
@@ -302,7 +302,7 @@ def _accel(P, C, q1, q2, q3, v1, v2, v3, mode, u1, u2, u3):  # type: ignore[no-u
     return a1, a2, a3, N, F_fric, e1, e2, e3 + (F_all - F_fric), slack, status
 
 
-# ---- Energies ----------------------------------------------------------------------------------
+# ---- Energies ----
 
 
 @_jit
@@ -321,7 +321,7 @@ def _energies(P, q1, q2, q3, v1, v2, v3):  # type: ignore[no-untyped-def]
     return T, V
 
 
-# ---- Python-level views of the kernel (tests, analysis, docs) -------------------------------------
+# ---- Python-level views of the kernel (tests, analysis, docs) ----
 
 
 class Dynamics(NamedTuple):
@@ -383,8 +383,9 @@ def forward_dynamics(
     a1, a2, a3, N, F, e1, e2, e3, slack, st = _accel(P, C, *qa, *va, float(m), *ua)
     p, p_ok = application_point(params.I_C3, qa[2], a2, N)
     stuck = bool(P[P_FRIC] == FRIC_COULOMB and m == 0)
-    return Dynamics(np.array([a1, a2, a3]), N, p, p_ok, F, stuck, np.array([e1, e2, e3]),
-                    slack, int(st))
+    return Dynamics(
+        np.array([a1, a2, a3]), N, p, p_ok, F, stuck, np.array([e1, e2, e3]), slack, int(st)
+    )
 
 
 def mass_matrix(params: ArmParams, q: ArrayLike) -> NDArray[np.float64]:

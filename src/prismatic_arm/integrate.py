@@ -37,7 +37,7 @@ from prismatic_arm.dynamics import (
 )
 from prismatic_arm.params import FRIC_COULOMB, P_FRIC, P_IC3, P_Q3MAX, P_Q3MIN
 
-_jit = nb.njit(cache=True, fastmath=False, error_model="numpy")
+_jit = nb.njit(cache=True, fastmath=False, error_model="numpy", _nrt=False)
 
 # Event location: stop when the bracket is below this fraction of the physics step.
 EVENT_TOL = 1e-12
@@ -99,8 +99,9 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
     """Advance x (in place, shape (6,)) by h. Returns (mode, status)."""
     coulomb = P[P_FRIC] == FRIC_COULOMB
     if not coulomb:
-        n0, n1, n2, n3, n4, n5, st = _rk4(P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode,
-                                          u1, u2, u3, h)
+        n0, n1, n2, n3, n4, n5, st = _rk4(
+            P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode, u1, u2, u3, h
+        )
         if st >= STATUS_PAINLEVE_NONE:
             return mode, st
         x[0], x[1], x[2], x[3], x[4], x[5] = n0, n1, n2, n3, n4, n5
@@ -114,8 +115,9 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
             if acc[8] < 0.0:
                 # Break-away, opposite to the friction that could no longer hold the slider.
                 mode = -1.0 if acc[4] > 0.0 else 1.0
-        n0, n1, n2, n3, n4, n5, st = _rk4(P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode,
-                                          u1, u2, u3, remaining)
+        n0, n1, n2, n3, n4, n5, st = _rk4(
+            P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode, u1, u2, u3, remaining
+        )
         if st >= STATUS_PAINLEVE_NONE:
             return mode, st
         g_end = _event(P, C, n0, n1, n2, n3, n4, n5, mode, u1, u2, u3)
@@ -133,8 +135,9 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
             found = False
             for _k in range(40):
                 probe *= 0.5
-                p0, p1, p2, p3, p4, p5, _s = _rk4(P, C, x[0], x[1], x[2], x[3], x[4], x[5],
-                                                  mode, u1, u2, u3, probe)
+                p0, p1, p2, p3, p4, p5, _s = _rk4(
+                    P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode, u1, u2, u3, probe
+                )
                 gp = _event(P, C, p0, p1, p2, p3, p4, p5, mode, u1, u2, u3)
                 if gp > 0.0:
                     lo = probe
@@ -150,8 +153,9 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
             t = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
             if not (lo < t < hi):
                 t = 0.5 * (lo + hi)
-            p0, p1, p2, p3, p4, p5, _s = _rk4(P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode,
-                                              u1, u2, u3, t)
+            p0, p1, p2, p3, p4, p5, _s = _rk4(
+                P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode, u1, u2, u3, t
+            )
             gt = _event(P, C, p0, p1, p2, p3, p4, p5, mode, u1, u2, u3)
             if gt > 0.0:
                 lo = t
@@ -165,8 +169,9 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
                 if side == -1:
                     g_lo *= 0.5
                 side = -1
-        n0, n1, n2, n3, n4, n5, st = _rk4(P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode,
-                                          u1, u2, u3, hi)
+        n0, n1, n2, n3, n4, n5, st = _rk4(
+            P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode, u1, u2, u3, hi
+        )
         x[0], x[1], x[2], x[3], x[4], x[5] = n0, n1, n2, n3, n4, n5
         remaining -= hi
         if remaining < 0.0:
@@ -207,8 +212,9 @@ def _control_step(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: ignore[n
             return mode0, status
         return mode0, STATUS_NONFINITE
     if want_out:
-        a1, a2, a3, N, F, e1, e2, e3, _sl, st = _accel(P, C, x[0], x[1], x[2], x[3], x[4],
-                                                     x[5], mode, u[0], u[1], u[2])
+        a1, a2, a3, N, F, e1, e2, e3, _sl, st = _accel(
+            P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode, u[0], u[1], u[2]
+        )
         out[0] = N
         if abs(N) > N_EPS:
             out[1] = x[2] + P[P_IC3] * a2 / N
@@ -240,7 +246,7 @@ def _step_batch_py(P, C, X, modes, U, dt, n_sub, out, status, want_out):  # type
         status[i] = st
 
 
-step_batch = nb.njit(cache=True, error_model="numpy")(_step_batch_py)
+step_batch = nb.njit(cache=True, error_model="numpy", _nrt=False)(_step_batch_py)
 step_batch_parallel = nb.njit(cache=True, parallel=True, error_model="numpy")(_step_batch_py)
 
 

@@ -99,8 +99,9 @@ class ArmParams:
         for f in fields(self):
             meta = f.metadata
             if "low" in meta:
-                v = _check_number(f.name, getattr(self, f.name), meta["unit"], meta["low"],
-                                  meta["strict"])
+                v = _check_number(
+                    f.name, getattr(self, f.name), meta["unit"], meta["low"], meta["strict"]
+                )
                 object.__setattr__(self, f.name, v)
         mu_s = self.mu if self.mu_s is None else _check_number("mu_s", self.mu_s, "1", 0.0, False)
         if mu_s < self.mu:
@@ -186,25 +187,41 @@ class RPChainParams:
         decoupled rod that the R–P chain never drives. This is how the one kernel serves Fig. 1.
         """
         return ArmParams(
-            L1=1.0, m1=1.0, I_C1=1.0,
-            L2=self.L, m2=self.m1, I_C2=self.I_C1,
-            m3=self.m2, I_C3=self.I_C2,
-            mu=self.mu, mu_s=self.mu_s, g=self.g,
-            q3_min=self.r_min, q3_max=self.r_max,
-            kinematics="paper", friction=self.friction,
+            L1=1.0,
+            m1=1.0,
+            I_C1=1.0,
+            L2=self.L,
+            m2=self.m1,
+            I_C2=self.I_C1,
+            m3=self.m2,
+            I_C3=self.I_C2,
+            mu=self.mu,
+            mu_s=self.mu_s,
+            g=self.g,
+            q3_min=self.r_min,
+            q3_max=self.r_max,
+            kinematics="paper",
+            friction=self.friction,
         )
 
     def __post_init__(self) -> None:
         # Validation is ArmParams'; re-raise with this class's parameter names.
-        names = {"L2": "L", "m2": "m1", "I_C2": "I_C1", "m3": "m2", "I_C3": "I_C2",
-                 "q3_min": "r_min", "q3_max": "r_max"}
+        names = {
+            "L2": "L",
+            "m2": "m1",
+            "I_C2": "I_C1",
+            "m3": "m2",
+            "I_C3": "I_C2",
+            "q3_min": "r_min",
+            "q3_max": "r_max",
+        }
         try:
             arm = self.as_arm()
         except ValueError as exc:
             msg = str(exc)
             for arm_name, own in names.items():
                 if msg.startswith(arm_name + " "):
-                    msg = own + msg[len(arm_name):]
+                    msg = own + msg[len(arm_name) :]
                     break
             raise ValueError(msg.replace("q3_min", "r_min").replace("q3_max", "r_max")) from None
         object.__setattr__(self, "mu_s", arm.mu_s)

@@ -56,21 +56,31 @@ def _arm_state(x: ArrayLike) -> NDArray[np.float64]:
 
 
 def forward_dynamics(
-    params: RPChainParams, state: ArrayLike, M: float = 0.0, F: float = 0.0,
-    *, mode: int | None = None,
+    params: RPChainParams,
+    state: ArrayLike,
+    M: float = 0.0,
+    F: float = 0.0,
+    *,
+    mode: int | None = None,
 ) -> RPDynamics:
     """Accelerations, N and p at state (phi, r, dphi, dr) [rad, m, rad/s, m/s] under the rod
     torque M [N·m] and the slider force F [N]."""
     arm = params.as_arm()
     x = _arm_state(state)
     d = dynamics.forward_dynamics(arm, x[:3], x[3:], (M, M, F), mode=mode)
-    return RPDynamics(float(d.qdd[1]), float(d.qdd[2]), d.N, d.p, d.p_defined,
-                      d.friction_force, d.stuck, d.status)
+    return RPDynamics(
+        float(d.qdd[1]), float(d.qdd[2]), d.N, d.p, d.p_defined, d.friction_force, d.stuck, d.status
+    )
 
 
 def simulate(
-    params: RPChainParams, state: ArrayLike, T: float, dt: float = 0.01,
-    M: float = 0.0, F: float = 0.0, n_substeps: int = 1,
+    params: RPChainParams,
+    state: ArrayLike,
+    T: float,
+    dt: float = 0.01,
+    M: float = 0.0,
+    F: float = 0.0,
+    n_substeps: int = 1,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Integrate from ``state`` for ``T`` s under constant M, F. Returns (t, X) with X rows
     (phi, r, dphi, dr, N, p); stops early (shorter arrays) on a non-OK kernel status."""
