@@ -91,7 +91,7 @@ STATUS_NONFINITE = 2  # the state became non-finite; the step was undone
 STATUS_PAINLEVE_NONE = 3  # no consistent (N, friction) pair: Painlevé inconsistency
 STATUS_PAINLEVE_TWO = 4  # two consistent pairs: Painlevé indeterminacy
 STATUS_SINGULAR = 5  # the friction/normal-force system is singular
-STATUS_EVENT_LIMIT = 6  # too many stick/slip events in one physics step (Zeno-like chatter)
+STATUS_EVENT_LIMIT = 6  # stick/slip chatter beyond MAX_EVENTS in a physics step; step undone
 STATUS_NAMES = {
     STATUS_OK: "ok",
     STATUS_OUT_OF_TRAVEL: "out_of_travel",
@@ -350,7 +350,7 @@ def initial_mode(params: ArmParams, v3: float) -> int:
 
     Only Coulomb friction has modes; the other models ignore it (it is then 1).
     """
-    if params.packed()[P_FRIC] != FRIC_COULOMB:
+    if params.friction != "coulomb" or params.mu_s == 0.0:  # packed as frictionless
         return 1
     return int(_sign(float(v3)))
 

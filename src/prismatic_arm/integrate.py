@@ -32,7 +32,6 @@ from prismatic_arm.dynamics import (
     STATUS_OK,
     STATUS_OUT_OF_TRAVEL,
     STATUS_PAINLEVE_NONE,
-    STATUS_SINGULAR,
     _accel,
 )
 from prismatic_arm.params import FRIC_COULOMB, P_FRIC, P_IC3, P_Q3MAX, P_Q3MIN
@@ -186,11 +185,12 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
 
 
 @_jit
-def _control_step(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: ignore[no-untyped-def]
+def control_step(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: ignore[no-untyped-def]
     """One control period on one state. x (6,) in place, u (3,), out (N_OUT,).
 
-    On a physics failure (Painlevé case, singular system, non-finite state) the state and mode
-    are restored to their values before the call and the status says why.
+    On a physics failure (Painlevé case, singular system, non-finite state, stick/slip chatter
+    beyond MAX_EVENTS in one physics step) the state and mode are restored to their values
+    before the call and the status says why. Out of travel is checked at the end of the period.
     """
     s0, s1, s2, s3, s4, s5 = x[0], x[1], x[2], x[3], x[4], x[5]
     mode0 = mode
@@ -200,13 +200,12 @@ def _control_step(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: ignore[n
         mode, st = _advance(P, C, x, mode, u[0], u[1], u[2], h)
         if st != STATUS_OK:
             status = st
-            if st != STATUS_EVENT_LIMIT:
-                break
+            break
     finite = True
     for i in range(6):
         if not math.isfinite(x[i]):
             finite = False
-    if status >= STATUS_PAINLEVE_NONE and status != STATUS_EVENT_LIMIT or not finite:
+    if status >= STATUS_PAINLEVE_NONE or not finite:
         x[0], x[1], x[2], x[3], x[4], x[5] = s0, s1, s2, s3, s4, s5
         if finite:
             return mode0, status
@@ -230,7 +229,7 @@ def _control_step(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: ignore[n
         out[8] = a1
         out[9] = a2
         out[10] = a3
-        if st == STATUS_SINGULAR or st >= STATUS_PAINLEVE_NONE and st != STATUS_EVENT_LIMIT:
+        if st >= STATUS_PAINLEVE_NONE:
             status = st
     if status == STATUS_OK and (x[2] < P[P_Q3MIN] or x[2] > P[P_Q3MAX]):
         status = STATUS_OUT_OF_TRAVEL
@@ -241,7 +240,7 @@ def _step_batch_py(P, C, X, modes, U, dt, n_sub, out, status, want_out):  # type
     """Step every row of a batch: P (n, NP), C (n, NC), X (n, 6), modes (n,), U (n, 3)."""
     n = X.shape[0]
     for i in nb.prange(n):
-        m, st = _control_step(P[i], C[i], X[i], modes[i], U[i], dt, n_sub, out[i], want_out)
+        m, st = control_step(P[i], C[i], X[i], modes[i], U[i], dt, n_sub, out[i], want_out)
         modes[i] = m
         status[i] = st
 
@@ -261,5 +260,5 @@ def step(
     out: NDArray[np.float64],
 ) -> tuple[float, int]:
     """One control period for one state (x is updated in place). Returns (mode, status)."""
-    m, st = _control_step(P, C, x, float(mode), u, float(dt), int(n_sub), out, True)
+    m, st = control_step(P, C, x, float(mode), u, float(dt), int(n_sub), out, True)
     return float(m), int(st)

@@ -1,0 +1,507 @@
+"""``PrismaticArmEnv``: the Gymnasium adapter over the task (``task.py``) and the kernel.
+
+The env owns the mutable state (preallocated one-row arrays) and the random generator; the
+transition, observation, reward and termination are the compiled batch functions of
+:mod:`prismatic_arm.task`, called once per step with ``n = 1``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, SupportsFloat
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+from numpy.typing import NDArray
+
+from prismatic_arm import metrics, task
+from prismatic_arm.controllers import pack_law
+from prismatic_arm.dynamics import (
+    C_Q1F,
+    C_Q3F,
+    N_CONTROL,
+    STATUS_NAMES,
+    forward_dynamics,
+    initial_mode,
+)
+from prismatic_arm.integrate import (
+    O_F23,
+    O_FRICTION,
+    O_M01,
+    O_N,
+    O_P,
+    O_P_DEFINED,
+    O_STUCK,
+)
+from prismatic_arm.params import N_PARAMS, ArmParams
+from prismatic_arm.render import FRAME_SIZE, HumanViewer, render_frame
+
+ACTION_MODES: tuple[str, ...] = ("effort", "residual")
+CONTROLLERS: tuple[str, ...] = ("exact", "paper")
+START_MODES: tuple[str, ...] = ("paper", "random")
+RESET_OPTIONS: tuple[str, ...] = ("state", "target", "I_C3")
+
+_E = task.Y_ERR
+_T = task.Y_R_ERROR
+
+
+def _positive_triple(name: str, value: Any) -> NDArray[np.float64]:
+    try:
+        arr = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be 3 positive finite numbers, got {value!r}") from None
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)) or not np.all(arr > 0.0):
+        raise ValueError(f"{name} must be 3 positive finite numbers, got {value!r}")
+    return arr
+
+
+def _real(name: str, value: Any, unit: str, *, low: float, strict: bool) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name} must be a real number ({unit}), got {value!r}")
+    v = float(value)
+    if not math.isfinite(v) or (v <= low if strict else v < low):
+        raise ValueError(
+            f"{name} must be finite and {'>' if strict else '>='} {low:g} {unit}, got {value!r}"
+        )
+    return v
+
+
+def _choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
+    if not isinstance(value, str) or value not in allowed:
+        raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
+    return value
+
+
+class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
+    r"""
+    ## Description
+
+    The three-link planar R–R–P robot arm of "Dynamic Effect of Prismatic Joint Inertia on Planar
+    Kinematic Chains" (Fig. 2): link 1 turns about the fixed joint O (absolute angle `q1`), link 2
+    about the joint A at the tip of link 1 (absolute angle `q2`), and a slider (link 3, mass
+    0.2 kg, central inertia `I_C3`) moves along link 2 (`q3 = |A C3|`). Link 2 presses on the
+    slider with the normal force `N` applied at the point `p = q3 + I_C3 q̈2 / N` along link 2
+    (eq. 20), and friction at the prismatic joint depends on `N`. The task is the paper's: from
+    `q(0) = (π/6, π/4, 0.01 m)` at rest, settle at the target `(π/3, π/3, 0.1 m)` within the
+    band `|e_i| < 1e-3` (rad, rad, m), `e = q − q_f`, and stay there.
+
+    The physics (mass matrix, normal force, Coulomb friction with located stick/slip events,
+    RK4) is the compiled kernel of `prismatic_arm.dynamics` / `prismatic_arm.integrate`; the
+    task is `prismatic_arm.task`. Control period `dt = 0.01 s` (the paper's output grid).
+
+    ## Action Space
+
+    `Box(-1, 1, (3,), float32)`. Each component is clipped to [-1, 1] (finite values of any size
+    act exactly like their clipped value) and scaled by `effort_limits`. NaN or infinite
+    components, and any shape but `(3,)`, raise `ValueError` and leave the env unchanged.
+
+    | Num | Action | Effort at ±1 (default) | Unit |
+    |-----|--------|------------------------|------|
+    | 0   | `M_c01`, torque on link 1 from the ground at O    | ±4.0 | N·m |
+    | 1   | `M_c12`, torque on link 2 from link 1 at A        | ±1.5 | N·m |
+    | 2   | `F_c23`, force on the slider from link 2 along it | ±5.0 | N   |
+
+    * `action_mode="effort"`: the efforts `action * effort_limits` are held over the control step.
+    * `action_mode="residual"`: `action * effort_limits * residual_scale` is added to the
+      built-in PD law with gravity and friction compensation (`controller`, the paper's eq. 19
+      with targets `q_if`), which the integrator evaluates at every stage (continuous-time
+      control). A zero action reproduces the continuous-time baseline exactly. The total effort
+      is not clipped.
+
+    The default limits are about twice the largest effort either baseline law needs over the
+    paper's scenario in any registered variant (1.86 N·m, 0.68 N·m, 2.33 N), and above the
+    static holding effort anywhere in the workspace (2.40 N·m, 0.74 N·m, 2.19 N).
+
+    ## Observation Space
+
+    `Box(low, high, (11,), float32)`; every value is clipped into its bounds, so observations
+    always lie in the space. Errors are `e = q − q_f`, angular errors wrapped to [-π, π).
+
+    | Num | Observation | Min | Max | Unit |
+    |-----|-------------|-----|-----|------|
+    | 0   | cos q1      | -1  | 1   | -     |
+    | 1   | sin q1      | -1  | 1   | -     |
+    | 2   | cos q2      | -1  | 1   | -     |
+    | 3   | sin q2      | -1  | 1   | -     |
+    | 4   | q3          | q3_min = 0 | q3_max = 0.125 | m |
+    | 5   | q̇1          | -50 | 50  | rad/s |
+    | 6   | q̇2          | -50 | 50  | rad/s |
+    | 7   | q̇3          | -5  | 5   | m/s   |
+    | 8   | e1 (wrapped) | -π | π   | rad   |
+    | 9   | e2 (wrapped) | -π | π   | rad   |
+    | 10  | e3          | -0.125 | 0.125 | m (± the travel length) |
+
+    ## Rewards
+
+    Per step, with band `b = (1e-3 rad, 1e-3 rad, 1e-3 m)`, reference errors
+    `e_ref = (π/2 rad, π/2 rad, 0.1 m)` and the clipped normalized action `a` (the residual in
+    residual mode):
+
+    * `r_error = -(1/3) Σ_i log(1 + |e_i|/b_i) / log(1 + e_ref_i/b_i)`: about -1 one step
+      response away, 0 on target; the log keeps a gradient all the way into the band.
+    * `r_band = 1` if `|e_i| < b_i` for all i, else 0: for getting into, and staying in, the band.
+    * `r_effort = -0.01 · mean_i(a_i²)`.
+    * `r_alive = alive_bonus` (default 1.1) on every step that does not end the episode, else 0.
+      It exceeds the largest error plus effort penalty (1.08 + 0.01), so every step on which
+      the episode goes on is worth more than ending it: leaving the travel never pays.
+
+    `reward = ((r_error + r_band) + r_effort) + r_alive`, computed in that order from the
+    float terms returned in `info["reward_terms"]` (`"error"`, `"band"`, `"effort"`,
+    `"alive"`), so the terms sum to the reward exactly.
+
+    ## Starting State
+
+    `start="paper"` (default): the paper's `q(0) = (π/6, π/4, 0.01 m)` at rest;
+    `start="random"`: `q1, q2 ~ U[0, π/2]`, `q3 ~ U[0.01, 0.1] m`, at rest.
+    `target="paper"` (default): `(π/3, π/3, 0.1 m)`; `target="random"`:
+    `q1f, q2f ~ U[π/6, π/2]`, `q3f ~ U[0.02, 0.1] m`. Draws come from the env's `np_random`,
+    seeded through `reset(seed=...)`, in the order I_C3 (if random), start, target; only what is
+    random is drawn. `reset(options=...)` can set exactly `"state"` (6 values: rad, rad, m, rad/s,
+    rad/s, m/s; q3 inside the travel), `"target"` (3 values; q3f inside the travel) and `"I_C3"`
+    (kg·m²); what an option sets is not drawn. At rest the slider starts stuck (Coulomb).
+
+    ## Episode End
+
+    * Termination: the slider leaves its travel `[q3_min, q3_max] = [0, 0.125] m`
+      (`info["termination"] == "out_of_travel"`; the paper's target 0.1 m is the tip of link 2,
+      and the baseline overshoots it by at most 0.04 mm), or the physics fails: a Painlevé case
+      of the friction/normal-force system (`"painleve_none"`, `"painleve_two"`), a singular
+      system (`"singular"`), a non-finite state (`"nonfinite"`; the state is restored), or
+      stick/slip chatter beyond the event limit (`"event_limit"`).
+    * Truncation: `max_episode_steps` (default 2500 steps = 25 s; the slowest baseline, I_C3 =
+      0.15 kg·m², settles at about 19.4 s), through Gymnasium's `TimeLimit`.
+    * After termination, `step` raises `RuntimeError` until `reset`; so does `step` before the
+      first `reset`.
+
+    ## Information
+
+    Every step: `"N"` (N), `"p"` (m from A; NaN where `|N| <= 1e-12`, see `"p_defined"`),
+    `"friction_force"` (N, on the slider along link 2), `"stuck"` (bool), `"efforts"` (the
+    applied `M_c01, M_c12, F_c23`; in residual mode their value at the step's end), `"errors"`
+    (`q − q_f`, wrapped), `"reward_terms"`, `"status"` (the kernel's status name). At the
+    episode's end (termination here, truncation from the `EpisodeMetrics` wrapper that `make`
+    adds): `"episode_metrics"` = `{"overshoot": (3,), "settling_time": (3,) s, "return",
+    "length"}` (see `prismatic_arm.metrics`; settling time `inf` where the episode ended outside
+    the band) and, on termination, `"termination"` (the reason).
+
+    ## Arguments
+
+    ```python
+    import gymnasium as gym
+    import prismatic_arm  # registers the ids
+    env = gym.make("PrismaticArm-v0", I_C3=0.05, action_mode="residual")
+    ```
+
+    * `I_C3`: slider inertia, kg·m² (default 0.0), or a `(low, high)` pair: drawn uniformly at
+      every reset.
+    * `kinematics`: `"chain"` (default; link 2 hangs from the moving joint A) or `"paper"` (eq.
+      14 read literally; reproduces Table 1).
+    * `friction`: `"coulomb"` (default; with stiction), `"paper"` (eq. 17 as printed) or
+      `"none"`.
+    * `action_mode`: `"effort"` (default) or `"residual"`.
+    * `controller`: the in-the-loop law of residual mode, `"exact"` (default; exact gravity and
+      friction compensation with break-away) or `"paper"` (eq. 19 as printed).
+    * `effort_limits`: `(M01_max N·m, M12_max N·m, F23_max N)`, default `(4.0, 1.5, 5.0)`.
+    * `residual_scale`: factor on the residual's range (default 1.0).
+    * `n_substeps`: RK4 physics steps per control step (default 1: the baseline is accurate to
+      6e-9 rad over the paper's 20 s scenario against DOP853; under random residual efforts,
+      1 and 32 substeps agree to 1e-7 rad over 3 s).
+    * `start`, `target`: `"paper"` (default) or `"random"` (ranges above).
+    * `alive_bonus`: reward of every step that does not end the episode (default 1.1, >= 0).
+    * `render_mode`: `"rgb_array"` (500×500 uint8, pure NumPy, headless) or `"human"`
+      (matplotlib window; needs a display, else `RuntimeError`).
+    * `max_episode_steps` (of `gymnasium.make`): the horizon, default 2500.
+
+    ## Version History
+
+    * v0: Initial release.
+    """
+
+    metadata: dict[str, Any] = {
+        "render_modes": ["human", "rgb_array"],
+        "render_fps": round(1.0 / task.DT),
+    }
+
+    def __init__(
+        self,
+        I_C3: float | tuple[float, float] = 0.0,
+        kinematics: str = "chain",
+        friction: str = "coulomb",
+        action_mode: str = "effort",
+        controller: str = "exact",
+        effort_limits: tuple[float, float, float] = task.DEFAULT_EFFORT_LIMITS,
+        residual_scale: float = 1.0,
+        n_substeps: int = 1,
+        start: str = "paper",
+        target: str = "paper",
+        alive_bonus: float = task.ALIVE_BONUS,
+        render_mode: str | None = None,
+    ) -> None:
+        self.action_mode = _choice("action_mode", action_mode, ACTION_MODES)
+        self.controller = _choice("controller", controller, CONTROLLERS)
+        self.start = _choice("start", start, START_MODES)
+        self.target_mode = _choice("target", target, START_MODES)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be None or one of {tuple(self.metadata['render_modes'])}, "
+                f"got {render_mode!r}"
+            )
+        self.render_mode = render_mode
+        if (
+            isinstance(n_substeps, bool)
+            or not isinstance(n_substeps, (int, np.integer))
+            or (n_substeps < 1)
+        ):
+            raise ValueError(f"n_substeps must be an integer >= 1, got {n_substeps!r}")
+        self.n_substeps = int(n_substeps)
+        self.effort_limits = _positive_triple("effort_limits", effort_limits)
+        self.residual_scale = _real("residual_scale", residual_scale, "1", low=0.0, strict=True)
+        self.alive_bonus = _real("alive_bonus", alive_bonus, "reward units", low=0.0, strict=False)
+        self._I_C3_range: tuple[float, float] | None = None
+        if isinstance(I_C3, (tuple, list)):
+            if len(I_C3) != 2:
+                raise ValueError(f"I_C3 must be a number or a (low, high) pair, got {I_C3!r}")
+            lo = _real("I_C3", I_C3[0], "kg·m²", low=0.0, strict=False)
+            hi = _real("I_C3", I_C3[1], "kg·m²", low=0.0, strict=False)
+            if hi < lo:
+                raise ValueError(f"I_C3 range must have low <= high, got {I_C3!r}")
+            self._I_C3_range = (lo, hi)
+            I_C3 = lo
+        # ArmParams validates I_C3, kinematics and friction, naming them.
+        self.params = ArmParams(I_C3=I_C3, kinematics=kinematics, friction=friction)  # type: ignore[arg-type]
+        self._params0 = self.params
+        self.dt = task.DT
+
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+        low, high = task.observation_bounds(self.params.q3_min, self.params.q3_max)
+        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+
+        scale = self.effort_limits * (self.residual_scale if action_mode == "residual" else 1.0)
+        self._cfg = task.make_config(
+            n_substeps=self.n_substeps,
+            effort_scale=scale,
+            alive_bonus=self.alive_bonus,
+            obs_low=low,
+            obs_high=high,
+        )
+        self._law = self.controller if action_mode == "residual" else "none"
+        self._P = self.params.packed().reshape(1, N_PARAMS)
+        x0, tgt = task.initial_conditions(np.random.default_rng(0), "paper", "paper")
+        # The law's row; reset only rewrites its target entries.
+        self._C = pack_law(self._law, target=tgt).reshape(1, N_CONTROL)  # type: ignore[arg-type]
+        self._X = x0.reshape(1, 6)
+        self._S = np.zeros((1, task.N_MEM))
+        self._Y = np.zeros((1, task.N_Y))
+        self._Y[0, O_P] = math.nan
+        self._running = False
+        self._outputs_stale = True
+        self._not_running = "call reset() before step()"
+        # Checks matplotlib and the display now; the window opens at the first frame.
+        self._viewer = HumanViewer(self.metadata["render_fps"]) if render_mode == "human" else None
+
+    # ---- Public views of the state ----
+
+    @property
+    def state(self) -> NDArray[np.float64]:
+        """A copy of (q1, q2, q3, dq1, dq2, dq3) in rad, rad, m, rad/s, rad/s, m/s."""
+        return self._X[0].copy()
+
+    @property
+    def target(self) -> NDArray[np.float64]:
+        """A copy of the target (q1f, q2f, q3f) in rad, rad, m."""
+        return self._C[0, C_Q1F : C_Q3F + 1].copy()
+
+    # ---- Gymnasium API ----
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        # Validate the options before anything (the generator included) changes.
+        opts = {} if options is None else dict(options)
+        unknown = sorted(set(opts) - set(RESET_OPTIONS))
+        if unknown:
+            raise ValueError(f"unknown reset options {unknown}; valid: {RESET_OPTIONS}")
+        if "I_C3" in opts:
+            opts["I_C3"] = _real("options['I_C3']", opts["I_C3"], "kg·m²", low=0.0, strict=False)
+        for name, n in (("state", 6), ("target", 3)):
+            if name in opts:
+                opts[name] = self._check_vector(name, opts[name], n)
+        super().reset(seed=seed)
+        rng = self.np_random
+        if "I_C3" in opts:
+            I_C3 = opts["I_C3"]
+        elif self._I_C3_range is not None:
+            I_C3 = float(rng.uniform(*self._I_C3_range))
+        else:
+            I_C3 = self._params0.I_C3
+        x0, tgt = task.initial_conditions(
+            rng,
+            "paper" if "state" in opts else self.start,
+            "paper" if "target" in opts else self.target_mode,
+        )
+        x0 = opts.get("state", x0)
+        tgt = opts.get("target", tgt)
+        if I_C3 != self.params.I_C3:
+            self.params = self._params0.replace(I_C3=I_C3)
+            self._P[0] = self.params.packed()
+        self._C[0, C_Q1F : C_Q3F + 1] = tgt
+        self._X[0] = x0
+        self._S[0, task.S_MODE] = initial_mode(self.params, x0[5])
+        obs = np.empty((1, task.OBS_DIM), dtype=np.float32)
+        task.reset_batch(self._C, self._X, self._S, self._Y, obs, self._cfg)
+        self._outputs_stale = True  # N, p in _Y are the last episode's until the first step
+        self._running = True
+        info = {"errors": self._Y[0, _E : _E + 3].copy(), "I_C3": float(I_C3), "target": tgt}
+        if self.render_mode == "human":
+            self.render()
+        return obs[0], info
+
+    def step(
+        self, action: NDArray[np.float32]
+    ) -> tuple[NDArray[np.float32], SupportsFloat, bool, bool, dict[str, Any]]:
+        if not self._running:
+            raise RuntimeError(self._not_running)
+        a = np.array(action, dtype=np.float64)  # a fresh C-contiguous float64 copy
+        if a.shape != (3,):
+            raise ValueError(f"action must have shape (3,), got shape {a.shape}")
+        obs = np.empty((1, task.OBS_DIM), dtype=np.float32)
+        if (
+            task.step_batch(
+                self._P, self._C, self._X, self._S, a.reshape(1, 3), self._Y, obs, self._cfg
+            )
+            >= 0
+        ):
+            raise ValueError(f"action must be finite, got {a.tolist()}")
+        self._outputs_stale = False
+        y = self._Y[0].tolist()
+        status = int(y[task.Y_STATUS])
+        info: dict[str, Any] = {
+            "N": y[O_N],
+            "p": y[O_P],
+            "p_defined": y[O_P_DEFINED] != 0.0,
+            "friction_force": y[O_FRICTION],
+            "stuck": y[O_STUCK] != 0.0,
+            "efforts": np.array(y[O_M01 : O_F23 + 1]),
+            "errors": np.array(y[_E : _E + 3]),
+            "reward_terms": {
+                "error": y[_T],
+                "band": y[_T + 1],
+                "effort": y[_T + 2],
+                "alive": y[_T + 3],
+            },
+            "status": STATUS_NAMES[status],
+        }
+        terminated = y[task.Y_TERMINATED] != 0.0
+        if terminated:
+            self._running = False
+            reason = STATUS_NAMES[status]
+            self._not_running = f"the episode has terminated ({reason}); call reset() first"
+            info["termination"] = reason
+            info["episode_metrics"] = self.episode_metrics()
+        if self.render_mode == "human":
+            self.render()
+        return obs[0], y[task.Y_REWARD], terminated, False, info
+
+    def episode_metrics(self) -> dict[str, Any]:
+        """Overshoot (3,), settling time (3,) s, return and length of the episode so far.
+
+        Computed from the errors at t = 0, dt, ..., folded at every step (``metrics.py``).
+        """
+        overshoot = np.empty(3)
+        settling = np.empty(3)
+        metrics.finalize(self._S[0, task.S_ACC :], self.dt, overshoot, settling)
+        return {
+            "overshoot": overshoot,
+            "settling_time": settling,
+            "return": float(self._S[0, task.S_RETURN]),
+            "length": int(self._S[0, task.S_STEPS]),
+        }
+
+    def render(self) -> NDArray[np.uint8] | None:  # type: ignore[override]
+        if self.render_mode is None:
+            gymnasium.logger.warn(
+                "render() was called without a render mode; pass render_mode='rgb_array' or "
+                "'human' to the constructor (or gymnasium.make)."
+            )
+            return None
+        if self._outputs_stale:
+            self._initial_outputs()
+        y = self._Y[0]
+        frame = render_frame(
+            self._X[0],
+            L1=self.params.L1,
+            L2=self.params.L2,
+            q3_min=self.params.q3_min,
+            q3_max=self.params.q3_max,
+            N=float(y[O_N]),
+            p=float(y[O_P]),
+            target=self._C[0, C_Q1F : C_Q3F + 1],
+            size=FRAME_SIZE,
+        )
+        if self.render_mode == "rgb_array":
+            return frame
+        if self._viewer is None:
+            self._viewer = HumanViewer(self.metadata["render_fps"])
+        self._viewer.show(frame)
+        return None
+
+    def close(self) -> None:
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
+
+    # ---- Helpers ----
+
+    def _initial_outputs(self) -> None:
+        """The kernel's outputs (N, p, friction, efforts) at the current state, into _Y."""
+        x = self._X[0]
+        d = forward_dynamics(
+            self.params, x[:3], x[3:], mode=self._S[0, task.S_MODE], control=self._C[0]
+        )
+        y = self._Y[0]
+        y[O_N], y[O_P], y[O_P_DEFINED] = d.N, d.p, float(d.p_defined)
+        y[O_FRICTION], y[O_STUCK] = d.friction_force, float(d.stuck)
+        y[O_M01 : O_F23 + 1] = d.efforts
+        self._outputs_stale = False
+
+    def _check_vector(self, name: str, value: Any, n: int) -> NDArray[np.float64]:
+        try:
+            v = np.array(value, dtype=np.float64)
+        except (TypeError, ValueError):
+            v = np.full(n + 1, math.nan)  # reported below
+        if v.shape != (n,) or not np.all(np.isfinite(v)):
+            raise ValueError(f"options['{name}'] must be {n} finite numbers, got {value!r}")
+        q3 = v[2]
+        if not self.params.q3_min <= q3 <= self.params.q3_max:
+            raise ValueError(
+                f"options['{name}'][2] (q3) must lie in the travel [{self.params.q3_min}, "
+                f"{self.params.q3_max}] m, got {q3!r}"
+            )
+        return v
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_viewer"] = None  # a window does not travel
+        return state
+
+
+class EpisodeMetrics(gymnasium.Wrapper, gymnasium.utils.RecordConstructorArgs):  # type: ignore[type-arg]
+    """Adds ``info["episode_metrics"]`` on truncation (the env adds it itself on termination).
+
+    ``gymnasium.make`` applies it outside the ``TimeLimit`` for every registered id, because the
+    env cannot see the ``TimeLimit`` that truncates it.
+    """
+
+    def __init__(self, env: gymnasium.Env) -> None:  # type: ignore[type-arg]
+        gymnasium.utils.RecordConstructorArgs.__init__(self)
+        gymnasium.Wrapper.__init__(self, env)
+        if not isinstance(env.unwrapped, PrismaticArmEnv):
+            raise TypeError(f"EpisodeMetrics wraps a PrismaticArmEnv, got {env.unwrapped!r}")
+        self._arm: PrismaticArmEnv = env.unwrapped
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        if truncated and "episode_metrics" not in info:
+            info["episode_metrics"] = self._arm.episode_metrics()
+        return obs, reward, terminated, truncated, info

@@ -1,0 +1,86 @@
+"""The registered environment variants, defined once: id -> ``make`` kwargs + one-line description.
+
+``prismatic_arm/__init__.py`` registers every entry of :data:`VARIANTS` with Gymnasium (so
+``import prismatic_arm`` is enough, and ``gymnasium.make("prismatic_arm:<id>")`` works from a fresh
+process such as a ``SubprocVecEnv`` worker). ``envs/README.md`` documents them; a test checks that
+it lists exactly these ids.
+
+``PrismaticArm-v0`` is the default model (chain kinematics, Coulomb friction, effort actions) with
+I_C3 = 0 kg·m²: the paper's reference column and the common modelling assumption ("the slider's
+inertia is negligible") whose effect the paper measures. It is the same env as
+``PrismaticArm-IC3-0.00-v0``; the ``IC3`` ids make the Table 1 sweep explicit.
+
+This module imports no compiled code: the entry point is a string, resolved by ``make``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import gymnasium
+from gymnasium.envs.registration import WrapperSpec
+
+ENTRY_POINT = "prismatic_arm.env:PrismaticArmEnv"
+#: Default horizon: 2500 control steps of 0.01 s = 25 s; the slowest baseline settles at ~19.4 s.
+MAX_EPISODE_STEPS = 2500
+#: I_C3 of the paper's Table 1, kg·m².
+PAPER_I_C3: tuple[float, ...] = (0.0, 0.05, 0.10, 0.15)
+#: Range of I_C3 drawn at every reset by the RandomIC3 variant, kg·m².
+RANDOM_I_C3_RANGE: tuple[float, float] = (0.0, 0.15)
+
+#: Applied by ``make`` outside the TimeLimit, so that ``info["episode_metrics"]`` also comes with
+#: truncation, whatever ``max_episode_steps`` is (the env itself cannot see the TimeLimit).
+EPISODE_METRICS_WRAPPER = WrapperSpec(
+    name="EpisodeMetrics", entry_point="prismatic_arm.env:EpisodeMetrics", kwargs={}
+)
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One registered id: its ``make`` kwargs and what it is."""
+
+    id: str
+    kwargs: Mapping[str, Any] = field(default_factory=dict)
+    description: str = ""
+
+
+VARIANTS: tuple[Variant, ...] = (
+    Variant(
+        "PrismaticArm-v0",
+        {"I_C3": 0.0},
+        "Default model (chain kinematics, Coulomb friction, effort actions), I_C3 = 0 kg·m²: the "
+        "paper's reference case, the usual 'negligible slider inertia' assumption.",
+    ),
+    *(
+        Variant(
+            f"PrismaticArm-IC3-{ic3:.2f}-v0",
+            {"I_C3": ic3},
+            f"Default model with I_C3 = {ic3:.2f} kg·m² (Table 1 column).",
+        )
+        for ic3 in PAPER_I_C3
+    ),
+    Variant(
+        "PrismaticArm-RandomIC3-v0",
+        {"I_C3": RANDOM_I_C3_RANGE},
+        "Default model with I_C3 drawn uniformly from [0, 0.15] kg·m² at every reset, for "
+        "policies that must work whatever the slider.",
+    ),
+)
+
+VARIANT_IDS: tuple[str, ...] = tuple(v.id for v in VARIANTS)
+
+
+def register_envs() -> None:
+    """Register every variant with Gymnasium; ids already registered are left as they are."""
+    for v in VARIANTS:
+        if v.id in gymnasium.registry:
+            continue
+        gymnasium.register(
+            id=v.id,
+            entry_point=ENTRY_POINT,
+            max_episode_steps=MAX_EPISODE_STEPS,
+            additional_wrappers=(EPISODE_METRICS_WRAPPER,),
+            kwargs=dict(v.kwargs),
+        )

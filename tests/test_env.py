@@ -1,0 +1,646 @@
+"""PrismaticArm-v0 and its variants: registration, Gymnasium/SB3 conformance, task semantics.
+
+Every conformance property is checked over every registered id (``VARIANT_IDS``).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import pickle
+import re
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env, data_equivalence
+from gymnasium.utils.passive_env_checker import env_render_passive_checker
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import prismatic_arm
+from prismatic_arm import dynamics, integrate, metrics, task
+from prismatic_arm.controllers import PAPER_START, PAPER_TARGET, pack_law
+from prismatic_arm.env import PrismaticArmEnv
+from prismatic_arm.params import ArmParams
+from prismatic_arm.render import display_available
+from prismatic_arm.variants import MAX_EPISODE_STEPS, PAPER_I_C3, RANDOM_I_C3_RANGE, VARIANTS
+
+ROOT = Path(__file__).resolve().parents[1]
+IDS = prismatic_arm.VARIANT_IDS
+ZERO = np.zeros(3, dtype=np.float32)
+
+
+def _rollout(env: gym.Env, seed: int, n: int, actions: np.ndarray, **reset_kw: Any) -> list:
+    """(obs, reward, terminated, truncated, info) of n steps, resetting on episode end."""
+    out: list = [env.reset(seed=seed, **reset_kw)]
+    for k in range(n):
+        step = env.step(actions[k])
+        out.append(step)
+        if step[2] or step[3]:
+            out.append(env.reset())
+    return out
+
+
+def _actions(n: int, seed: int, scale: float = 1.0) -> np.ndarray:
+    return (np.random.default_rng(seed).uniform(-1, 1, (n, 3)) * scale).astype(np.float32)
+
+
+# ---- Registration ----
+
+
+def test_every_variant_is_registered_once_with_the_string_entry_point() -> None:
+    assert len(set(IDS)) == len(IDS) == 6
+    assert "PrismaticArm-v0" in IDS and "PrismaticArm-RandomIC3-v0" in IDS
+    for ic3 in PAPER_I_C3:
+        assert f"PrismaticArm-IC3-{ic3:.2f}-v0" in IDS
+    for vid in IDS:
+        spec = gym.spec(vid)
+        assert spec.entry_point == "prismatic_arm.env:PrismaticArmEnv"
+        assert spec.max_episode_steps == MAX_EPISODE_STEPS
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # re-registering would warn "Overriding environment"
+        prismatic_arm.register_envs()
+
+
+@pytest.mark.parametrize("vid", IDS)
+def test_make_with_and_without_module_prefix(vid: str) -> None:
+    for name in (vid, f"prismatic_arm:{vid}"):
+        env = gym.make(name)
+        assert isinstance(env.unwrapped, PrismaticArmEnv)
+        assert env.spec is not None and env.spec.max_episode_steps == MAX_EPISODE_STEPS
+        env.close()
+
+
+def test_default_id_is_the_i_c3_zero_default_model() -> None:
+    env = gym.make("PrismaticArm-v0").unwrapped
+    assert env.params == ArmParams(I_C3=0.0, kinematics="chain", friction="coulomb")
+    assert env.action_mode == "effort"
+
+
+def test_envs_readme_lists_exactly_the_registered_ids() -> None:
+    text = (ROOT / "envs" / "README.md").read_text(encoding="utf-8")
+    listed = set(re.findall(r"`(PrismaticArm(?:-[\w.]+)*?-v\d+)`", text))
+    assert listed == set(IDS)
+    for v in VARIANTS:
+        assert v.description, v.id
+
+
+def test_readme_quick_start_runs_as_written() -> None:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text.split("## Environments", 1)[1].split("\n## ", 1)[0]
+    code = re.findall(r"```python\n(.*?)```", section, flags=re.S)[0]
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "settling time" in proc.stdout
+
+
+def test_docstring_states_the_coded_defaults() -> None:
+    doc = PrismaticArmEnv.__doc__ or ""
+    for header in (
+        "## Description",
+        "## Action Space",
+        "## Observation Space",
+        "## Rewards",
+        "## Starting State",
+        "## Episode End",
+        "## Arguments",
+        "## Version History",
+    ):
+        assert header in doc
+    for lim in task.DEFAULT_EFFORT_LIMITS:
+        assert f"±{lim:.1f}" in doc
+    assert f"{MAX_EPISODE_STEPS} steps" in doc
+    assert f"{task.EFFORT_WEIGHT}" in doc
+    for v in task.VELOCITY_BOUNDS:
+        assert f"| {-v:g}" in doc and f"| {v:g}" in doc
+    assert f"q3_max = {ArmParams().q3_max}" in doc
+
+
+# ---- Gymnasium and SB3 checkers ----
+
+
+@pytest.mark.parametrize("action_mode", ["effort", "residual"])
+@pytest.mark.parametrize("vid", IDS)
+def test_gymnasium_check_env_without_warnings(vid: str, action_mode: str) -> None:
+    env = gym.make(vid, action_mode=action_mode)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        # The human render mode needs a display; rgb_array is checked below either way.
+        check_env(env.unwrapped, skip_render_check=not display_available())
+        rgb = gym.make(vid, action_mode=action_mode, render_mode="rgb_array")
+        rgb.reset(seed=0)
+        frame = env_render_passive_checker(rgb.unwrapped)
+    assert [str(w.message) for w in caught] == []
+    assert frame is not None and frame.dtype == np.uint8
+
+
+@pytest.mark.parametrize("vid", IDS)
+def test_sb3_check_env_without_warnings(vid: str) -> None:
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        sb3_check_env(gym.make(vid), warn=True)
+    assert [str(w.message) for w in caught] == []
+
+
+# ---- Determinism, copies ----
+
+
+@pytest.mark.parametrize("vid", IDS)
+def test_same_seed_gives_bit_identical_rollouts(vid: str) -> None:
+    for seed in (0, 1, 2):
+        actions = _actions(200, seed)
+        kw = {"start": "random", "target": "random"} if seed == 2 else {}
+        a = _rollout(gym.make(vid, **kw), seed, 200, actions)
+        b = _rollout(gym.make(vid, **kw), seed, 200, actions)
+        assert data_equivalence(a, b, exact=True)
+
+
+@pytest.mark.parametrize("vid", IDS)
+def test_reset_with_seed_restores_everything(vid: str) -> None:
+    env = gym.make(vid, action_mode="residual")
+    actions = _actions(60, 5, scale=0.3)
+    first = _rollout(env, 7, 60, actions)
+    # Leave the env mid-episode (slider state, friction mode, metrics all changed), then repeat.
+    for k in range(37):
+        env.step(actions[k])
+    again = _rollout(env, 7, 60, actions)
+    assert data_equivalence(first, again, exact=True)
+
+
+@pytest.mark.parametrize("vid", IDS)
+def test_pickle_and_deepcopy_round_trips(vid: str) -> None:
+    env = gym.make(vid, render_mode="rgb_array")
+    env.reset(seed=3)
+    for a in _actions(5, 3, scale=0.2):
+        env.step(a)
+    a = _actions(1, 9, scale=0.2)[0]
+    for twin in (pickle.loads(pickle.dumps(env)), copy.deepcopy(env)):
+        np.testing.assert_array_equal(twin.unwrapped.state, env.unwrapped.state)
+        ref = copy.deepcopy(env)
+        assert data_equivalence(twin.step(a), ref.step(a), exact=True)
+        np.testing.assert_array_equal(twin.render(), ref.render())
+    assert data_equivalence(pickle.loads(pickle.dumps(env)).step(a), env.step(a), exact=True)
+
+
+# ---- Spaces, reward, truncation ----
+
+
+@pytest.mark.parametrize("vid", IDS)
+def test_observations_in_space_and_reward_is_the_sum_of_its_terms(vid: str) -> None:
+    env = gym.make(vid, start="random", target="random")
+    space = env.observation_space
+    obs, info = env.reset(seed=11)
+    assert obs in space and obs.dtype == np.float32
+    for a in _actions(400, 11):
+        obs, reward, terminated, truncated, info = env.step(a)
+        assert obs in space and obs.dtype == np.float32
+        assert type(reward) is float and type(terminated) is bool and type(truncated) is bool
+        t = info["reward_terms"]
+        assert set(t) == set(task.REWARD_TERMS)
+        assert reward == ((t["error"] + t["band"]) + t["effort"]) + t["alive"]
+        for key in ("N", "p", "friction_force", "stuck", "efforts", "errors"):
+            assert key in info
+        if terminated or truncated:
+            obs, info = env.reset()
+
+
+def test_alive_bonus_exceeds_the_largest_penalty() -> None:
+    """With the worst errors a non-terminal step can have (wrapped angles at pi, |e3| the whole
+    travel) and full actions, the reward is still positive: ending early never pays."""
+    env = gym.make("PrismaticArm-v0").unwrapped
+    cfg = env._cfg
+    y = np.zeros(task.N_Y)
+    worst = np.array([-np.pi, -np.pi, env.params.q3_max - env.params.q3_min])
+    task.reward_row(worst, 1.0, -1.0, 1.0, False, cfg, y)
+    assert y[task.Y_R_ERROR] < -1.07  # the bound is nearly reached: the check is not slack
+    assert y[task.Y_REWARD] > 0.0
+
+
+def test_reward_terms_follow_the_documented_formula() -> None:
+    env = gym.make("PrismaticArm-v0", alive_bonus=3.0)
+    env.reset(seed=0)
+    a = np.array([0.5, -2.0, 0.25], dtype=np.float32)
+    _, reward, terminated, _, info = env.step(a)
+    e = info["errors"]
+    b = np.array(metrics.SETTLING_BAND)
+    ref = np.array(task.E_REF)
+    expected_error = -np.sum(np.log1p(np.abs(e) / b) / np.log1p(ref / b)) / 3.0
+    ac = np.clip(a.astype(np.float64), -1, 1)
+    assert info["reward_terms"]["error"] == pytest.approx(expected_error, rel=1e-12)
+    assert info["reward_terms"]["band"] == 0.0
+    assert info["reward_terms"]["effort"] == pytest.approx(-0.01 * np.mean(ac**2), rel=1e-12)
+    assert info["reward_terms"]["alive"] == (0.0 if terminated else 3.0)
+    # Held on target by the built-in law, the band term pays 1 and the error term is near 0.
+    env = gym.make("PrismaticArm-v0", action_mode="residual")
+    env.reset(options={"state": np.r_[PAPER_TARGET, 0.0, 0.0, 0.0]})
+    _, reward, _, _, info = env.step(ZERO)
+    assert info["reward_terms"]["band"] == 1.0
+    assert -0.1 < info["reward_terms"]["error"] <= 0.0
+
+
+@pytest.mark.parametrize("vid", IDS)
+def test_truncation_exactly_at_max_episode_steps(vid: str) -> None:
+    env = gym.make(vid, action_mode="residual", max_episode_steps=7)
+    env.reset(seed=0)
+    for k in range(1, 8):
+        _, _, terminated, truncated, info = env.step(ZERO)
+        assert not terminated
+        assert truncated == (k == 7)
+        assert ("episode_metrics" in info) == (k == 7)
+    m = info["episode_metrics"]
+    assert m["length"] == 7 and m["overshoot"].shape == (3,) and m["settling_time"].shape == (3,)
+
+
+def test_default_horizon_lets_every_baseline_settle() -> None:
+    for vid in IDS:
+        env = gym.make(vid, action_mode="residual")
+        env.reset(seed=0)
+        rewards = []
+        n = 0
+        while True:
+            _, r, terminated, truncated, info = env.step(ZERO)
+            rewards.append(r)
+            n += 1
+            if terminated or truncated:
+                break
+        assert truncated and not terminated and n == MAX_EPISODE_STEPS
+        m = info["episode_metrics"]
+        assert np.all(m["settling_time"] < 0.9 * MAX_EPISODE_STEPS * env.unwrapped.dt), vid
+        assert m["return"] == sum(rewards)  # the same sequential float64 sum
+        assert m["length"] == MAX_EPISODE_STEPS
+        assert info["reward_terms"]["band"] == 1.0
+
+
+# ---- Bad input ----
+
+
+def _snapshot(env: gym.Env) -> tuple:
+    u = env.unwrapped
+    return (u.state, u._S.copy(), u._Y.copy(), copy.deepcopy(u.np_random.bit_generator.state))
+
+
+@pytest.mark.parametrize("vid", IDS)
+def test_bad_actions_raise_and_change_nothing(vid: str) -> None:
+    env = gym.make(vid)
+    env.reset(seed=0)
+    env.step(np.array([0.1, 0.1, 0.1], dtype=np.float32))
+    twin = copy.deepcopy(env)
+    before = _snapshot(env)
+    bad: list[Any] = [np.zeros(2), np.zeros(4), np.zeros((1, 3)), 0.5, np.float32(0.5), [], "abc"]
+    for j in range(3):
+        for v in (math.nan, math.inf, -math.inf):
+            a = np.zeros(3, dtype=np.float32)
+            a[j] = v
+            bad.append(a)
+    for a in bad:
+        with pytest.raises(ValueError):
+            env.step(a)
+        after = _snapshot(env)
+        np.testing.assert_array_equal(after[0], before[0])
+        np.testing.assert_array_equal(after[1], before[1])
+        np.testing.assert_array_equal(after[2], before[2])
+        assert after[3] == before[3]
+    a = np.array([0.2, -0.1, 0.05], dtype=np.float32)
+    assert data_equivalence(env.step(a), twin.step(a), exact=True)
+
+
+@pytest.mark.parametrize("vid", IDS)
+def test_out_of_range_actions_act_as_clipped(vid: str) -> None:
+    env = gym.make(vid, action_mode="residual")
+    env.reset(seed=1)
+    for big in (100.0, 1e308, -100.0, -1e308):
+        a = np.array([big, -big, big], dtype=np.float64)
+        twin = copy.deepcopy(env)
+        got = env.step(a)
+        ref = twin.step(np.clip(a, -1.0, 1.0))
+        assert data_equivalence(got, ref, exact=True)
+        assert math.isfinite(got[1])
+        if got[2]:
+            env.reset(seed=1)
+
+
+def test_step_before_reset_and_after_termination_raise() -> None:
+    raw = PrismaticArmEnv()
+    with pytest.raises(RuntimeError, match="reset"):
+        raw.step(ZERO)
+    with pytest.raises(gym.error.ResetNeeded):
+        gym.make("PrismaticArm-v0").step(ZERO)
+    env = gym.make("PrismaticArm-v0")
+    env.reset(seed=0)
+    push = np.array([0.0, 0.0, 1.0], dtype=np.float32)  # full slider force: leaves the travel
+    for _ in range(200):
+        _, _, terminated, _, info = env.step(push)
+        if terminated:
+            break
+    assert terminated and info["termination"] == "out_of_travel"
+    assert info["status"] == "out_of_travel"
+    assert "episode_metrics" in info
+    assert env.unwrapped.state[2] > env.unwrapped.params.q3_max
+    for _ in range(2):
+        with pytest.raises(RuntimeError, match="terminated"):
+            env.step(ZERO)
+    obs, _ = env.reset(seed=0)
+    assert obs in env.observation_space
+    env.step(ZERO)
+
+
+def test_forced_blow_up_ends_visibly_and_reset_recovers() -> None:
+    env = gym.make("PrismaticArm-v0", effort_limits=(1e12, 1e12, 1e12), n_substeps=1)
+    env.reset(seed=0)
+    _, reward, terminated, _, info = env.step(np.ones(3, dtype=np.float32))
+    assert terminated and info["termination"] in dynamics.STATUS_NAMES.values()
+    assert info["termination"] != "ok"
+    assert math.isfinite(reward)
+    obs, _ = env.reset(seed=0)
+    assert np.all(np.isfinite(obs))
+    np.testing.assert_array_equal(env.unwrapped.state, np.r_[PAPER_START, 0.0, 0.0, 0.0])
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"I_C3": -0.1}, "I_C3"),
+        ({"I_C3": math.nan}, "I_C3"),
+        ({"I_C3": (0.2, 0.1)}, "I_C3"),
+        ({"I_C3": (0.0, 0.1, 0.2)}, "I_C3"),
+        ({"kinematics": "spline"}, "kinematics"),
+        ({"friction": "viscous"}, "friction"),
+        ({"action_mode": "torque"}, "action_mode"),
+        ({"controller": "lqr"}, "controller"),
+        ({"controller": "none"}, "controller"),
+        ({"effort_limits": (1.0, 0.0, 1.0)}, "effort_limits"),
+        ({"effort_limits": (1.0, 1.0)}, "effort_limits"),
+        ({"effort_limits": (1.0, math.inf, 1.0)}, "effort_limits"),
+        ({"residual_scale": 0.0}, "residual_scale"),
+        ({"n_substeps": 0}, "n_substeps"),
+        ({"n_substeps": 1.5}, "n_substeps"),
+        ({"start": "anywhere"}, "start"),
+        ({"target": "moon"}, "target"),
+        ({"alive_bonus": -1.0}, "alive_bonus"),
+        ({"render_mode": "ansi"}, "render_mode"),
+    ],
+)
+def test_invalid_kwargs_raise_naming_the_parameter(kwargs: dict, name: str) -> None:
+    with pytest.raises(ValueError, match=name):
+        PrismaticArmEnv(**kwargs)
+
+
+def test_invalid_reset_options_raise_and_change_nothing() -> None:
+    env = gym.make("PrismaticArm-RandomIC3-v0", start="random")
+    env.reset(seed=0)
+    env.step(ZERO)
+    before = _snapshot(env)
+    for opts in (
+        {"state": np.zeros(5)},
+        {"state": np.r_[0.0, 0.0, 0.2, 0.0, 0.0, 0.0]},
+        {"target": (0.0, 0.0, math.nan)},
+        {"target": (0.0, 0.0, -0.01)},
+        {"target": "abc"},
+        {"I_C3": -1.0},
+        {"speed": 1.0},
+    ):
+        with pytest.raises(ValueError):
+            env.reset(seed=1, options=opts)
+        after = _snapshot(env)
+        for x, y in zip(before[:3], after[:3], strict=True):
+            np.testing.assert_array_equal(x, y)
+        assert after[3] == before[3]
+    env.step(ZERO)  # still mid-episode
+
+
+# ---- Task semantics ----
+
+
+@pytest.mark.parametrize("vid", IDS)
+def test_paper_scenario_is_the_default_start_and_target(vid: str) -> None:
+    env = gym.make(vid)
+    obs, info = env.reset(seed=123)
+    np.testing.assert_array_equal(env.unwrapped.state, np.r_[PAPER_START, 0.0, 0.0, 0.0])
+    np.testing.assert_array_equal(env.unwrapped.target, PAPER_TARGET)
+    np.testing.assert_array_equal(info["errors"], np.subtract(PAPER_START, PAPER_TARGET))
+    assert obs[4] == np.float32(PAPER_START[2])
+
+
+def test_random_start_target_and_i_c3_stay_in_their_ranges() -> None:
+    env = gym.make("PrismaticArm-RandomIC3-v0", start="random", target="random")
+    seen = set()
+    for seed in range(40):
+        _, info = env.reset(seed=seed)
+        u = env.unwrapped
+        x, tgt = u.state, u.target
+        assert RANDOM_I_C3_RANGE[0] <= info["I_C3"] <= RANDOM_I_C3_RANGE[1]
+        assert u.params.I_C3 == info["I_C3"] == u._P[0, 7]
+        seen.add(info["I_C3"])
+        for i, (lo, hi) in enumerate(task.START_RANGE):
+            assert lo <= x[i] <= hi
+        for i, (lo, hi) in enumerate(task.TARGET_RANGE):
+            assert lo <= tgt[i] <= hi
+        np.testing.assert_array_equal(x[3:], 0.0)
+    assert len(seen) == 40
+    # Fixed variants never draw I_C3.
+    fixed = gym.make("PrismaticArm-IC3-0.10-v0")
+    assert fixed.reset(seed=0)[1]["I_C3"] == 0.10
+
+
+def test_reset_options_set_state_target_and_i_c3_exactly() -> None:
+    env = gym.make("PrismaticArm-RandomIC3-v0", start="random", target="random")
+    x0 = np.array([0.3, -0.2, 0.05, 0.1, 0.0, -0.02])
+    tgt = np.array([0.5, 0.4, 0.07])
+    _, info = env.reset(seed=0, options={"state": x0, "target": tgt, "I_C3": 0.123})
+    np.testing.assert_array_equal(env.unwrapped.state, x0)
+    np.testing.assert_array_equal(env.unwrapped.target, tgt)
+    assert env.unwrapped.params.I_C3 == 0.123 == info["I_C3"]
+
+
+def test_effort_mode_applies_clipped_action_times_limits() -> None:
+    env = gym.make("PrismaticArm-v0", effort_limits=(2.0, 1.0, 3.0))
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([0.5, -3.0, 0.25], dtype=np.float32))
+    np.testing.assert_array_equal(info["efforts"], [1.0, -1.0, 0.75])
+
+
+def _baseline_loop(params: ArmParams, law: str, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """States and end-of-step efforts of the continuous-time baseline, straight on the kernel."""
+    P = params.packed()
+    C = pack_law(law)  # type: ignore[arg-type]  # law is "paper" or "exact"
+    x = np.array([*PAPER_START, 0.0, 0.0, 0.0])
+    mode = float(dynamics.initial_mode(params, 0.0))
+    out = np.zeros(integrate.N_OUT)
+    xs = np.empty((n, 6))
+    efforts = np.empty((n, 3))
+    for k in range(n):
+        mode, status = integrate.step(P, C, x, mode, np.zeros(3), 0.01, 1, out)
+        assert status == dynamics.STATUS_OK
+        xs[k] = x
+        efforts[k] = out[integrate.O_M01 : integrate.O_F23 + 1]
+    return xs, efforts
+
+
+@pytest.mark.parametrize("controller", ["exact", "paper"])
+@pytest.mark.parametrize("vid", [v for v in IDS if "Random" not in v])
+def test_zero_residual_reproduces_the_continuous_baseline_bitwise(
+    vid: str, controller: str
+) -> None:
+    n = 600
+    env = gym.make(vid, action_mode="residual", controller=controller)
+    env.reset(seed=0)
+    xs, efforts = _baseline_loop(env.unwrapped.params, controller, n)
+    for k in range(n):
+        _, _, _, _, info = env.step(ZERO)
+        np.testing.assert_array_equal(env.unwrapped.state, xs[k])
+        np.testing.assert_array_equal(info["efforts"], efforts[k])
+
+
+def test_table1_cross_check_through_episode_metrics() -> None:
+    # The paper's setting: its kinematic reading, friction and controller, continuous-time law.
+    env = gym.make(
+        "PrismaticArm-IC3-0.05-v0",
+        kinematics="paper",
+        friction="paper",
+        controller="paper",
+        action_mode="residual",
+    )
+    env.reset(seed=0)
+    truncated = False
+    while not truncated:
+        _, _, terminated, truncated, info = env.step(ZERO)
+        assert not terminated
+    m = info["episode_metrics"]
+    assert m["overshoot"][1] == pytest.approx(0.0207, abs=1e-4)  # Table 1: e2max = 0.02
+    assert m["settling_time"][1] == pytest.approx(7.42, abs=1e-9)  # Table 1: ts2 = 7.42 s
+
+
+def test_default_effort_limits_contain_every_baseline() -> None:
+    limits = np.array(task.DEFAULT_EFFORT_LIMITS)
+    ic3s = sorted(
+        {float(v.kwargs["I_C3"]) for v in VARIANTS if "Random" not in v.id} | set(RANDOM_I_C3_RANGE)
+    )
+    worst = np.zeros(3)
+    models: tuple[tuple[Any, Any], ...] = (("paper", "paper"), ("chain", "coulomb"))
+    laws: tuple[Any, ...] = ("paper", "exact")
+    for kinematics, friction in models:
+        for law in laws:
+            for ic3 in ic3s:
+                p = ArmParams(I_C3=ic3, kinematics=kinematics, friction=friction)
+                d0 = dynamics.forward_dynamics(
+                    p, PAPER_START, (0.0, 0.0, 0.0), mode=0, control=pack_law(law)
+                )
+                _, efforts = _baseline_loop(p, law, MAX_EPISODE_STEPS)
+                worst = np.maximum(worst, np.abs(np.vstack([efforts, d0.efforts])).max(axis=0))
+    assert np.all(worst <= limits), worst
+    # The documented margin: the limits are about twice the worst baseline effort.
+    assert np.all(worst >= 0.4 * limits), worst
+
+
+def test_batch_rows_equal_single_rows() -> None:
+    """The task functions are batch-first: three rows in one call equal three one-row calls."""
+    envs = [gym.make(v, start="random", target="random").unwrapped for v in IDS[1:4]]
+    for i, e in enumerate(envs):
+        e.reset(seed=i)
+    P = np.vstack([e._P for e in envs])
+    C = np.vstack([e._C for e in envs])
+    X = np.vstack([e._X for e in envs])
+    S = np.vstack([e._S for e in envs])
+    A = _actions(3, 0).astype(np.float64)
+    Y = np.zeros((3, task.N_Y))
+    obs = np.empty((3, task.OBS_DIM), dtype=np.float32)
+    assert task.step_batch(P, C, X, S, A, Y, obs, envs[0]._cfg) == -1
+    for i, e in enumerate(envs):
+        o, r, *_ = e.step(A[i])
+        np.testing.assert_array_equal(obs[i], o)
+        np.testing.assert_array_equal(X[i], e._X[0])
+        np.testing.assert_array_equal(S[i], e._S[0])
+        assert Y[i, task.Y_REWARD] == r
+    A[1, 2] = math.nan
+    assert task.step_batch(P, C, X, S, A, Y, obs, envs[0]._cfg) == 1
+
+
+# ---- Property test ----
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    vid=st.sampled_from(IDS),
+    action_mode=st.sampled_from(["effort", "residual"]),
+    randomize=st.booleans(),
+    seed=st.integers(0, 2**31 - 1),
+    actions=st.lists(
+        st.lists(st.floats(-1e6, 1e6, allow_nan=False, width=32), min_size=3, max_size=3),
+        min_size=1,
+        max_size=40,
+    ),
+)
+def test_random_actions_never_give_non_finite_observations(
+    vid: str, action_mode: str, randomize: bool, seed: int, actions: list[list[float]]
+) -> None:
+    kw = {"start": "random", "target": "random"} if randomize else {}
+    env = gym.make(vid, action_mode=action_mode, **kw)
+    obs, _ = env.reset(seed=seed)
+    space = env.observation_space
+    for a in actions:
+        obs, reward, terminated, truncated, info = env.step(np.array(a, dtype=np.float32))
+        assert np.all(np.isfinite(obs)) and obs in space
+        assert math.isfinite(reward)
+        assert np.all(np.isfinite(info["errors"])) and np.all(np.isfinite(info["efforts"]))
+        if terminated or truncated:
+            obs, _ = env.reset()
+            assert obs in space
+
+
+# ---- Worker processes ----
+
+
+def test_make_inside_a_fresh_subprocvecenv_worker() -> None:
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    # "spawn": a fresh interpreter that has not imported prismatic_arm; the module prefix does.
+    venv = make_vec_env(
+        "prismatic_arm:PrismaticArm-RandomIC3-v0",
+        n_envs=1,
+        seed=0,
+        vec_env_cls=SubprocVecEnv,
+        vec_env_kwargs={"start_method": "spawn"},
+    )
+    try:
+        obs = venv.reset()
+        assert obs.shape == (1, task.OBS_DIM)
+        for _ in range(5):
+            obs, rewards, dones, infos = venv.step(np.zeros((1, 3), dtype=np.float32))
+        assert np.all(np.isfinite(obs)) and "N" in infos[0]
+    finally:
+        venv.close()
+
+
+def test_plain_id_in_spawned_workers_of_a_training_script(tmp_path: Path) -> None:
+    """A script that imports prismatic_arm: its spawn workers re-import it, so plain ids work."""
+    script = tmp_path / "train.py"
+    script.write_text(
+        "import numpy as np\n"
+        "import prismatic_arm  # noqa: F401\n"
+        "from stable_baselines3.common.env_util import make_vec_env\n"
+        "from stable_baselines3.common.vec_env import SubprocVecEnv\n"
+        "if __name__ == '__main__':\n"
+        "    venv = make_vec_env('PrismaticArm-v0', n_envs=1, vec_env_cls=SubprocVecEnv,\n"
+        "                        vec_env_kwargs={'start_method': 'spawn'})\n"
+        "    venv.reset()\n"
+        "    obs, *_ = venv.step(np.zeros((1, 3), dtype=np.float32))\n"
+        "    venv.close()\n"
+        "    print('ok', obs.shape)\n",
+        encoding="utf-8",
+    )
+    proc = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, timeout=180, cwd=tmp_path
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "ok (1, 11)" in proc.stdout
