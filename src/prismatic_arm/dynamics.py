@@ -53,7 +53,7 @@ through its status instead of picking one.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numba as nb
 import numpy as np
@@ -106,8 +106,9 @@ STATUS_NAMES = {
 # only a couple); p is then reported as NaN together with p_defined = False.
 N_EPS = 1e-12
 
-_jit = nb.njit(cache=True, fastmath=False, error_model="numpy")
-_jit_inline = nb.njit(cache=True, fastmath=False, error_model="numpy", inline="always")
+# Typed as Any: the compiled functions take scalars numba infers, not what mypy could check.
+_jit: Any = nb.njit(cache=True, fastmath=False, error_model="numpy")
+_jit_inline: Any = nb.njit(cache=True, fastmath=False, error_model="numpy", inline="always")
 
 
 @_jit_inline

@@ -20,6 +20,7 @@ Python-level work per stage and no allocation in the inner loop.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numba as nb
 import numpy as np
@@ -36,7 +37,10 @@ from prismatic_arm.dynamics import (
 )
 from prismatic_arm.params import FRIC_COULOMB, P_FRIC, P_IC3, P_Q3MAX, P_Q3MIN
 
-_jit = nb.njit(cache=True, fastmath=False, error_model="numpy", _nrt=False)
+# No reference counting (_nrt=False): nothing here allocates, and the refcount traffic of passing
+# arrays between compiled functions cost as much as the arithmetic. Typed as Any for mypy.
+_njit: Any = nb.njit
+_jit: Any = _njit(cache=True, fastmath=False, error_model="numpy", _nrt=False)
 
 # Event location: stop when the bracket is below this fraction of the physics step.
 EVENT_TOL = 1e-12
@@ -245,8 +249,8 @@ def _step_batch_py(P, C, X, modes, U, dt, n_sub, out, status, want_out):  # type
         status[i] = st
 
 
-step_batch = nb.njit(cache=True, error_model="numpy", _nrt=False)(_step_batch_py)
-step_batch_parallel = nb.njit(cache=True, parallel=True, error_model="numpy")(_step_batch_py)
+step_batch = _njit(cache=True, error_model="numpy", _nrt=False)(_step_batch_py)
+step_batch_parallel = _njit(cache=True, parallel=True, error_model="numpy")(_step_batch_py)
 
 
 def step(

@@ -97,5 +97,5 @@ def simulate(
         if st != dynamics.STATUS_OK:
             break
         rows.append(np.array([x[1], x[2], x[4], x[5], out[integrate.O_N], out[integrate.O_P]]))
-    X = np.array(rows)
-    return np.arange(len(X)) * dt, X
+    X = np.array(rows, dtype=np.float64)
+    return np.arange(len(X), dtype=np.float64) * dt, X
