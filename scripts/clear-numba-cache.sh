@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# numba's on-disk cache is keyed by each function's own source file: a kernel function compiled
-# into integrate.py keeps an inlined copy of dynamics.py's code. After editing dynamics.py or
-# params.py in a working copy, clear the cache so nothing stale is loaded.
+# Remove numba's on-disk caches of this package. Not needed for correctness: the cache directory
+# is named after a hash of the compiled sources (src/prismatic_arm/_jit.py), so an edit starts a
+# fresh one. This only reclaims the space of old ones.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 find src -path '*__pycache__*' \( -name '*.nbi' -o -name '*.nbc' \) -delete
+find src -path '*__pycache__*' -type d -name 'prismatic_arm-*' -prune -exec rm -rf {} +

@@ -55,10 +55,10 @@ from __future__ import annotations
 import math
 from typing import Any, NamedTuple
 
-import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from prismatic_arm._jit import jit
 from prismatic_arm.params import (
     FRIC_COULOMB,
     FRIC_PAPER,
@@ -81,8 +81,8 @@ from prismatic_arm.params import (
 
 # ---- In-the-loop control laws (see controllers.py for the policies built on them) ----
 LAW_NONE, LAW_PAPER, LAW_EXACT = 0, 1, 2
-C_LAW, C_C1, C_C2, C_C3, C_C4, C_C5, C_C6, C_Q1F, C_Q2F, C_Q3F = range(10)
-N_CONTROL = 10
+C_LAW, C_C1, C_C2, C_C3, C_C4, C_C5, C_C6, C_Q1F, C_Q2F, C_Q3F, C_DEADBAND = range(11)
+N_CONTROL = 11
 
 # ---- Status codes returned by the kernel ----
 STATUS_OK = 0
@@ -107,8 +107,8 @@ STATUS_NAMES = {
 N_EPS = 1e-12
 
 # Typed as Any: the compiled functions take scalars numba infers, not what mypy could check.
-_jit: Any = nb.njit(cache=True, fastmath=False, error_model="numpy")
-_jit_inline: Any = nb.njit(cache=True, fastmath=False, error_model="numpy", inline="always")
+_jit: Any = jit(fastmath=False)
+_jit_inline: Any = jit(fastmath=False, inline="always")
 
 
 @_jit_inline
@@ -173,7 +173,9 @@ def _law(P, C, q1, q2, q3, v1, v2, v3, mode, g1, g2, g3):  # type: ignore[no-unt
     LAW_PAPER is eq. 19 with the targets q_if (the printed q_i0 is a typo) and its printed gravity
     and friction terms. LAW_EXACT uses the same PD terms, the model's exact gravity g(q), exact
     compensation of the model's friction while sliding, and under stiction a break-away term
-    mu_s |N| sign(PD force) that makes the PD force alone decide whether the slider moves.
+    mu_s |N| sign(PD force) that makes the PD force alone decide whether the slider moves, except
+    within the dead band |q3 - q3f| <= C_DEADBAND (m), where a stuck slider is left stuck: without
+    it a slider stuck next to its target is kicked free, re-sticks, and chatters without end.
     """
     law = C[C_LAW]
     if law == LAW_NONE:
@@ -200,7 +202,8 @@ def _law(P, C, q1, q2, q3, v1, v2, v3, mode, g1, g2, g3):  # type: ignore[no-unt
         if mode != 0:
             c_abs = mu * mode
         else:
-            c_abs = P[P_MUS] * _sign(pd3)
+            if abs(q3 - C[C_Q3F]) > C[C_DEADBAND]:
+                c_abs = P[P_MUS] * _sign(pd3)
     return pd1 + g1 + g2, pd2 + g2, pd3 + g3, c_lin, c_abs
 
 

@@ -8,6 +8,8 @@ transition, observation, reward and termination are the compiled batch functions
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any, SupportsFloat
 
 import gymnasium
@@ -16,7 +18,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from prismatic_arm import metrics, task
-from prismatic_arm.controllers import pack_law
+from prismatic_arm.controllers import PDGains, pack_law
 from prismatic_arm.dynamics import (
     C_Q1F,
     C_Q3F,
@@ -71,6 +73,172 @@ def _choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
     if not isinstance(value, str) or value not in allowed:
         raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
     return value
+
+
+def check_i_c3_option(value: Any) -> float:
+    """``options["I_C3"]`` of ``reset``, validated: a finite number >= 0 kg·m²."""
+    return _real("options['I_C3']", value, "kg·m²", low=0.0, strict=False)
+
+
+def check_state_option(
+    name: str, value: Any, n: int, q3_min: float, q3_max: float
+) -> NDArray[np.float64]:
+    """``options[name]`` of ``reset`` ("state": n = 6, "target": n = 3), validated: n finite
+    numbers whose third (q3, m) lies in the travel [q3_min, q3_max]."""
+    try:
+        v = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        v = np.full(n + 1, math.nan)  # reported below
+    if v.shape != (n,) or not np.all(np.isfinite(v)):
+        raise ValueError(f"options['{name}'] must be {n} finite numbers, got {value!r}")
+    q3 = v[2]
+    if not q3_min <= q3 <= q3_max:
+        raise ValueError(
+            f"options['{name}'][2] (q3) must lie in the travel [{q3_min}, {q3_max}] m, got {q3!r}"
+        )
+    return v
+
+
+def check_reset_options(
+    options: dict[str, Any] | None, q3_min: float, q3_max: float
+) -> dict[str, Any]:
+    """A validated copy of ``reset``'s options: only ``RESET_OPTIONS`` keys; "state" (6 finite
+    numbers), "target" (3) with q3 in the travel [q3_min, q3_max] m; "I_C3" >= 0 kg·m².
+    Raises ``ValueError`` naming the first invalid one."""
+    opts = {} if options is None else dict(options)
+    unknown = sorted(set(opts) - set(RESET_OPTIONS))
+    if unknown:
+        raise ValueError(f"unknown reset options {unknown}; valid: {RESET_OPTIONS}")
+    if "I_C3" in opts:
+        opts["I_C3"] = check_i_c3_option(opts["I_C3"])
+    for name, n in (("state", 6), ("target", 3)):
+        if name in opts:
+            opts[name] = check_state_option(name, opts[name], n, q3_min, q3_max)
+    return opts
+
+
+@dataclass(frozen=True, eq=False)
+class EnvSettings:
+    """The validated constructor arguments of the env, shared by :class:`PrismaticArmEnv` and
+    :class:`prismatic_arm.vector.PrismaticArmVectorEnv` (one validation for both).
+
+    Build it with :meth:`from_kwargs`, which raises ``ValueError`` naming the first invalid
+    argument. ``params.I_C3`` is the range's low end where ``I_C3_range`` is set.
+    """
+
+    params: ArmParams
+    I_C3_range: tuple[float, float] | None  # kg·m², drawn uniformly at every reset
+    action_mode: str
+    controller: str
+    gains: PDGains
+    effort_limits: NDArray[np.float64]  # (3,) N·m, N·m, N at action ±1
+    residual_scale: float
+    n_substeps: int
+    start: str
+    target: str
+    alive_bonus: float
+
+    @classmethod
+    def from_kwargs(
+        cls,
+        I_C3: float | tuple[float, float] = 0.0,
+        kinematics: str = "chain",
+        friction: str = "coulomb",
+        action_mode: str = "effort",
+        controller: str = "exact",
+        gains: PDGains | Mapping[str, float] | None = None,
+        effort_limits: tuple[float, float, float] = task.DEFAULT_EFFORT_LIMITS,
+        residual_scale: float = 1.0,
+        n_substeps: int = 1,
+        start: str = "paper",
+        target: str = "paper",
+        alive_bonus: float = task.ALIVE_BONUS,
+    ) -> EnvSettings:
+        """Validate the env's keyword arguments (see :class:`PrismaticArmEnv`)."""
+        action_mode = _choice("action_mode", action_mode, ACTION_MODES)
+        controller = _choice("controller", controller, CONTROLLERS)
+        if gains is None:
+            pd_gains = PDGains()
+        elif isinstance(gains, PDGains):
+            pd_gains = gains
+        elif isinstance(gains, Mapping):
+            try:
+                pd_gains = PDGains(**gains)  # validates each gain, naming it
+            except TypeError:
+                raise ValueError(
+                    f"gains must be a PDGains or a mapping of c1 .. c6, got {gains!r}"
+                ) from None
+        else:
+            raise ValueError(f"gains must be a PDGains or a mapping of c1 .. c6, got {gains!r}")
+        start = _choice("start", start, START_MODES)
+        target = _choice("target", target, START_MODES)
+        if (
+            isinstance(n_substeps, bool)
+            or not isinstance(n_substeps, (int, np.integer))
+            or (n_substeps < 1)
+        ):
+            raise ValueError(f"n_substeps must be an integer >= 1, got {n_substeps!r}")
+        limits = _positive_triple("effort_limits", effort_limits)
+        scale = _real("residual_scale", residual_scale, "1", low=0.0, strict=True)
+        bonus = _real("alive_bonus", alive_bonus, "reward units", low=0.0, strict=False)
+        I_C3_range: tuple[float, float] | None = None
+        if isinstance(I_C3, (tuple, list)):
+            if len(I_C3) != 2:
+                raise ValueError(f"I_C3 must be a number or a (low, high) pair, got {I_C3!r}")
+            lo = _real("I_C3", I_C3[0], "kg·m²", low=0.0, strict=False)
+            hi = _real("I_C3", I_C3[1], "kg·m²", low=0.0, strict=False)
+            if hi < lo:
+                raise ValueError(f"I_C3 range must have low <= high, got {I_C3!r}")
+            I_C3_range = (lo, hi)
+            I_C3 = lo
+        # ArmParams validates I_C3, kinematics and friction, naming them.
+        params = ArmParams(I_C3=I_C3, kinematics=kinematics, friction=friction)  # type: ignore[arg-type]
+        return cls(
+            params=params,
+            I_C3_range=I_C3_range,
+            action_mode=action_mode,
+            controller=controller,
+            gains=pd_gains,
+            effort_limits=limits,
+            residual_scale=scale,
+            n_substeps=int(n_substeps),
+            start=start,
+            target=target,
+            alive_bonus=bonus,
+        )
+
+    @property
+    def law(self) -> str:
+        """The in-the-loop law the kernel runs: the controller in residual mode, else "none"."""
+        return self.controller if self.action_mode == "residual" else "none"
+
+    def single_action_space(self) -> spaces.Box:
+        return spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+
+    def single_observation_space(self) -> spaces.Box:
+        low, high = task.observation_bounds(self.params.q3_min, self.params.q3_max)
+        return spaces.Box(low, high, dtype=np.float32)
+
+    def config(self) -> NDArray[np.float64]:
+        """The task's ``cfg`` vector (``task.make_config``) for these settings."""
+        low, high = task.observation_bounds(self.params.q3_min, self.params.q3_max)
+        residual = self.action_mode == "residual"
+        return task.make_config(
+            n_substeps=self.n_substeps,
+            effort_scale=self.effort_limits * (self.residual_scale if residual else 1.0),
+            alive_bonus=self.alive_bonus,
+            obs_low=low,
+            obs_high=high,
+        )
+
+    def reset_spec(self) -> NDArray[np.float64]:
+        """The task's reset spec (``task.make_reset_spec``): what a reset draws, and from where."""
+        return task.make_reset_spec(
+            I_C3=self.params.I_C3,
+            I_C3_range=self.I_C3_range,
+            start=self.start,
+            target=self.target,
+        )
 
 
 class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
@@ -202,6 +370,8 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     * `action_mode`: `"effort"` (default) or `"residual"`.
     * `controller`: the in-the-loop law of residual mode, `"exact"` (default; exact gravity and
       friction compensation with break-away) or `"paper"` (eq. 19 as printed).
+    * `gains`: the in-the-loop law's gains, a `prismatic_arm.controllers.PDGains` (or a mapping of
+      its fields `c1` .. `c6`); default the paper's c1 = c2 = c3 = c4 = 0.1, c5 = c6 = 1.
     * `effort_limits`: `(M01_max N·m, M12_max N·m, F23_max N)`, default `(4.0, 1.5, 5.0)`.
     * `residual_scale`: factor on the residual's range (default 1.0).
     * `n_substeps`: RK4 physics steps per control step (default 1: the baseline is accurate to
@@ -230,6 +400,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         friction: str = "coulomb",
         action_mode: str = "effort",
         controller: str = "exact",
+        gains: PDGains | Mapping[str, float] | None = None,
         effort_limits: tuple[float, float, float] = task.DEFAULT_EFFORT_LIMITS,
         residual_scale: float = 1.0,
         n_substeps: int = 1,
@@ -238,58 +409,51 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         alive_bonus: float = task.ALIVE_BONUS,
         render_mode: str | None = None,
     ) -> None:
-        self.action_mode = _choice("action_mode", action_mode, ACTION_MODES)
-        self.controller = _choice("controller", controller, CONTROLLERS)
-        self.start = _choice("start", start, START_MODES)
-        self.target_mode = _choice("target", target, START_MODES)
+        settings = EnvSettings.from_kwargs(
+            I_C3=I_C3,
+            kinematics=kinematics,
+            friction=friction,
+            action_mode=action_mode,
+            controller=controller,
+            gains=gains,
+            effort_limits=effort_limits,
+            residual_scale=residual_scale,
+            n_substeps=n_substeps,
+            start=start,
+            target=target,
+            alive_bonus=alive_bonus,
+        )
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be None or one of {tuple(self.metadata['render_modes'])}, "
                 f"got {render_mode!r}"
             )
+        self.settings = settings
         self.render_mode = render_mode
-        if (
-            isinstance(n_substeps, bool)
-            or not isinstance(n_substeps, (int, np.integer))
-            or (n_substeps < 1)
-        ):
-            raise ValueError(f"n_substeps must be an integer >= 1, got {n_substeps!r}")
-        self.n_substeps = int(n_substeps)
-        self.effort_limits = _positive_triple("effort_limits", effort_limits)
-        self.residual_scale = _real("residual_scale", residual_scale, "1", low=0.0, strict=True)
-        self.alive_bonus = _real("alive_bonus", alive_bonus, "reward units", low=0.0, strict=False)
-        self._I_C3_range: tuple[float, float] | None = None
-        if isinstance(I_C3, (tuple, list)):
-            if len(I_C3) != 2:
-                raise ValueError(f"I_C3 must be a number or a (low, high) pair, got {I_C3!r}")
-            lo = _real("I_C3", I_C3[0], "kg·m²", low=0.0, strict=False)
-            hi = _real("I_C3", I_C3[1], "kg·m²", low=0.0, strict=False)
-            if hi < lo:
-                raise ValueError(f"I_C3 range must have low <= high, got {I_C3!r}")
-            self._I_C3_range = (lo, hi)
-            I_C3 = lo
-        # ArmParams validates I_C3, kinematics and friction, naming them.
-        self.params = ArmParams(I_C3=I_C3, kinematics=kinematics, friction=friction)  # type: ignore[arg-type]
+        self.action_mode = settings.action_mode
+        self.controller = settings.controller
+        self.gains = settings.gains
+        self.start = settings.start
+        self.target_mode = settings.target
+        self.n_substeps = settings.n_substeps
+        self.effort_limits = settings.effort_limits
+        self.residual_scale = settings.residual_scale
+        self.alive_bonus = settings.alive_bonus
+        self._I_C3_range = settings.I_C3_range
+        self.params = settings.params
         self._params0 = self.params
         self.dt = task.DT
 
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
-        low, high = task.observation_bounds(self.params.q3_min, self.params.q3_max)
-        self.observation_space = spaces.Box(low, high, dtype=np.float32)
-
-        scale = self.effort_limits * (self.residual_scale if action_mode == "residual" else 1.0)
-        self._cfg = task.make_config(
-            n_substeps=self.n_substeps,
-            effort_scale=scale,
-            alive_bonus=self.alive_bonus,
-            obs_low=low,
-            obs_high=high,
-        )
-        self._law = self.controller if action_mode == "residual" else "none"
+        self.action_space = settings.single_action_space()
+        self.observation_space = settings.single_observation_space()
+        self._cfg = settings.config()
+        self._R = settings.reset_spec()
+        self._law = settings.law
         self._P = self.params.packed().reshape(1, N_PARAMS)
-        x0, tgt = task.initial_conditions(np.random.default_rng(0), "paper", "paper")
+        x0 = self._R[task.R_X0 : task.R_X0 + 6].copy()
+        tgt = self._R[task.R_TGT : task.R_TGT + 3].copy()
         # The law's row; reset only rewrites its target entries.
-        self._C = pack_law(self._law, target=tgt).reshape(1, N_CONTROL)  # type: ignore[arg-type]
+        self._C = pack_law(self._law, self.gains, target=tgt).reshape(1, N_CONTROL)  # type: ignore[arg-type]
         self._X = x0.reshape(1, 6)
         self._S = np.zeros((1, task.N_MEM))
         self._Y = np.zeros((1, task.N_Y))
@@ -318,28 +482,10 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         # Validate the options before anything (the generator included) changes.
-        opts = {} if options is None else dict(options)
-        unknown = sorted(set(opts) - set(RESET_OPTIONS))
-        if unknown:
-            raise ValueError(f"unknown reset options {unknown}; valid: {RESET_OPTIONS}")
-        if "I_C3" in opts:
-            opts["I_C3"] = _real("options['I_C3']", opts["I_C3"], "kg·m²", low=0.0, strict=False)
-        for name, n in (("state", 6), ("target", 3)):
-            if name in opts:
-                opts[name] = self._check_vector(name, opts[name], n)
+        opts = check_reset_options(options, self.params.q3_min, self.params.q3_max)
         super().reset(seed=seed)
-        rng = self.np_random
-        if "I_C3" in opts:
-            I_C3 = opts["I_C3"]
-        elif self._I_C3_range is not None:
-            I_C3 = float(rng.uniform(*self._I_C3_range))
-        else:
-            I_C3 = self._params0.I_C3
-        x0, tgt = task.initial_conditions(
-            rng,
-            "paper" if "state" in opts else self.start,
-            "paper" if "target" in opts else self.target_mode,
-        )
+        I_C3, x0, tgt = task.draw_initial(self.np_random, self._R, task.reset_how(self._R, opts))
+        I_C3 = opts.get("I_C3", I_C3)
         x0 = opts.get("state", x0)
         tgt = opts.get("target", tgt)
         if I_C3 != self.params.I_C3:
@@ -464,21 +610,6 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         y[O_FRICTION], y[O_STUCK] = d.friction_force, float(d.stuck)
         y[O_M01 : O_F23 + 1] = d.efforts
         self._outputs_stale = False
-
-    def _check_vector(self, name: str, value: Any, n: int) -> NDArray[np.float64]:
-        try:
-            v = np.array(value, dtype=np.float64)
-        except (TypeError, ValueError):
-            v = np.full(n + 1, math.nan)  # reported below
-        if v.shape != (n,) or not np.all(np.isfinite(v)):
-            raise ValueError(f"options['{name}'] must be {n} finite numbers, got {value!r}")
-        q3 = v[2]
-        if not self.params.q3_min <= q3 <= self.params.q3_max:
-            raise ValueError(
-                f"options['{name}'][2] (q3) must lie in the travel [{self.params.q3_min}, "
-                f"{self.params.q3_max}] m, got {q3!r}"
-            )
-        return v
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()

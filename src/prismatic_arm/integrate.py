@@ -26,6 +26,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from prismatic_arm._jit import jit
 from prismatic_arm.dynamics import (
     N_EPS,
     STATUS_EVENT_LIMIT,
@@ -39,8 +40,7 @@ from prismatic_arm.params import FRIC_COULOMB, P_FRIC, P_IC3, P_Q3MAX, P_Q3MIN
 
 # No reference counting (_nrt=False): nothing here allocates, and the refcount traffic of passing
 # arrays between compiled functions cost as much as the arithmetic. Typed as Any for mypy.
-_njit: Any = nb.njit
-_jit: Any = _njit(cache=True, fastmath=False, error_model="numpy", _nrt=False)
+_jit: Any = jit(fastmath=False, _nrt=False)
 
 # Event location: stop when the bracket is below this fraction of the physics step.
 EVENT_TOL = 1e-12
@@ -194,7 +194,8 @@ def control_step(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: ignore[no
 
     On a physics failure (Painlevé case, singular system, non-finite state, stick/slip chatter
     beyond MAX_EVENTS in one physics step) the state and mode are restored to their values
-    before the call and the status says why. Out of travel is checked at the end of the period.
+    before the call, the status says why, and out holds NaN (p_defined 0, stuck as at the start).
+    Out of travel is checked at the end of the period.
     """
     s0, s1, s2, s3, s4, s5 = x[0], x[1], x[2], x[3], x[4], x[5]
     mode0 = mode
@@ -211,6 +212,12 @@ def control_step(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: ignore[no
             finite = False
     if status >= STATUS_PAINLEVE_NONE or not finite:
         x[0], x[1], x[2], x[3], x[4], x[5] = s0, s1, s2, s3, s4, s5
+        if want_out:
+            # The step was undone: no outputs of its end; stuck as at its (restored) start.
+            for j in range(N_OUT):
+                out[j] = math.nan
+            out[O_P_DEFINED] = 0.0
+            out[O_STUCK] = 1.0 if (P[P_FRIC] == FRIC_COULOMB and mode0 == 0) else 0.0
         if finite:
             return mode0, status
         return mode0, STATUS_NONFINITE
@@ -249,8 +256,8 @@ def _step_batch_py(P, C, X, modes, U, dt, n_sub, out, status, want_out):  # type
         status[i] = st
 
 
-step_batch = _njit(cache=True, error_model="numpy", _nrt=False)(_step_batch_py)
-step_batch_parallel = _njit(cache=True, parallel=True, error_model="numpy")(_step_batch_py)
+step_batch = jit(_nrt=False)(_step_batch_py)
+step_batch_parallel = jit(parallel=True)(_step_batch_py)
 
 
 def step(

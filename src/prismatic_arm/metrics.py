@@ -24,9 +24,10 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from prismatic_arm._jit import jit
 
 #: The paper's settling band e_i0 = 1e-3 for every coordinate: rad, rad, m.
 SETTLING_BAND: tuple[float, float, float] = (1e-3, 1e-3, 1e-3)
@@ -38,7 +39,7 @@ ACC_LAST = 6  # (3) index of the last sample outside the band, -1 if none yet
 ACC_COUNT = 9  # number of samples folded so far
 N_ACC = 10
 
-_jit = nb.njit(cache=True, fastmath=False, error_model="numpy")
+_jit = jit(fastmath=False)
 
 
 @_jit

@@ -43,15 +43,18 @@ which the episode goes on is worth more than ending it: leaving the travel never
 from __future__ import annotations
 
 import math
+from collections.abc import Collection
+from typing import Any
 
-import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from prismatic_arm._jit import jit
 from prismatic_arm.controllers import PAPER_START, PAPER_TARGET
-from prismatic_arm.dynamics import C_Q1F, C_Q2F, C_Q3F, STATUS_OK
+from prismatic_arm.dynamics import C_Q1F, C_Q2F, C_Q3F, N_CONTROL, STATUS_OK
 from prismatic_arm.integrate import N_OUT, control_step
 from prismatic_arm.metrics import N_ACC, SETTLING_BAND, accumulate_row
+from prismatic_arm.params import N_PARAMS, P_IC3
 
 # ---- Task constants ----
 
@@ -127,9 +130,28 @@ CFG_OBS_LO = 13  # (OBS_DIM)
 CFG_OBS_HI = CFG_OBS_LO + OBS_DIM  # (OBS_DIM)
 N_CFG = CFG_OBS_HI + OBS_DIM
 
+# R: reset spec, what a reset draws and from where (make_reset_spec). The R_HOW_* entries and a
+# reset's ``how`` codes say, for I_C3, the start state and the target, whether the reset draws
+# it, writes the spec's fixed value, or keeps what the caller set (a reset option).
+HOW_KEEP, HOW_FIXED, HOW_DRAW = 0.0, 1.0, 2.0
+R_HOW_IC3, R_HOW_START, R_HOW_TARGET = 0, 1, 2
+R_IC3 = 3  # fixed I_C3, kg·m²
+R_IC3_LO, R_IC3_HI = 4, 5  # range of a drawn I_C3, kg·m²
+R_X0 = 6  # (6) fixed start state
+R_TGT = R_X0 + 6  # (3) fixed target
+R_START_LO = R_TGT + 3  # (3) range of a drawn start (q1, q2, q3), at rest
+R_START_HI = R_START_LO + 3
+R_TARGET_LO = R_START_HI + 3  # (3) range of a drawn target
+R_TARGET_HI = R_TARGET_LO + 3
+N_RSPEC = R_TARGET_HI + 3
+
 _TWO_PI = 2.0 * math.pi
 
-_jit = nb.njit(cache=True, fastmath=False, error_model="numpy")
+# No reference counting (_nrt=False), as in integrate.py: the row functions only index and slice
+# arrays they are given, and the refcount traffic of those slices cost as much as the task's own
+# arithmetic. Functions that allocate use _jit_alloc. Typed as Any for mypy.
+_jit: Any = jit(fastmath=False, _nrt=False)
+_jit_alloc: Any = jit(fastmath=False)
 
 
 # ---- Python-level constructors ----
@@ -185,6 +207,67 @@ def make_config(
     return cfg
 
 
+def make_reset_spec(
+    *,
+    I_C3: float,
+    I_C3_range: tuple[float, float] | None,
+    start: str,
+    target: str,
+) -> NDArray[np.float64]:
+    """The reset spec ``R`` (N_RSPEC,) read by :func:`draw_initial_row`.
+
+    ``I_C3`` [kg·m²] is used where ``I_C3_range`` (low, high) is None, else I_C3 is drawn from
+    it; ``start`` / ``target`` in {"paper", "random"}: the paper's values, or uniform in
+    ``START_RANGE`` (at rest) / ``TARGET_RANGE``.
+    """
+    R = np.zeros(N_RSPEC)
+    R[R_HOW_IC3] = HOW_FIXED if I_C3_range is None else HOW_DRAW
+    R[R_HOW_START] = HOW_DRAW if start == "random" else HOW_FIXED
+    R[R_HOW_TARGET] = HOW_DRAW if target == "random" else HOW_FIXED
+    R[R_IC3] = I_C3
+    if I_C3_range is not None:
+        R[R_IC3_LO], R[R_IC3_HI] = I_C3_range
+    R[R_X0 : R_X0 + 3] = PAPER_START
+    R[R_TGT : R_TGT + 3] = PAPER_TARGET
+    R[R_START_LO : R_START_LO + 3], R[R_START_HI : R_START_HI + 3] = np.array(START_RANGE).T
+    R[R_TARGET_LO : R_TARGET_LO + 3], R[R_TARGET_HI : R_TARGET_HI + 3] = np.array(TARGET_RANGE).T
+    return R
+
+
+def reset_how(R: NDArray[np.float64], options: Collection[str] = ()) -> NDArray[np.float64]:
+    """The (3,) ``how`` codes of one reset for (I_C3, start, target): the spec's, except
+    ``HOW_KEEP`` for what ``options`` ("I_C3", "state", "target") set."""
+    how = R[R_HOW_IC3 : R_HOW_TARGET + 1].copy()
+    for j, name in enumerate(("I_C3", "state", "target")):
+        if name in options:
+            how[j] = HOW_KEEP
+    return how
+
+
+def draw_count(how: NDArray[np.float64]) -> int:
+    """Number of uniform draws a reset with these ``how`` codes consumes (I_C3: 1, start: 3,
+    target: 3, each where drawn)."""
+    return int(how[0] == HOW_DRAW) + 3 * int(how[1] == HOW_DRAW) + 3 * int(how[2] == HOW_DRAW)
+
+
+def draw_initial(
+    rng: np.random.Generator, R: NDArray[np.float64], how: NDArray[np.float64]
+) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
+    """(I_C3 kg·m², x0 (6,), target (3,)) of one reset, drawn from ``rng`` as ``how`` says.
+
+    Entries with ``HOW_KEEP`` come back as NaN (the caller sets them). The draws are
+    ``rng.random(k)`` mapped to ``low + (high - low) u``, bit for bit what ``rng.uniform`` gives,
+    in the order I_C3, start, target; only what is random is drawn.
+    """
+    k = draw_count(how)
+    u = rng.random(k) if k else np.empty(0)
+    p = np.full(N_PARAMS, math.nan)
+    c = np.full(N_CONTROL, math.nan)
+    x = np.full(6, math.nan)
+    draw_initial_row(R, how, u, p, c, x)
+    return float(p[P_IC3]), x, c[C_Q1F : C_Q3F + 1].copy()
+
+
 def initial_conditions(
     rng: np.random.Generator, start: str, target: str
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -194,21 +277,48 @@ def initial_conditions(
     "random": uniform in ``START_RANGE`` (at rest) and ``TARGET_RANGE``. The generator is drawn
     from only for what is random, start first, so the paper's scenario consumes no randomness.
     """
-    x0 = np.zeros(6)
-    if start == "random":
-        lo, hi = np.array(START_RANGE).T
-        x0[:3] = rng.uniform(lo, hi)
-    else:
-        x0[:3] = PAPER_START
-    if target == "random":
-        lo, hi = np.array(TARGET_RANGE).T
-        tgt = rng.uniform(lo, hi)
-    else:
-        tgt = np.array(PAPER_TARGET, dtype=np.float64)
+    R = make_reset_spec(I_C3=0.0, I_C3_range=None, start=start, target=target)
+    _, x0, tgt = draw_initial(rng, R, reset_how(R, ("I_C3",)))
     return x0, tgt
 
 
 # ---- Compiled row functions (the single definitions) ----
+
+
+@_jit
+def draw_initial_row(R, how, u, p, c, x):  # type: ignore[no-untyped-def]
+    """Initial conditions of one row into p (N_PARAMS,), c (N_CONTROL,) and x (6,).
+
+    ``how`` (3,) codes for (I_C3, start, target): ``HOW_DRAW`` maps the next uniforms of ``u``
+    to ``low + (high - low) u`` (numpy's ``uniform``), ``HOW_FIXED`` writes the spec's value,
+    ``HOW_KEEP`` leaves what is there. Draws are consumed in the order I_C3, start, target;
+    returns how many were.
+    """
+    j = 0
+    if how[0] == HOW_DRAW:
+        lo = R[R_IC3_LO]
+        p[P_IC3] = lo + (R[R_IC3_HI] - lo) * u[j]
+        j += 1
+    elif how[0] == HOW_FIXED:
+        p[P_IC3] = R[R_IC3]
+    if how[1] == HOW_DRAW:
+        for m in range(3):
+            lo = R[R_START_LO + m]
+            x[m] = lo + (R[R_START_HI + m] - lo) * u[j]
+            x[3 + m] = 0.0
+            j += 1
+    elif how[1] == HOW_FIXED:
+        for m in range(6):
+            x[m] = R[R_X0 + m]
+    if how[2] == HOW_DRAW:
+        for m in range(3):
+            lo = R[R_TARGET_LO + m]
+            c[C_Q1F + m] = lo + (R[R_TARGET_HI + m] - lo) * u[j]
+            j += 1
+    elif how[2] == HOW_FIXED:
+        for m in range(3):
+            c[C_Q1F + m] = R[R_TGT + m]
+    return j
 
 
 @_jit
@@ -285,7 +395,8 @@ def terminal(status):  # type: ignore[no-untyped-def]
 
 
 @_jit
-def _step_row(p, c, x, s, a, y, ob, cfg):  # type: ignore[no-untyped-def]
+def step_row(p, c, x, s, a, y, ob, cfg):  # type: ignore[no-untyped-def]
+    """One control period of one row (the transition of :func:`step_batch`); a (3,) finite."""
     a1 = _clip(a[0], -1.0, 1.0)
     a2 = _clip(a[1], -1.0, 1.0)
     a3 = _clip(a[2], -1.0, 1.0)
@@ -325,28 +436,31 @@ def step_batch(P, C, X, S, A, Y, obs, cfg):  # type: ignore[no-untyped-def]
             if not math.isfinite(A[i, j]):
                 return i
     for i in range(n):
-        _step_row(P[i], C[i], X[i], S[i], A[i], Y[i], obs[i], cfg)
+        step_row(P[i], C[i], X[i], S[i], A[i], Y[i], obs[i], cfg)
     return -1
 
 
 @_jit
-def reset_batch(C, X, S, Y, obs, cfg):  # type: ignore[no-untyped-def]
-    """Start an episode on every row from X and the targets in C.
-
-    Keeps the friction mode ``S[:, S_MODE]`` (the caller sets it), clears the rest of S, folds the
-    initial errors into the metric accumulator, writes them to ``Y[:, Y_ERR:]`` and the
-    observation to ``obs``.
-    """
-    for i in range(X.shape[0]):
-        for j in range(1, N_MEM):
-            S[i, j] = 0.0
-        e = Y[i, Y_ERR : Y_ERR + 3]
-        errors_row(X[i], C[i], e)
-        observation_row(X[i], e, cfg, obs[i])
-        accumulate_row(S[i, S_ACC:], e, cfg[CFG_BAND : CFG_BAND + 3])
+def reset_row(c, x, s, e, ob, cfg):  # type: ignore[no-untyped-def]
+    """Start an episode on one row from state x (6,) and the target in c: keeps the friction mode
+    ``s[S_MODE]`` (the caller sets it), clears the rest of s, writes the initial errors to e (3,)
+    and folds them into the metric accumulator, and writes the observation to ob."""
+    for j in range(1, N_MEM):
+        s[j] = 0.0
+    errors_row(x, c, e)
+    observation_row(x, e, cfg, ob)
+    accumulate_row(s[S_ACC:], e, cfg[CFG_BAND : CFG_BAND + 3])
 
 
 @_jit
+def reset_batch(C, X, S, Y, obs, cfg):  # type: ignore[no-untyped-def]
+    """Start an episode on every row from X and the targets in C (:func:`reset_row`); the initial
+    errors go to ``Y[:, Y_ERR:]``, the observation to ``obs``."""
+    for i in range(X.shape[0]):
+        reset_row(C[i], X[i], S[i], Y[i, Y_ERR : Y_ERR + 3], obs[i], cfg)
+
+
+@_jit_alloc
 def observation_batch(X, C, cfg, obs):  # type: ignore[no-untyped-def]
     """obs (n, OBS_DIM) float32 for states X (n, 6) and the targets in C."""
     e = np.empty(3)

@@ -1,0 +1,505 @@
+"""Speed of PrismaticArm against its peers, all measured in one run on one machine.
+
+    .venv/bin/python benchmarks/speed.py [--quick] [--out results]
+
+Writes ``<out>/speed.md`` and ``<out>/speed.csv`` and prints the tables:
+
+1. **One env**, through ``gymnasium.make`` (default wrappers) and unwrapped, in both action modes,
+   against ``Pendulum-v1``, ``Acrobot-v1`` and MuJoCo's ``Reacher-v5`` (the ``bench`` extra):
+   steps/s and ratios.
+2. **The vector env** at N = 1, 64, 1024, 4096, 16384 against ``SyncVectorEnv`` of the same env
+   and Gymnasium's native ``CartPole-v1`` vector env at the same N: env-steps/s and ratios, and
+   its scaling from 1 to 2 threads.
+3. **Where the time goes** in one vector step at N = 4096 (kernel alone, kernel with its
+   end-of-step outputs, the task's fused step, the whole env step), and **the kernel**: ns per
+   physics step per state, with its floating-point work and the machine's measured throughput
+   of that kind of work, so the figure can be read against what the machine can do.
+4. **Memory per env** of the vector env: its arrays / N, cross-checked by tracemalloc.
+
+Method: every case is warmed up (compilation, caches), then timed ``repeats`` times with the
+cases interleaved round-robin, so that the load of a shared machine falls on all of them alike;
+the tables give medians and ratios of medians. Actions are uniform random, pre-sampled (sampling
+is not timed); sub-envs reset when their episodes end (random efforts end an episode of this env
+in about 16 steps: the slider leaves its travel). Wall-clock time; one thread unless said.
+"""
+
+from __future__ import annotations
+
+import os
+
+# BLAS threads that spin after a call would steal the second core from the 2-thread cases.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import csv  # noqa: E402
+import math  # noqa: E402
+import platform  # noqa: E402
+import statistics  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+import tracemalloc  # noqa: E402
+from collections.abc import Callable  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Any  # noqa: E402
+
+import gymnasium as gym  # noqa: E402
+import numba  # noqa: E402
+import numpy as np  # noqa: E402
+
+import prismatic_arm  # noqa: E402, F401  (registers the ids)
+from prismatic_arm import integrate, task  # noqa: E402
+from prismatic_arm.controllers import PAPER_START, pack_law  # noqa: E402
+from prismatic_arm.params import ArmParams  # noqa: E402
+from prismatic_arm.vector import PrismaticArmVectorEnv, make_vec  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+ARM = "PrismaticArm-v0"
+VECTOR_NS = (1, 64, 1024, 4096, 16384)
+
+# Floating-point work, counted by hand from dynamics.py / integrate.py / task.py for the default
+# model (chain kinematics, Coulomb friction while sliding, no law in the loop): one right-hand
+# side (_model ~79 + _accel ~80 adds/multiplies, 4 of them divisions) and two sin/cos pairs;
+# one RK4 step = 4 right-hand sides + ~75 for the stage combinations; one env step adds the
+# end-of-step outputs (a fifth right-hand side), the observation (two sin/cos pairs, 11 clips),
+# the reward (3 log1p, ~20 flops) and the metrics (~15 compares).
+FLOPS_PER_RHS = 160
+DIVS_PER_RHS = 4
+SINCOS_PER_RHS = 2
+RK4_EXTRA_FLOPS = 75
+FLOPS_PER_RK4 = 4 * FLOPS_PER_RHS + RK4_EXTRA_FLOPS
+FLOPS_PER_ENV_STEP = FLOPS_PER_RK4 + FLOPS_PER_RHS + 20 + 15
+SINCOS_PER_ENV_STEP = 5 * SINCOS_PER_RHS + 2
+LOG1P_PER_ENV_STEP = 3
+
+
+# ---- Timing harness ----
+
+
+class Case:
+    """A named benchmark: ``run(k)`` does k units of work (env-steps = k * per)."""
+
+    def __init__(self, name: str, run: Callable[[int], None], per: int, budget: float) -> None:
+        self.name = name
+        self.run = run
+        self.per = per
+        self.budget = budget
+        self.k = 1
+        self.times: list[float] = []
+
+    def warm(self) -> None:
+        self.run(2)
+        t0 = time.perf_counter()
+        self.run(3)
+        est = max((time.perf_counter() - t0) / 3, 1e-7)
+        self.k = max(2, int(self.budget / est))
+
+    def time_once(self) -> None:
+        t0 = time.perf_counter()
+        self.run(self.k)
+        self.times.append((time.perf_counter() - t0) / (self.k * self.per))
+
+    @property
+    def sec_per_step(self) -> float:
+        return statistics.median(self.times)
+
+    @property
+    def rate(self) -> float:
+        return 1.0 / self.sec_per_step
+
+
+def measure(cases: list[Case], repeats: int) -> None:
+    for c in cases:
+        c.warm()
+    for _ in range(repeats):
+        for c in cases:
+            c.time_once()
+
+
+def single_case(name: str, env: gym.Env, steps: int, budget: float, seed: int = 0) -> Case:
+    env.action_space.seed(seed)
+    actions = [env.action_space.sample() for _ in range(steps)]
+    env.reset(seed=seed)
+    state = {"i": 0}
+
+    def run(k: int) -> None:
+        i = state["i"]
+        step = env.step
+        for _ in range(k):
+            _, _, terminated, truncated, _ = step(actions[i])
+            i = (i + 1) % steps
+            if terminated or truncated:
+                env.reset()
+        state["i"] = i
+
+    return Case(name, run, 1, budget)
+
+
+def vector_case(name: str, env: Any, n: int, budget: float, n_actions: int = 16) -> Case:
+    env.action_space.seed(0)
+    actions = [env.action_space.sample() for _ in range(n_actions)]
+    env.reset(seed=0)
+    state = {"i": 0}
+
+    def run(k: int) -> None:
+        i = state["i"]
+        step = env.step
+        for _ in range(k):
+            step(actions[i])
+            i = (i + 1) % n_actions
+        state["i"] = i
+
+    return Case(name, run, n, budget)
+
+
+# ---- Sections ----
+
+
+def single_env_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str]:
+    budget = 0.15 if quick else 0.5
+    peers = ["Pendulum-v1", "Acrobot-v1"]
+    try:
+        import mujoco  # noqa: F401
+
+        gym.make("Reacher-v5").close()
+        peers.append("Reacher-v5")
+    except Exception as exc:  # the bench extra is optional
+        print(f"Reacher-v5 skipped: {exc!r}", file=sys.stderr)
+    cases: list[Case] = []
+    for mode in ("effort", "residual"):
+        made = gym.make(ARM, action_mode=mode)
+        cases.append(single_case(f"{ARM} ({mode}), make", made, 20000, budget))
+        raw = gym.make(ARM, action_mode=mode).unwrapped
+        cases.append(single_case(f"{ARM} ({mode}), unwrapped", raw, 20000, budget))
+    for peer in peers:
+        cases.append(single_case(f"{peer}, make", gym.make(peer), 20000, budget))
+        cases.append(single_case(f"{peer}, unwrapped", gym.make(peer).unwrapped, 20000, budget))
+    measure(cases, repeats)
+    by = {c.name: c for c in cases}
+    rows = []
+    for c in cases:
+        wrap = c.name.rsplit(", ", 1)[1]
+        row = {"section": "single", "case": c.name, "steps_per_s": c.rate}
+        for peer in peers:
+            row[f"vs {peer}"] = c.rate / by[f"{peer}, {wrap}"].rate
+        rows.append(row)
+    head = "| env | steps/s | " + " | ".join(f"× {p} (same wrapping)" for p in peers) + " |"
+    lines = [head, "|" + "---|" * (2 + len(peers))]
+    for r in rows:
+        ratios = " | ".join(f"{r[f'vs {p}']:.2f}" for p in peers)
+        lines.append(f"| {r['case']} | {r['steps_per_s']:,.0f} | {ratios} |")
+    return rows, "\n".join(lines)
+
+
+def vector_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str, dict[str, Case]]:
+    budget = 0.1 if quick else 0.3
+    cases: list[Case] = []
+    for n in VECTOR_NS:
+        cases.append(vector_case(f"native N={n}", make_vec(ARM, n), n, budget))
+        cases.append(
+            vector_case(f"native 2 threads N={n}", make_vec(ARM, n, num_threads=2), n, budget)
+        )
+        sync = gym.make_vec(ARM, num_envs=n, vectorization_mode="sync")
+        cases.append(vector_case(f"SyncVectorEnv N={n}", sync, n, budget / 3))
+        cart = gym.make_vec("CartPole-v1", num_envs=n, vectorization_mode="vector_entry_point")
+        cases.append(vector_case(f"CartPole-v1 native N={n}", cart, n, budget))
+    measure(cases, repeats)
+    by = {c.name: c for c in cases}
+    rows = []
+    lines = [
+        "| N | native env-steps/s | ns / env-step | × SyncVectorEnv | × CartPole-v1 native "
+        "| 2 threads env-steps/s | 2 threads / 1 | SyncVectorEnv env-steps/s "
+        "| CartPole-v1 native env-steps/s |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for n in VECTOR_NS:
+        nat, two = by[f"native N={n}"], by[f"native 2 threads N={n}"]
+        syn, cart = by[f"SyncVectorEnv N={n}"], by[f"CartPole-v1 native N={n}"]
+        row = {
+            "section": "vector",
+            "case": f"N={n}",
+            "steps_per_s": nat.rate,
+            "ns_per_env_step": 1e9 * nat.sec_per_step,
+            "vs SyncVectorEnv": nat.rate / syn.rate,
+            "vs CartPole-v1 native": nat.rate / cart.rate,
+            "two_threads_steps_per_s": two.rate,
+            "two_over_one": two.rate / nat.rate,
+            "sync_steps_per_s": syn.rate,
+            "cartpole_steps_per_s": cart.rate,
+        }
+        rows.append(row)
+        lines.append(
+            f"| {n} | {nat.rate:,.0f} | {1e9 * nat.sec_per_step:.0f} | "
+            f"{row['vs SyncVectorEnv']:.1f} | {row['vs CartPole-v1 native']:.2f} | "
+            f"{two.rate:,.0f} | {row['two_over_one']:.2f} | {syn.rate:,.0f} | {cart.rate:,.0f} |"
+        )
+    return rows, "\n".join(lines), by
+
+
+def _kernel_inputs(n: int, law: str, friction: str, rng: np.random.Generator) -> dict[str, Any]:
+    p = ArmParams(I_C3=0.05, friction=friction)  # type: ignore[arg-type]
+    P = np.tile(p.packed(), (n, 1))
+    C = np.tile(pack_law(law), (n, 1))  # type: ignore[arg-type]
+    X = np.tile(np.array([*PAPER_START, 0.0, 0.0, 0.0]), (n, 1))
+    X[:, :3] += rng.uniform(-0.05, 0.05, (n, 3))
+    X[:, 3:] = rng.uniform(-0.5, 0.5, (n, 3))
+    modes = np.where(friction == "coulomb", np.sign(X[:, 5]), 1.0)
+    return {"P": P, "C": C, "X": X, "modes": modes}
+
+
+def kernel_section(
+    quick: bool, repeats: int, vector_cases: dict[str, Case]
+) -> tuple[list[dict[str, Any]], str]:
+    n = 4096
+    budget = 0.1 if quick else 0.3
+    rng = np.random.default_rng(0)
+    cases: list[Case] = []
+    out = np.zeros((n, integrate.N_OUT))
+    status = np.zeros(n, dtype=np.int64)
+
+    def kernel_case(name: str, friction: str, law: str, u_scale: float, want: bool) -> Case:
+        inp = _kernel_inputs(n, law, friction, rng)
+        U = rng.uniform(-u_scale, u_scale, (n, 3)) * np.array(task.DEFAULT_EFFORT_LIMITS)
+        X0, m0 = inp["X"].copy(), inp["modes"].copy()
+        P, C = inp["P"], inp["C"]
+        fn = integrate.step_batch
+
+        def run(k: int) -> None:
+            # Restart from the same states each call, so every call sees the same motion.
+            X, m = X0.copy(), m0.copy()
+            for _ in range(k):
+                fn(P, C, X, m, U, task.DT, 1, out, status, want)
+
+        return Case(name, run, n, budget)
+
+    cases.append(kernel_case("RK4, no friction, no law", "none", "none", 0.1, False))
+    cases.append(kernel_case("RK4, Coulomb sliding, no law", "coulomb", "none", 0.1, False))
+    cases.append(kernel_case("RK4, Coulomb, exact law in the loop", "coulomb", "exact", 0.1, False))
+    cases.append(kernel_case("RK4, Coulomb, random efforts (events)", "coulomb", "none", 1.0, False))
+    cases.append(kernel_case("  + end-of-step outputs (N, p, ...)", "coulomb", "none", 1.0, True))
+
+    # The task's fused step (kernel + outputs + observation + reward + metrics), same rows as
+    # the env: the env at N = 4096 under random efforts, resets included, minus its Python.
+    venv = make_vec(ARM, n)
+    venv.reset(seed=0)
+    acts = [venv.action_space.sample().astype(np.float64) for _ in range(16)]
+    same = False
+    bufs = {
+        "term": np.empty(n, dtype=np.bool_),
+        "trunc": np.empty(n, dtype=np.bool_),
+        "reset": np.empty(n, dtype=np.bool_),
+        "fo": np.zeros((0, task.OBS_DIM), dtype=np.float32),
+        "fe": np.zeros((0, 3)),
+        "mo": np.zeros((n, 3)),
+        "ms": np.zeros((n, 3)),
+        "mr": np.zeros(n),
+        "ml": np.zeros(n, dtype=np.int64),
+    }
+    from prismatic_arm.vector import _step_serial
+
+    def fused(k: int) -> None:
+        b = bufs
+        for j in range(k):
+            Y = np.empty((task.N_Y, n))
+            obs = np.empty((n, task.OBS_DIM), dtype=np.float32)
+            _step_serial(
+                venv._P, venv._C, venv._X, venv._S, acts[j % 16], Y.T, obs, venv._cfg,
+                venv._R, venv._how, venv._U, venv._ptr, venv._mode0, venv._pending, same,
+                venv.max_episode_steps, b["term"], b["trunc"], b["reset"], b["fo"], b["fe"],
+                b["mo"], b["ms"], b["mr"], b["ml"],
+            )  # fmt: skip
+
+    cases.append(Case("fused compiled env step (task + kernel + autoreset)", fused, n, budget))
+    # The machine: the same kinds of work in isolation.
+    cases += _machine_cases(budget)
+    measure(cases, repeats)
+    env_case = vector_cases[f"native N={n}"]
+    rows: list[dict[str, Any]] = []
+    lines = [
+        f"| what (N = {n}, 1 thread) | ns per state per step |",
+        "|---|---|",
+    ]
+    for c in cases:
+        if c.name.startswith("machine:"):
+            continue
+        ns = 1e9 * c.sec_per_step
+        rows.append({"section": "kernel", "case": c.name, "ns_per_state_step": ns})
+        lines.append(f"| {c.name} | {ns:.0f} |")
+    ns_env = 1e9 * env_case.sec_per_step
+    rows.append({"section": "kernel", "case": "whole vector env step", "ns_per_state_step": ns_env})
+    lines.append(f"| whole vector env step (infos, fresh arrays; table 2) | {ns_env:.0f} |")
+    machine = {c.name: 1e9 * c.sec_per_step for c in cases if c.name.startswith("machine:")}
+    flop_ns = machine["machine: independent multiply-adds (per flop)"]
+    sincos_ns = machine["machine: sin + cos of one angle (libm)"]
+    log1p_ns = machine["machine: log1p (libm)"]
+    div_ns = machine["machine: independent divisions (per division)"]
+    smooth = next(r for r in rows if r["case"].startswith("RK4, Coulomb sliding"))
+    model_rk4 = (
+        FLOPS_PER_RK4 * flop_ns + 4 * SINCOS_PER_RHS * sincos_ns + 4 * DIVS_PER_RHS * div_ns
+    )
+    model_env = (
+        FLOPS_PER_ENV_STEP * flop_ns
+        + SINCOS_PER_ENV_STEP * sincos_ns
+        + 5 * DIVS_PER_RHS * div_ns
+        + LOG1P_PER_ENV_STEP * log1p_ns
+    )
+    for name, ns in machine.items():
+        rows.append({"section": "machine", "case": name, "ns": ns})
+    work = [
+        "",
+        "| floating-point work | per RK4 physics step | per env step (RK4 + outputs + task) |",
+        "|---|---|---|",
+        f"| adds/multiplies (hand count) | ~{FLOPS_PER_RK4} | ~{FLOPS_PER_ENV_STEP} |",
+        f"| divisions | ~{4 * DIVS_PER_RHS} | ~{5 * DIVS_PER_RHS} |",
+        f"| sin + cos pairs | {4 * SINCOS_PER_RHS} | {SINCOS_PER_ENV_STEP} |",
+        f"| log1p | 0 | {LOG1P_PER_ENV_STEP} |",
+        f"| time at the machine's rates below, no dependency stalls | {model_rk4:.0f} ns "
+        f"| {model_env:.0f} ns |",
+        f"| measured (smooth sliding RK4; whole env step) | {smooth['ns_per_state_step']:.0f} ns "
+        f"| {ns_env:.0f} ns |",
+        "",
+        "| the machine, same run | ns |",
+        "|---|---|",
+        *[f"| {k.removeprefix('machine: ')} | {v:.2f} |" for k, v in machine.items()],
+    ]
+    return rows, "\n".join(lines + work)
+
+
+def _machine_cases(budget: float) -> list[Case]:
+    m = 1 << 16
+    x = np.random.default_rng(1).uniform(0.1, 1.5, m)
+    y = np.empty(m)
+
+    @numba.njit(cache=False, fastmath=False)
+    def madd(x: Any, y: Any, reps: int) -> None:  # 8 independent chains, 2 flops per link
+        for _ in range(reps):
+            for i in range(0, x.shape[0], 8):
+                for j in range(8):
+                    y[i + j] = x[i + j] * 1.000001 + 0.5
+
+    @numba.njit(cache=False, fastmath=False)
+    def divs(x: Any, y: Any, reps: int) -> None:
+        for _ in range(reps):
+            for i in range(x.shape[0]):
+                y[i] = 1.0 / x[i]
+
+    @numba.njit(cache=False, fastmath=False)
+    def sincos(x: Any, y: Any, reps: int) -> None:
+        for _ in range(reps):
+            for i in range(x.shape[0]):
+                y[i] = math.sin(x[i]) + math.cos(x[i])
+
+    @numba.njit(cache=False, fastmath=False)
+    def log1p(x: Any, y: Any, reps: int) -> None:
+        for _ in range(reps):
+            for i in range(x.shape[0]):
+                y[i] = math.log1p(x[i])
+
+    def case(name: str, fn: Any, per: int) -> Case:
+        return Case(name, lambda k: fn(x, y, k), per, budget / 3)
+
+    return [
+        case("machine: independent multiply-adds (per flop)", madd, 2 * m),
+        case("machine: independent divisions (per division)", divs, m),
+        case("machine: sin + cos of one angle (libm)", sincos, m),
+        case("machine: log1p (libm)", log1p, m),
+    ]
+
+
+def memory_section() -> tuple[list[dict[str, Any]], str]:
+    rows = []
+    lines = [
+        "| N | kept arrays, bytes / env | allocated per step, bytes / env "
+        "| tracemalloc at construction + reset, bytes / env |",
+        "|---|---|---|---|",
+    ]
+    for kwargs, label in (({}, ""), ({"start": "random", "target": "random"}, ", random start")):
+        for n in (1024, 16384):
+            tracemalloc.start()
+            base = tracemalloc.get_traced_memory()[0]
+            env = PrismaticArmVectorEnv(n, **kwargs)  # type: ignore[arg-type]
+            env.reset(seed=0)
+            traced = tracemalloc.get_traced_memory()[0] - base
+            tracemalloc.stop()
+            nb = env.nbytes()
+            row = {
+                "section": "memory",
+                "case": f"N={n}{label}",
+                "kept_bytes_per_env": nb["kept"] / n,
+                "per_step_bytes_per_env": nb["per_step"] / n,
+                "tracemalloc_bytes_per_env": traced / n,
+            }
+            rows.append(row)
+            lines.append(
+                f"| {n}{label} | {nb['kept'] / n:.0f} | {nb['per_step'] / n:.0f} "
+                f"| {traced / n:.0f} |"
+            )
+    return rows, "\n".join(lines)
+
+
+# ---- Main ----
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="shorter timings, fewer repeats")
+    ap.add_argument("--out", type=Path, default=ROOT / "results")
+    args = ap.parse_args()
+    repeats = 3 if args.quick else 7
+    started = time.strftime("%Y-%m-%d %H:%M:%S")
+    load0 = os.getloadavg()
+
+    single_rows, single_md = single_env_section(args.quick, repeats)
+    print(single_md, "\n", flush=True)
+    vector_rows, vector_md, vector_cases = vector_section(args.quick, repeats)
+    print(vector_md, "\n", flush=True)
+    kernel_rows, kernel_md = kernel_section(args.quick, repeats, vector_cases)
+    print(kernel_md, "\n", flush=True)
+    memory_rows, memory_md = memory_section()
+    print(memory_md, flush=True)
+    load1 = os.getloadavg()
+
+    machine = (
+        f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs; Python "
+        f"{platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}, "
+        f"gymnasium {gym.__version__}; load average {load0[0]:.1f} at the start, "
+        f"{load1[0]:.1f} at the end"
+    )
+    command = "python benchmarks/speed.py" + (" --quick" if args.quick else "")
+    md = f"""# Speed
+
+Measured by `{command}` on {started} ({machine}). Medians of {repeats} interleaved repeats;
+ratios are of medians from this run. Random actions; wall-clock time; one thread unless said.
+
+## One env, steps/s
+
+{single_md}
+
+## Vector env, env-steps/s (PrismaticArm-v0, random efforts, autoreset)
+
+{vector_md}
+
+## Where the time goes, and the kernel against the machine
+
+{kernel_md}
+
+## Memory per env of the vector env
+
+{memory_md}
+"""
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "speed.md").write_text(md)
+    rows = single_rows + vector_rows + kernel_rows + memory_rows
+    keys: list[str] = []
+    for r in rows:
+        keys += [k for k in r if k not in keys]
+    with open(args.out / "speed.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    print(f"\nwrote {args.out / 'speed.md'} and {args.out / 'speed.csv'}")
+
+
+if __name__ == "__main__":
+    main()

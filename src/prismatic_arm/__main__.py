@@ -1,0 +1,7 @@
+"""``python -m prismatic_arm``: the same command line as ``prismatic-arm``."""
+
+import sys
+
+from prismatic_arm.cli import main
+
+sys.exit(main())

@@ -1,0 +1,828 @@
+"""The baseline benchmark: the paper's Table 1 in several settings, the baseline on every
+registered variant, and a sweep over the speed of the motion; tables as Markdown and CSV.
+
+Everything runs through the env and :func:`prismatic_arm.evaluation.evaluate` with the
+:class:`~prismatic_arm.controllers.PDBaseline` policy: there is no second simulator.
+
+**Table 1** (:func:`run_table1`) is measured in the settings of :data:`SETTINGS`, each for the four
+I_C3 of the paper (ids ``PrismaticArm-IC3-*-v0`` with ``make`` kwargs) and two horizons:
+
+* the *paper horizon* ``PAPER_HORIZON_S = 16 s``: one on which the paper's 15.34 s holds (the
+  I_C3 = 0.15 kg·m² response re-exits the band near 17.5 s, so any run ending before about 16.7 s
+  reproduces the printed value);
+* the *long horizon* ``LONG_HORIZON_S = 40 s``: more than twice the slowest settling time
+  (19.45 s, any coordinate and setting), and short of 47.3 s, where the chain model with
+  I_C3 = 0.15 kg·m² ends in stick/slip chatter at its target (the kernel's event limit; see the
+  README). The settling times of a 40 s run equal those of a 200 s run (checked in the tests).
+
+``e2max`` is the overshoot of q2 past q2f and ``ts2`` its settling time with e20 = 1e-3 rad, both
+as ``metrics.py`` defines them and the env reports them.
+
+**Variants** (:func:`run_variants`): the ``exact`` baseline on every id of
+``variants.VARIANT_IDS`` in its default model (chain kinematics, Coulomb friction), continuous
+(residual mode, zero residual) and sampled (effort mode), on the default horizon; the RandomIC3
+variant over ``N_RANDOM_EPISODES`` seeded episodes (seeds 0, 1, ...).
+
+**Speed sweep** (:func:`run_speed_sweep`): the default model with the continuous ``exact`` law and
+gains scaled by a speed factor s, ``c_p -> s² c_p`` and ``c_d -> s c_d`` (:func:`speed_gains`).
+With exact gravity and friction compensation, M(q) q̈ + c(q, v) = -s c_d v - s² c_p e is invariant
+under t -> t / s, so the motion is the paper's run s times faster (joint speeds times s,
+accelerations times s²) while gravity stays what it is. Measured per (s, I_C3):
+
+* ``peak_offset``: max_t |p - q3| (m), the displacement of the joint reaction's application point
+  from the slider's centre (eq. 20: p - q3 = I_C3 q̈2 / N);
+* ``inertial_share``: max_t |I_C3 q̈2| / max_t |M_c12|, the part of the joint-A torque that goes
+  into turning the slider (I_C3 q̈2 = N (p - q3) is the couple the prismatic joint transmits);
+* ``settling_change``: the relative increase of the settling time (largest over coordinates)
+  over the I_C3 = 0 run at the same s.
+"""
+
+from __future__ import annotations
+
+import csv
+import functools
+import math
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from prismatic_arm.controllers import Law, PDBaseline, PDGains
+from prismatic_arm.evaluation import COORDS, EpisodeRecord, EvaluationResult, evaluate
+from prismatic_arm.params import ArmParams
+from prismatic_arm.variants import MAX_EPISODE_STEPS, PAPER_I_C3, VARIANT_IDS
+
+Progress = Callable[[str], None]
+
+#: Horizon on which the paper's Table 1 holds (its last cell needs a run ending before ~16.7 s), s.
+PAPER_HORIZON_S = 16.0
+#: Long horizon: over twice the slowest settling time; see the module docstring, s.
+LONG_HORIZON_S = 40.0
+DT = 0.01
+#: Table 1 as printed in the paper: e2max [rad] and ts2 [s] for I_C3 = 0, 0.05, 0.10, 0.15 kg·m².
+PAPER_E2MAX: tuple[str, ...] = ("≈0", "0.02", "0.049", "0.068")
+PAPER_TS2: tuple[str, ...] = ("4.83", "7.42", "12.66", "15.34")
+#: Episodes of the RandomIC3 variant in the variants table (seeds 0 .. N - 1).
+N_RANDOM_EPISODES = 5
+#: Speed factors of the sweep (log-spaced, 0.25 .. 8) and of its ``--quick`` version.
+SPEEDS: tuple[float, ...] = tuple(2.0 ** (k / 2.0) for k in range(-4, 7))
+QUICK_SPEEDS: tuple[float, ...] = (0.25, 1.0, 4.0, 8.0)
+#: Speeds of the summary table at the top of ``speed_sweep.md`` (in both sweeps), and its I_C3.
+SUMMARY_SPEEDS: tuple[float, ...] = (0.25, 1.0, 4.0, 8.0)
+SUMMARY_I_C3 = 0.15
+#: Horizon of a sweep run at s = 1 (s); a run at speed s lasts SWEEP_HORIZON_S / s.
+SWEEP_HORIZON_S = 30.0
+
+
+def table1_id(I_C3: float) -> str:
+    """The registered id of a Table 1 column."""
+    return f"PrismaticArm-IC3-{I_C3:.2f}-v0"
+
+
+@dataclass(frozen=True)
+class Setting:
+    """A model (kinematic reading, friction) and a baseline (law, continuous or sampled)."""
+
+    key: str
+    label: str
+    kinematics: str
+    friction: str
+    law: Law
+    sampled: bool
+
+    @property
+    def control(self) -> str:
+        return "sampled" if self.sampled else "continuous"
+
+    def env_kwargs(self) -> dict[str, Any]:
+        kw: dict[str, Any] = {"kinematics": self.kinematics, "friction": self.friction}
+        if self.sampled:
+            kw["action_mode"] = "effort"
+        else:
+            kw.update(action_mode="residual", controller=self.law)
+        return kw
+
+    def policy(self, env: Any) -> PDBaseline:
+        return PDBaseline(env, self.law, sampled=self.sampled)
+
+
+PAPER = Setting(
+    "paper",
+    "the paper's setting: paper reading, paper friction, printed law, continuous",
+    "paper",
+    "paper",
+    "paper",
+    False,
+)
+SETTINGS: tuple[Setting, ...] = (
+    PAPER,
+    Setting(
+        "paper-frictionless",
+        "paper reading, no friction, exact law (the printed gravity terms), continuous",
+        "paper",
+        "none",
+        "exact",
+        False,
+    ),
+    Setting(
+        "paper-sampled",
+        "paper reading, paper friction, printed law, sampled (held 0.01 s)",
+        "paper",
+        "paper",
+        "paper",
+        True,
+    ),
+    Setting(
+        "paper-frictionless-sampled",
+        "paper reading, no friction, exact law, sampled (held 0.01 s)",
+        "paper",
+        "none",
+        "exact",
+        True,
+    ),
+    Setting(
+        "chain",
+        "physical model: chain reading, Coulomb friction, exact law, continuous",
+        "chain",
+        "coulomb",
+        "exact",
+        False,
+    ),
+    Setting(
+        "chain-sampled",
+        "chain reading, Coulomb friction, exact law, sampled (held 0.01 s)",
+        "chain",
+        "coulomb",
+        "exact",
+        True,
+    ),
+    Setting(
+        "chain-printed-law",
+        "chain reading, Coulomb friction, printed law, continuous",
+        "chain",
+        "coulomb",
+        "paper",
+        False,
+    ),
+)
+SETTINGS_BY_KEY: dict[str, Setting] = {s.key: s for s in SETTINGS}
+
+
+# ---- Table 1 ----
+
+
+@dataclass
+class Table1Cell:
+    """One run of a Table 1 setting: a column (I_C3) on one horizon."""
+
+    setting: Setting
+    horizon_s: float
+    I_C3: float
+    episode: EpisodeRecord
+
+    @property
+    def e2max(self) -> float:
+        """Overshoot of q2 past q2f, rad."""
+        return float(self.episode.overshoot[1])
+
+    @property
+    def ts2(self) -> float:
+        """Settling time of q2 (band 1e-3 rad), s; inf if not settled at the end."""
+        return float(self.episode.settling_time[1])
+
+
+def run_setting(
+    setting: Setting, I_C3: float, horizon_s: float, record: bool = True
+) -> EpisodeRecord:
+    """One episode of ``setting`` on the Table 1 id for ``I_C3`` over ``horizon_s`` seconds."""
+    res = evaluate(
+        setting.policy,
+        table1_id(I_C3),
+        env_kwargs=setting.env_kwargs(),
+        max_episode_steps=int(round(horizon_s / DT)),
+        record=record,
+    )
+    return res.episodes[0]
+
+
+def run_table1(
+    settings: Sequence[Setting] = SETTINGS,
+    horizons: Sequence[float] = (PAPER_HORIZON_S, LONG_HORIZON_S),
+    progress: Progress | None = None,
+) -> list[Table1Cell]:
+    """Every (setting, horizon, I_C3) of Table 1."""
+    cells = []
+    for setting in settings:
+        for horizon in horizons:
+            for ic3 in PAPER_I_C3:
+                ep = run_setting(setting, ic3, horizon)
+                cell = Table1Cell(setting, horizon, ic3, ep)
+                cells.append(cell)
+                if progress:
+                    progress(
+                        f"table1  {setting.key:<27} {horizon:>4.0f} s  I_C3={ic3:.2f}  "
+                        f"e2max={cell.e2max:.4f}  ts2={_fmt_time(cell.ts2)}"
+                        + (f"  ({_ended(ep)})" if ep.terminated else "")
+                    )
+    return cells
+
+
+def truncate(value: float, decimals: int) -> float:
+    """``value`` truncated (towards zero) to ``decimals`` decimals, robust to float noise."""
+    scale = 10.0**decimals
+    return math.trunc(round(value * scale, 6)) / scale
+
+
+def matches_printed(value: float, printed: str) -> bool:
+    """Whether ``value`` agrees with a printed Table 1 entry to the printed digits.
+
+    A printed number with d decimals is read as the value truncated to d decimals (the paper's
+    0.068 for 0.0689 shows it truncates); "≈0" as a value that is 0.000 to the 3 decimals of the
+    other overshoot entries.
+    """
+    if not math.isfinite(value):
+        return False
+    if printed == "≈0":
+        return abs(value) < 5e-4
+    decimals = len(printed.split(".")[1]) if "." in printed else 0
+    return abs(truncate(value, decimals) - float(printed)) < 1e-12
+
+
+def _fmt_e(x: float) -> str:
+    return f"{x:.4f}"
+
+
+def _fmt_time(x: float) -> str:
+    return "not settled" if math.isinf(x) else f"{x:.2f}"
+
+
+def _ended(ep: EpisodeRecord) -> str:
+    return f"ended at {ep.length * DT:.2f} s: {ep.termination}"
+
+
+def _cell(cells: Iterable[Table1Cell], key: str, horizon: float, ic3: float) -> Table1Cell:
+    for c in cells:
+        if c.setting.key == key and c.horizon_s == horizon and c.I_C3 == ic3:
+            return c
+    raise KeyError((key, horizon, ic3))
+
+
+def _pair(a: str, b: str) -> str:
+    return a if a == b else f"{a} / {b}"
+
+
+def table1_rows(cells: Sequence[Table1Cell]) -> list[dict[str, Any]]:
+    """Flat rows for ``table1.csv``: one per (setting, horizon, I_C3), every coordinate."""
+    rows = []
+    for c in cells:
+        ep = c.episode
+        k = PAPER_I_C3.index(c.I_C3)
+        row: dict[str, Any] = {
+            "setting": c.setting.key,
+            "kinematics": c.setting.kinematics,
+            "friction": c.setting.friction,
+            "law": c.setting.law,
+            "control": c.setting.control,
+            "horizon_s": c.horizon_s,
+            "I_C3": c.I_C3,
+            "e2max": c.e2max,
+            "ts2": c.ts2,
+            "paper_e2max": PAPER_E2MAX[k],
+            "paper_ts2": PAPER_TS2[k],
+            "e2max_within_printed": matches_printed(c.e2max, PAPER_E2MAX[k]),
+            "ts2_within_printed": matches_printed(c.ts2, PAPER_TS2[k]),
+        }
+        for j, name in enumerate(COORDS):
+            row[f"overshoot_{name}"] = float(ep.overshoot[j])
+        for j, name in enumerate(COORDS):
+            row[f"settling_time_{name}"] = float(ep.settling_time[j])
+        row["return"] = ep.return_
+        row["terminated"] = ep.terminated
+        row["termination"] = ep.termination or ""
+        row["end_time_s"] = round(ep.length * DT, 10)
+        rows.append(row)
+    return rows
+
+
+def paper_table_markdown(cells: Sequence[Table1Cell]) -> str:
+    """The paper's Table 1 beside the reproduction in its setting (both horizons)."""
+    ph, lh = PAPER_HORIZON_S, LONG_HORIZON_S
+    cols = [_cell(cells, PAPER.key, ph, ic3) for ic3 in PAPER_I_C3]
+    longs = [_cell(cells, PAPER.key, lh, ic3) for ic3 in PAPER_I_C3]
+    head = "| | " + " | ".join(f"I_C3 = {ic3:g}" for ic3 in PAPER_I_C3) + " kg·m² |"
+    lines = [head, "|---" * (len(PAPER_I_C3) + 1) + "|"]
+
+    def row(label: str, values: Iterable[str]) -> None:
+        lines.append(f"| {label} | " + " | ".join(values) + " |")
+
+    row("e2max [rad], paper (printed)", PAPER_E2MAX)
+    row(
+        f"e2max [rad], reproduced ({ph:g} s and {lh:g} s runs)",
+        (_pair(_fmt_e(a.e2max), _fmt_e(b.e2max)) for a, b in zip(cols, longs, strict=True)),
+    )
+    row("ts2 [s], paper (printed)", PAPER_TS2)
+    row(f"ts2 [s], reproduced, paper horizon ({ph:g} s)", (_fmt_time(c.ts2) for c in cols))
+    row(f"ts2 [s], reproduced, long horizon ({lh:g} s)", (_fmt_time(c.ts2) for c in longs))
+    ok = (
+        matches_printed(c.e2max, PAPER_E2MAX[k]) and matches_printed(c.ts2, PAPER_TS2[k])
+        for k, c in enumerate(cols)
+    )
+    row(f"within the printed digits ({ph:g} s run)", ("yes" if v else "**no**" for v in ok))
+    return "\n".join(lines)
+
+
+def settings_table_markdown(cells: Sequence[Table1Cell], settings: Sequence[Setting]) -> str:
+    """e2max and ts2 of every setting; ts2 as "16 s run / 40 s run" where the two differ."""
+    ph, lh = PAPER_HORIZON_S, LONG_HORIZON_S
+    head = [f"e2max, {ic3:g}" for ic3 in PAPER_I_C3] + [f"ts2 [s], {ic3:g}" for ic3 in PAPER_I_C3]
+    lines = [
+        "| setting (I_C3 in kg·m²) | " + " | ".join(head) + " |",
+        "|---" * (1 + len(head)) + "|",
+    ]
+    lines.append("| paper (printed) | " + " | ".join(PAPER_E2MAX + PAPER_TS2) + " |")
+    for s in settings:
+        es, ts = [], []
+        for ic3 in PAPER_I_C3:
+            a, b = _cell(cells, s.key, ph, ic3), _cell(cells, s.key, lh, ic3)
+            if b.episode.terminated and not a.episode.terminated:
+                es.append(_fmt_e(a.e2max))
+                ts.append(f"{_fmt_time(a.ts2)} / {_fmt_time(b.ts2)} ({_ended(b.episode)})")
+            elif a.episode.terminated:
+                es.append("—")
+                ts.append(_ended(a.episode))
+            else:
+                es.append(_pair(_fmt_e(a.e2max), _fmt_e(b.e2max)))
+                ts.append(_pair(_fmt_time(a.ts2), _fmt_time(b.ts2)))
+        lines.append(f"| `{s.key}` | " + " | ".join(es + ts) + " |")
+    return "\n".join(lines)
+
+
+def table1_markdown(cells: Sequence[Table1Cell]) -> str:
+    """The whole ``table1.md``."""
+    used = [s for s in SETTINGS if any(c.setting.key == s.key for c in cells)]
+    ph, lh = PAPER_HORIZON_S, LONG_HORIZON_S
+    p15 = _cell(cells, PAPER.key, ph, 0.15)
+    l15 = _cell(cells, PAPER.key, lh, 0.15)
+    parts = [
+        "# Table 1 of the paper, reproduced through the env",
+        "",
+        "Generated by `prismatic-arm benchmark` (`src/prismatic_arm/benchmark.py`); every run goes "
+        "through `gymnasium.make` and `prismatic_arm.evaluation.evaluate` with the `PDBaseline` "
+        "policy. `e2max`: the largest overshoot of q2 past q2f = π/3 rad; `ts2`: the first output "
+        "time from which |e2| stays below 1e-3 rad to the end of the run (0.01 s grid). Both "
+        "from the env's `info['episode_metrics']` (`prismatic_arm.metrics`).",
+        "",
+        "## The paper's setting",
+        "",
+        "Paper reading of eq. 14, paper friction (eq. 17 with sign(0) = 0), eq. 19 as printed "
+        "with targets q_if, evaluated inside the integrator at every RK4 stage (continuous time), "
+        "outputs every 0.01 s. The paper horizon is a run of "
+        f"{ph:g} s, the long horizon {lh:g} s.",
+        "",
+        paper_table_markdown(cells),
+        "",
+        f"* The last overshoot comes out {p15.e2max:.4f}; the paper prints "
+        f"{PAPER_E2MAX[-1]}, a truncation (rounding would give {p15.e2max:.3f}).",
+        f"* The last settling time depends on the horizon: |e2| of the I_C3 = 0.15 kg·m² run "
+        f"rises back above 1e-3 rad near 17.5 s, so a run ending before about 16.7 s gives "
+        f"{_fmt_time(p15.ts2)} s (the printed value) and a long run {_fmt_time(l15.ts2)} s. The "
+        "paper's table was computed on a short horizon.",
+        "",
+        "## Every setting",
+        "",
+        f"ts2 reads `{ph:g} s run / {lh:g} s run` where the two horizons differ; `not settled`: "
+        "|e2| is outside the band at the end of the run.",
+        "",
+        settings_table_markdown(cells, used),
+        "",
+        *(f"* `{s.key}`: {s.label}." for s in used),
+        "",
+        "Why the numbers differ from the paper's:",
+        "",
+        "* `paper-frictionless` equals the paper's setting: with the law in the loop the printed "
+        "friction compensation +μN sign(q̇3) cancels the printed friction −μN sign(q̇3) at every "
+        "instant, so μ has no effect on the printed results.",
+        "* `paper-sampled`: held over 0.01 s, the compensation μ N_k sign(q̇3_k) of the sample "
+        "instant no longer cancels the model's −μ N sign(q̇3) inside the step; near q̇3 = 0 the "
+        "discontinuous sign chatters, and the slider is driven out of its travel within about a "
+        "second (the episode terminates).",
+        "* `paper-frictionless-sampled` is the sampled version of the paper's setting: holding "
+        "the efforts over each 0.01 s step delays the feedback by about half a step and raises "
+        "the overshoot by several percent. A real effect of sampling, not the paper's setting.",
+        "* `chain`: with the joint A moving with link 1 (the physically consistent arm), link 1's "
+        "motion couples into link 2 and the slider: with I_C3 > 0, q2 overshoots more and settles "
+        "later than in the paper's reading (with I_C3 = 0 it settles sooner); the exact law gives "
+        "M_c01 its missing gravity term g L1 (m2 + m3) cos q1 and compensates Coulomb friction "
+        "with |N| and a break-away term.",
+        "* `chain-printed-law`: eq. 19 as printed lacks that term; with the paper's small gains "
+        "link 1 sags (to about −78° at the end of the run) and never reaches q1f, and the "
+        "slider does not settle either; q2 still settles since its own gravity term is exact.",
+        "",
+    ]
+    return "\n".join(parts)
+
+
+# ---- The application point of the joint reaction ----
+
+#: Settings whose long-horizon Table 1 runs the application-point table and figure show.
+APPLICATION_POINT_SETTINGS: tuple[str, ...] = ("paper", "chain")
+
+
+def application_point_rows(cells: Sequence[Table1Cell]) -> list[dict[str, Any]]:
+    """p - q3 (eq. 20) and N over the long-horizon runs of ``APPLICATION_POINT_SETTINGS``."""
+    rows = []
+    for key in APPLICATION_POINT_SETTINGS:
+        for ic3 in PAPER_I_C3:
+            ep = _cell(cells, key, LONG_HORIZON_S, ic3).episode
+            d = ep.p - ep.q[1:, 2]
+            rows.append(
+                {
+                    "setting": key,
+                    "I_C3": ic3,
+                    "max_offset_mm": 1e3 * float(np.nanmax(d)),
+                    "t_max_offset_s": float(ep.t[1 + int(np.nanargmax(d))]),
+                    "min_offset_mm": 1e3 * float(np.nanmin(d)),
+                    "N_first_step": float(ep.N[0]),
+                    "N_min": float(np.min(ep.N)),
+                    "N_end": float(ep.N[-1]),
+                }
+            )
+    return rows
+
+
+def application_point_markdown(cells: Sequence[Table1Cell]) -> str:
+    """The whole ``application_point.md``."""
+    lines = [
+        "# The application point of the joint reaction",
+        "",
+        "Generated by `prismatic-arm benchmark` from the long-horizon "
+        f"({LONG_HORIZON_S:g} s) Table 1 runs. p − q3 = I_C3 q̈2 / N (eq. 20): how far along link "
+        "2 the normal force N of link 2 on the slider acts from the slider's centre; sampled at "
+        "the end of each 0.01 s step (`results/fig_application_point.png`).",
+        "",
+        "| setting | I_C3 [kg·m²] | max (p − q3) [mm] | at t [s] | min (p − q3) [mm] | "
+        "N after 0.01 s [N] | min N [N] | N at the end [N] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in application_point_rows(cells):
+        lines.append(
+            f"| `{r['setting']}` | {r['I_C3']:g} | {r['max_offset_mm']:.1f} | "
+            f"{r['t_max_offset_s']:.2f} | {r['min_offset_mm']:.1f} | {r['N_first_step']:.3f} | "
+            f"{r['N_min']:.3f} | {r['N_end']:.3f} |"
+        )
+    lines.append("")
+    return "\n".join(lines)
+
+
+# ---- The baseline over every registered variant ----
+
+
+@dataclass
+class VariantResult:
+    """The exact baseline on one registered id, continuous or sampled."""
+
+    env_id: str
+    control: str
+    result: EvaluationResult
+
+
+def run_variants(
+    ids: Sequence[str] = VARIANT_IDS,
+    n_random_episodes: int = N_RANDOM_EPISODES,
+    progress: Progress | None = None,
+) -> list[VariantResult]:
+    """The ``exact`` baseline on every id in its default model and horizon, continuous and
+    sampled; ids with a random I_C3 run ``n_random_episodes`` episodes (seeds 0, 1, ...)."""
+    out = []
+    for env_id in ids:
+        n = n_random_episodes if "Random" in env_id else 1
+        for sampled in (False, True):
+            kw = {"action_mode": "effort"} if sampled else {"action_mode": "residual"}
+            res = evaluate(
+                functools.partial(PDBaseline, law="exact", sampled=sampled),
+                env_id,
+                n_episodes=n,
+                seed=0,
+                env_kwargs=kw,
+                record=False,
+            )
+            vr = VariantResult(env_id, "sampled" if sampled else "continuous", res)
+            out.append(vr)
+            if progress:
+                s = res.summary()
+                progress(
+                    f"variant {env_id:<27} {vr.control:<10} episodes={n}  "
+                    f"max ts={_fmt_time(s['max_settling_time'])} s  "
+                    f"return={s['return_mean']:.1f}  success={s['success_rate']:.0%}"
+                )
+    return out
+
+
+def variants_rows(results: Sequence[VariantResult]) -> list[dict[str, Any]]:
+    """Per-episode rows for ``baseline_variants.csv``."""
+    rows = []
+    for vr in results:
+        for row in vr.result.to_rows():
+            rows.append({"control": vr.control, **row})
+    return rows
+
+
+def variants_markdown(results: Sequence[VariantResult]) -> str:
+    """The whole ``baseline_variants.md``."""
+    lines = [
+        "# The baseline on every registered variant",
+        "",
+        "Generated by `prismatic-arm benchmark`. The `exact` law (PD of eq. 19 on q_i − q_if, "
+        "exact gravity, Coulomb friction compensated with |N|, break-away under stiction) on "
+        "every id of `prismatic_arm.VARIANT_IDS` in its default model (chain kinematics, Coulomb "
+        f"friction) and horizon ({MAX_EPISODE_STEPS} steps = {MAX_EPISODE_STEPS * DT:g} s). "
+        "`continuous`: the law in the loop (residual mode, zero residual); `sampled`: its efforts "
+        "held over each 0.01 s step (effort mode, the actions an agent would send). "
+        f"`PrismaticArm-RandomIC3-v0`: {N_RANDOM_EPISODES} episodes, reset seeds 0 .. "
+        f"{N_RANDOM_EPISODES - 1}; the other ids: one episode (seed 0; the paper's start and "
+        "target draw nothing). Overshoot in rad, rad, m; settling times (band 1e-3) in s; means "
+        "over episodes.",
+        "",
+        "| id | control | episodes | I_C3 [kg·m²] | overshoot q1, q2, q3 | settling q1, q2, q3 [s] "
+        "| max settling [s] | return | success |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for vr in results:
+        s = vr.result.summary()
+        ic3 = [e.I_C3 for e in vr.result.episodes]
+        ic3_txt = (
+            f"{ic3[0]:.2f}"
+            if len(ic3) == 1
+            else f"{np.mean(ic3):.3f} (from {min(ic3):.3f} to {max(ic3):.3f})"
+        )
+        over = ", ".join(f"{s[f'overshoot_{c}']:.4f}" for c in COORDS)
+        ts = ", ".join(_fmt_time(s[f"settling_time_{c}"]) for c in COORDS)
+        lines.append(
+            f"| `{vr.env_id}` | {vr.control} | {s['n_episodes']} | {ic3_txt} | {over} | {ts} | "
+            f"{_fmt_time(s['max_settling_time'])} | {s['return_mean']:.1f} | "
+            f"{s['success_rate']:.0%} |"
+        )
+    lines.append("")
+    return "\n".join(lines)
+
+
+# ---- The speed sweep ----
+
+
+def speed_gains(s: float, base: PDGains | None = None) -> PDGains:
+    """Gains for a motion ``s`` times faster: stiffness times s², damping times s."""
+    b = base or PDGains()
+    return PDGains(
+        c1=b.c1 * s, c2=b.c2 * s * s, c3=b.c3 * s, c4=b.c4 * s * s, c5=b.c5 * s, c6=b.c6 * s * s
+    )
+
+
+@dataclass
+class SweepPoint:
+    """One run of the speed sweep."""
+
+    s: float  # speed factor
+    I_C3: float  # kg·m²
+    peak_offset: float  # max |p - q3|, m
+    peak_couple: float  # max |I_C3 q̈2| = max |N (p - q3)|, N·m
+    peak_M12: float  # max |M_c12|, N·m
+    peak_dq2: float  # max |q̇2|, rad/s
+    overshoot_q2: float  # rad
+    settling_time: np.ndarray = field(repr=False)  # (3,) s
+    terminated: bool = False
+    settling_change: float = math.nan  # relative to I_C3 = 0 at the same s (filled in later)
+
+    @property
+    def inertial_share(self) -> float:
+        """max |I_C3 q̈2| / max |M_c12|."""
+        return self.peak_couple / self.peak_M12
+
+    @property
+    def max_settling_time(self) -> float:
+        return float(np.max(self.settling_time))
+
+
+def run_speed_sweep(
+    speeds: Sequence[float] = SPEEDS,
+    ic3s: Sequence[float] = PAPER_I_C3,
+    progress: Progress | None = None,
+) -> list[SweepPoint]:
+    """The default model (chain, Coulomb) with the continuous exact law and gains
+    :func:`speed_gains` (s), for every s and I_C3; each run lasts ``SWEEP_HORIZON_S / s``."""
+    points = []
+    for s in speeds:
+        gains = speed_gains(s)
+        ref: SweepPoint | None = None
+        for ic3 in ic3s:
+            res = evaluate(
+                lambda env: PDBaseline(env, "exact"),
+                "PrismaticArm-v0",
+                env_kwargs={"action_mode": "residual", "gains": gains, "I_C3": ic3},
+                max_episode_steps=int(math.ceil(SWEEP_HORIZON_S / s / DT)),
+            )
+            ep = res.episodes[0]
+            offset = np.abs(ep.p - ep.q[1:, 2])
+            couple = np.abs(ep.N * (ep.p - ep.q[1:, 2]))
+            pt = SweepPoint(
+                s=s,
+                I_C3=ic3,
+                peak_offset=float(np.nanmax(offset)),
+                peak_couple=float(np.nanmax(couple)),
+                peak_M12=float(np.max(np.abs(ep.efforts[:, 1]))),
+                peak_dq2=float(np.max(np.abs(ep.v[:, 1]))),
+                overshoot_q2=float(ep.overshoot[1]),
+                settling_time=ep.settling_time.copy(),
+                terminated=ep.terminated,
+            )
+            if ic3 == 0.0:
+                ref = pt
+            if ref is not None:
+                pt.settling_change = pt.max_settling_time / ref.max_settling_time - 1.0
+            points.append(pt)
+            if progress:
+                progress(
+                    f"sweep   s={s:<6.3g} I_C3={ic3:.2f}  peak|p-q3|={pt.peak_offset:.3g} m  "
+                    f"inertial share={pt.inertial_share:.1%}  s*ts={s * pt.max_settling_time:.2f}"
+                )
+    return points
+
+
+def sweep_rows(points: Sequence[SweepPoint]) -> list[dict[str, Any]]:
+    """Rows for ``speed_sweep.csv``."""
+    rows = []
+    for p in points:
+        row: dict[str, Any] = {
+            "s": p.s,
+            "I_C3": p.I_C3,
+            "peak_dq2_rad_s": p.peak_dq2,
+            "peak_offset_m": p.peak_offset,
+            "peak_couple_Nm": p.peak_couple,
+            "peak_M12_Nm": p.peak_M12,
+            "inertial_share": p.inertial_share,
+            "overshoot_q2": p.overshoot_q2,
+        }
+        for j, name in enumerate(COORDS):
+            row[f"settling_time_{name}"] = float(p.settling_time[j])
+        row["max_settling_time"] = p.max_settling_time
+        row["scaled_settling_time"] = p.s * p.max_settling_time
+        row["settling_change"] = p.settling_change
+        row["terminated"] = p.terminated
+        rows.append(row)
+    return rows
+
+
+def sweep_summary_markdown(points: Sequence[SweepPoint]) -> str:
+    """The sweep at ``SUMMARY_SPEEDS`` for I_C3 = ``SUMMARY_I_C3``, one column per speed."""
+    by_s = {p.s: p for p in points if p.I_C3 == SUMMARY_I_C3}
+    cols = [by_s[s] for s in SUMMARY_SPEEDS]
+    lines = [
+        "| s | " + " | ".join(f"{p.s:g}" for p in cols) + " |",
+        "|---" * (1 + len(cols)) + "|",
+        f"| peak \\|q̇2\\| [rad/s], I_C3 = {SUMMARY_I_C3:g} | "
+        + " | ".join(f"{p.peak_dq2:.3g}" for p in cols)
+        + " |",
+        f"| peak \\|p − q3\\| [m], I_C3 = {SUMMARY_I_C3:g} | "
+        + " | ".join(f"{p.peak_offset:.3g}" for p in cols)
+        + " |",
+        f"| inertial share of M_c12, I_C3 = {SUMMARY_I_C3:g} | "
+        + " | ".join(f"{p.inertial_share:.1%}" for p in cols)
+        + " |",
+        f"| settling time, I_C3 = {SUMMARY_I_C3:g} vs 0 | "
+        + " | ".join(f"{p.settling_change:+.0%}" for p in cols)
+        + " |",
+    ]
+    return "\n".join(lines)
+
+
+def sweep_markdown(points: Sequence[SweepPoint]) -> str:
+    """The whole ``speed_sweep.md``."""
+    L2 = ArmParams().L2
+    lines = [
+        "# The slider inertia's effect against the speed of the motion",
+        "",
+        "Generated by `prismatic-arm benchmark`. Default model (chain reading, Coulomb friction), "
+        "the continuous `exact` law with gains scaled by the speed factor s (stiffness c2, c4, c6 "
+        "times s², damping c1, c3, c5 times s): the paper's manoeuvre run s times faster, "
+        f"{SWEEP_HORIZON_S:g}/s seconds long. `peak |p − q3|`: how far the joint reaction's "
+        "application point moves from the slider's centre (eq. 20), against the length of link 2, "
+        f"L2 = {L2:g} m. `inertial share`: max |I_C3 q̈2| / max |M_c12|, the part of the joint-A "
+        "torque spent turning the slider. `ts change`: the increase of the largest settling time "
+        "over the I_C3 = 0 run at the same s. `s·ts`: the settling time in the time of the s = 1 "
+        "run.",
+        "",
+        sweep_summary_markdown(points),
+        "",
+        "Every run:",
+        "",
+        "| s | I_C3 [kg·m²] | peak \\|q̇2\\| [rad/s] | peak \\|p − q3\\| [m] | inertial share | "
+        "e2 overshoot [rad] | max settling [s] | s·ts [s] | ts change |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for p in points:
+        change = "—" if p.I_C3 == 0.0 else f"{p.settling_change:+.1%}"
+        lines.append(
+            f"| {p.s:.3g} | {p.I_C3:.2f} | {p.peak_dq2:.3g} | {p.peak_offset:.3g} | "
+            f"{p.inertial_share:.1%} | {p.overshoot_q2:.4f} | {_fmt_time(p.max_settling_time)} | "
+            f"{p.s * p.max_settling_time:.2f} | {change} |"
+        )
+    lines.append("")
+    return "\n".join(lines)
+
+
+# ---- Writing everything ----
+
+
+def write_csv(path: Path, rows: Sequence[dict[str, Any]]) -> None:
+    """Rows (dicts with the same keys) as CSV; floats with repr precision, inf as "inf"."""
+    if not rows:
+        raise ValueError(f"no rows to write to {path}")
+    with path.open("w", newline="", encoding="utf-8") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]), lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+
+
+def run_benchmark(
+    out: Path | str = "results",
+    quick: bool = False,
+    figures: bool = True,
+    progress: Progress | None = None,
+) -> list[Path]:
+    """Run the whole benchmark and write its tables (and figures) to ``out``. Returns the paths.
+
+    ``quick``: fewer speed-sweep points (``QUICK_SPEEDS``); everything else is the same.
+    ``figures``: also draw the PNGs (needs matplotlib; if it is missing, ``progress`` says so and
+    the tables are still written).
+    """
+    say = progress or (lambda _msg: None)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    written: list[Path] = []
+
+    def put(name: str, text: str | None = None, rows: Sequence[dict[str, Any]] = ()) -> None:
+        path = out / name
+        if text is not None:
+            path.write_text(text, encoding="utf-8")
+        else:
+            write_csv(path, rows)
+        written.append(path)
+        say(f"wrote   {path}")
+
+    cells = run_table1(progress=say)
+    put("table1.md", table1_markdown(cells))
+    put("table1.csv", rows=table1_rows(cells))
+    put("application_point.md", application_point_markdown(cells))
+    put("application_point.csv", rows=application_point_rows(cells))
+
+    variants = run_variants(progress=say)
+    put("baseline_variants.md", variants_markdown(variants))
+    put("baseline_variants.csv", rows=variants_rows(variants))
+
+    sweep = run_speed_sweep(QUICK_SPEEDS if quick else SPEEDS, progress=say)
+    put("speed_sweep.md", sweep_markdown(sweep))
+    put("speed_sweep.csv", rows=sweep_rows(sweep))
+
+    if figures:
+        written += write_figures(out, cells, sweep, progress=say)
+    say(f"done in {time.perf_counter() - t0:.1f} s")
+    return written
+
+
+def write_figures(
+    out: Path,
+    cells: Sequence[Table1Cell],
+    sweep: Sequence[SweepPoint],
+    progress: Progress | None = None,
+) -> list[Path]:
+    """Draw ``fig3_q2.png``, ``fig_application_point.png`` and ``fig_speed_sweep.png`` into
+    ``out`` from the runs of :func:`run_table1` (the ``paper`` and ``chain`` settings on both
+    horizons) and :func:`run_speed_sweep`. Without matplotlib, says so and draws nothing."""
+    say = progress or (lambda _msg: None)
+    try:
+        from prismatic_arm import figures as figs
+
+        figs.require_matplotlib()
+    except ImportError as exc:
+        say(f"figures skipped: {exc}")
+        return []
+    long_paper = [_cell(cells, PAPER.key, LONG_HORIZON_S, ic3).episode for ic3 in PAPER_I_C3]
+    short_paper = [_cell(cells, PAPER.key, PAPER_HORIZON_S, ic3) for ic3 in PAPER_I_C3]
+    long_chain = [_cell(cells, "chain", LONG_HORIZON_S, ic3).episode for ic3 in PAPER_I_C3]
+    written = []
+    path = out / "fig3_q2.png"
+    figs.fig3(long_paper, [c.ts2 for c in short_paper], short_horizon_s=PAPER_HORIZON_S, path=path)
+    written.append(path)
+    path = out / "fig_application_point.png"
+    groups = [("paper's setting", long_paper), ("chain model, exact law", long_chain)]
+    figs.application_point(groups, path=path)
+    written.append(path)
+    path = out / "fig_speed_sweep.png"
+    figs.speed_sweep(sweep, L2=ArmParams().L2, path=path)
+    written.append(path)
+    for path in written:
+        say(f"wrote   {path}")
+    return written

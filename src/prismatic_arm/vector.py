@@ -1,0 +1,679 @@
+"""``PrismaticArmVectorEnv``: N arms stepped in one compiled call, on the single env's kernel.
+
+A native Gymnasium :class:`~gymnasium.vector.VectorEnv` (what ``gymnasium.make_vec`` builds from
+a ``vector_entry_point``). It holds one row per sub-env in the batch-first arrays of
+:mod:`prismatic_arm.task` and advances all rows with the same compiled row functions the single
+env calls with ``n = 1`` (``task.step_row``, ``task.reset_row``, ``task.draw_initial_row``):
+there is no second copy of the physics, the task or the reset draws. Autoresets, step counting
+and truncation run inside the same compiled call, so a step does no per-row Python work.
+
+Seeding: ``reset(seed=s)`` seeds sub-env ``i`` with ``s + i`` (as ``SyncVectorEnv`` does), through
+the same ``gymnasium.utils.seeding.np_random`` as the single env. Sub-env ``i`` then draws exactly
+what ``PrismaticArmEnv`` reset with seed ``s + i`` draws, in the same order, so the vector env
+equals ``SyncVectorEnv`` of the single env (and, for N = 1, the single env) step for step. Draws are
+taken from each sub-env's generator in blocks ahead of use (``rng.random``, which is bit for bit
+what ``rng.uniform`` maps from), so that resets inside the compiled step need no Python.
+"""
+
+from __future__ import annotations
+
+import copy
+import importlib
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium
+import numba as nb
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+from numpy.typing import NDArray
+
+from prismatic_arm import metrics, task
+from prismatic_arm._jit import jit
+from prismatic_arm.controllers import pack_law
+from prismatic_arm.dynamics import C_Q1F, C_Q3F, STATUS_NAMES, STATUS_OK, initial_mode
+from prismatic_arm.env import EnvSettings, check_reset_options
+from prismatic_arm.integrate import (
+    O_F23,
+    O_FRICTION,
+    O_M01,
+    O_N,
+    O_P,
+    O_P_DEFINED,
+    O_STUCK,
+)
+from prismatic_arm.params import P_IC3
+from prismatic_arm.render import FRAME_SIZE, render_frame
+from prismatic_arm.variants import ENTRY_POINT, MAX_EPISODE_STEPS
+
+#: ``infos["status"]`` holds these codes (int8); ``STATUS_NAMES[code]`` is the single env's name.
+STATUS_CODES = STATUS_NAMES
+
+AUTORESET_MODES: dict[str, AutoresetMode] = {
+    "next_step": AutoresetMode.NEXT_STEP,
+    "same_step": AutoresetMode.SAME_STEP,
+}
+
+#: Resets' worth of uniform draws fetched at once from a sub-env's generator.
+DRAW_BLOCK = 16
+
+_E = task.Y_ERR
+_T = task.Y_R_ERROR
+
+# No reference counting (as in integrate.py and task.py): nothing compiled here allocates.
+_jit: Any = jit(fastmath=False, _nrt=False)
+
+
+# ---- Compiled batch functions ----
+
+
+@_jit
+def _reset_one(i, P, C, X, S, e, obs, cfg, R, how, U, ptr, mode0):  # type: ignore[no-untyped-def]
+    """Start an episode on row i: draw (or set) its initial conditions, then ``task.reset_row``."""
+    ptr[i] += task.draw_initial_row(R, how, U[i, ptr[i] :], P[i], C[i], X[i])
+    S[i, task.S_MODE] = mode0
+    task.reset_row(C[i], X[i], S[i], e, obs[i], cfg)
+
+
+@_jit
+def _reset_rows(rows, P, C, X, S, Y, obs, cfg, R, how, U, ptr, modes):  # type: ignore[no-untyped-def]
+    """Reset the given rows (int array); ``modes`` (len(rows),) their friction modes."""
+    for k in range(rows.shape[0]):
+        i = rows[k]
+        _reset_one(
+            i, P, C, X, S, Y[i, task.Y_ERR : task.Y_ERR + 3], obs, cfg, R, how, U, ptr, modes[k]
+        )
+
+
+@_jit
+def _row(
+    i,
+    P,
+    C,
+    X,
+    S,
+    A,
+    Y,
+    obs,
+    cfg,
+    R,
+    how,
+    U,
+    ptr,
+    mode0,
+    pending,
+    same_step,
+    max_steps,
+    term,
+    trunc,
+    reset_now,
+    final_obs,
+    final_err,
+    m_over,
+    m_settle,
+    m_ret,
+    m_len,
+):  # type: ignore[no-untyped-def]  # noqa: E501
+    y = Y[i]
+    if pending[i] and not same_step:
+        # Next-step autoreset: this row ended on the previous step; its action is ignored.
+        _reset_one(i, P, C, X, S, y[task.Y_ERR : task.Y_ERR + 3], obs, cfg, R, how, U, ptr, mode0)
+        for j in range(task.Y_ERR):
+            y[j] = math.nan
+        for j in range(task.Y_R_ERROR, task.Y_STATUS):
+            y[j] = 0.0
+        y[task.Y_STATUS] = STATUS_OK
+        y[task.Y_TERMINATED] = 0.0
+        pending[i] = False
+        term[i] = False
+        trunc[i] = False
+        reset_now[i] = True
+        return
+    task.step_row(P[i], C[i], X[i], S[i], A[i], y, obs[i], cfg)
+    s = S[i]
+    done = y[task.Y_TERMINATED] != 0.0
+    # The time limit, as gymnasium's TimeLimit counts it (truncated also on a terminating step).
+    late = s[task.S_STEPS] >= max_steps
+    term[i] = done
+    trunc[i] = late
+    reset_now[i] = False
+    if done or late:
+        metrics.finalize(s[task.S_ACC :], cfg[task.CFG_DT], m_over[i], m_settle[i])
+        m_ret[i] = s[task.S_RETURN]
+        m_len[i] = int(s[task.S_STEPS])
+        if same_step:
+            for j in range(task.OBS_DIM):
+                final_obs[i, j] = obs[i, j]
+            for j in range(3):
+                final_err[i, j] = y[task.Y_ERR + j]
+            _reset_one(
+                i, P, C, X, S, y[task.Y_ERR : task.Y_ERR + 3], obs, cfg, R, how, U, ptr, mode0
+            )
+            reset_now[i] = True
+        else:
+            pending[i] = True
+
+
+def _step_py(
+    P,
+    C,
+    X,
+    S,
+    A,
+    Y,
+    obs,
+    cfg,
+    R,
+    how,
+    U,
+    ptr,
+    mode0,
+    pending,
+    same_step,
+    max_steps,
+    term,
+    trunc,
+    reset_now,
+    final_obs,
+    final_err,
+    m_over,
+    m_settle,
+    m_ret,
+    m_len,
+):  # type: ignore[no-untyped-def]  # noqa: E501
+    """One step of every row. Returns -1, or the first row (that steps) whose action is not
+    finite; then nothing has changed."""
+    n = X.shape[0]
+    for i in range(n):
+        if same_step or not pending[i]:
+            for j in range(3):
+                if not math.isfinite(A[i, j]):
+                    return i
+    for i in nb.prange(n):
+        _row(
+            i,
+            P,
+            C,
+            X,
+            S,
+            A,
+            Y,
+            obs,
+            cfg,
+            R,
+            how,
+            U,
+            ptr,
+            mode0,
+            pending,
+            same_step,
+            max_steps,
+            term,
+            trunc,
+            reset_now,
+            final_obs,
+            final_err,
+            m_over,
+            m_settle,
+            m_ret,
+            m_len,
+        )  # noqa: E501
+    return -1
+
+
+_step_serial = jit(_nrt=False)(_step_py)
+_step_parallel = jit(parallel=True)(_step_py)
+
+
+# ---- The vector env ----
+
+
+class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray[Any]]):
+    r"""N independent copies of :class:`~prismatic_arm.env.PrismaticArmEnv`, stepped together.
+
+    Every sub-env is the single env (same model, task, reward, spaces and kwargs; see its
+    docstring), with Gymnasium's ``TimeLimit`` built in and autoreset.
+
+    ## Arguments
+
+    * `num_envs`: number of sub-envs N (>= 1).
+    * `autoreset_mode`: `"next_step"` (default; Gymnasium's default: the step after a sub-env
+      ends returns its reset observation, reward 0 and both flags false, ignoring its action) or
+      `"same_step"` (the ending step already returns the reset observation; the final one is in
+      `infos["final_obs"]`, the final step's infos in `infos["final_info"]`). An
+      `AutoresetMode` is accepted too; `metadata["autoreset_mode"]` says which.
+    * `max_episode_steps`: horizon (default 2500); `truncated` is true on the step that reaches
+      it (also when that step terminates, as Gymnasium's `TimeLimit` does).
+    * `num_threads`: numba threads that step the rows (default 1; at most
+      `numba.config.NUMBA_NUM_THREADS`).
+    * `I_C3`, `kinematics`, `friction`, `action_mode`, `controller`, `gains`, `effort_limits`,
+      `residual_scale`, `n_substeps`, `start`, `target`, `alive_bonus`: as for the single env,
+      validated by the same code. An `I_C3` range is drawn per sub-env at every reset.
+    * `render_mode`: None or `"rgb_array"` (`render()` returns one frame per sub-env).
+
+    ## Spaces
+
+    `single_action_space` / `single_observation_space` are the single env's;
+    `action_space` / `observation_space` are them batched to (N, 3) and (N, 11).
+
+    ## Step
+
+    `step(actions)` takes an (N, 3) array (any float dtype). Every action of a sub-env that steps
+    must be finite, else `ValueError` names the sub-env and nothing changes. Returns fresh arrays:
+    observations (N, 11) float32, rewards (N,) float64, terminated, truncated (N,) bool, infos.
+
+    ## Infos
+
+    A dict of arrays, one row per sub-env, each key `k` with a bool mask `_k` (Gymnasium's
+    vector-info layout). For the sub-envs that stepped (not autoreset this step): `"N"` (N),
+    `"p"` (m, NaN where undefined), `"p_defined"`, `"friction_force"` (N), `"stuck"`,
+    `"efforts"` (N, 3), `"status"` (int8 codes, `prismatic_arm.vector.STATUS_CODES[code]` is the
+    single env's name), `"reward_terms"` (a dict of (N,) arrays). For every sub-env: `"errors"`
+    (N, 3) (after the step, or at the reset). For the sub-envs reset in this step: `"I_C3"`
+    (kg·m²) and `"target"` (N, 3). For the sub-envs whose episode ended in this step:
+    `"episode_metrics"` (a dict: `"overshoot"` (N, 3), `"settling_time"` (N, 3) s, `"return"`,
+    `"length"`) — in next-step mode in `infos`, in same-step mode in `infos["final_info"]`
+    together with the final step's other keys and errors. Arrays are views of one fresh block per
+    step: none is reused by a later step.
+
+    ## Seeding
+
+    `reset(seed=s)` seeds sub-env `i` with `s + i` (a list of N seeds or None is accepted too);
+    sub-env `i` then draws exactly what the single env reset with seed `s + i` draws. The
+    default ids draw nothing (the paper's start and target).
+
+    ## Reset options
+
+    `"state"` ((6,) or (N, 6)), `"target"` ((3,) or (N, 3)), `"I_C3"` (number or (N,)): as for the
+    single env, for every sub-env; what an option sets is not drawn.
+    """
+
+    metadata: dict[str, Any] = {
+        "render_modes": ["rgb_array"],
+        "render_fps": round(1.0 / task.DT),
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
+
+    def __init__(
+        self,
+        num_envs: int,
+        *,
+        autoreset_mode: str | AutoresetMode = "next_step",
+        max_episode_steps: int = 2500,
+        num_threads: int = 1,
+        render_mode: str | None = None,
+        **env_kwargs: Any,
+    ) -> None:
+        if (
+            isinstance(num_envs, bool)
+            or not isinstance(num_envs, (int, np.integer))
+            or num_envs < 1
+        ):
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        if isinstance(autoreset_mode, AutoresetMode):
+            mode = autoreset_mode
+        else:
+            mode = AUTORESET_MODES.get(autoreset_mode)  # type: ignore[arg-type]
+        if mode not in AUTORESET_MODES.values():
+            raise ValueError(
+                f"autoreset_mode must be one of {tuple(AUTORESET_MODES)}, got {autoreset_mode!r}"
+            )
+        if (
+            isinstance(max_episode_steps, bool)
+            or not isinstance(max_episode_steps, (int, np.integer))
+            or max_episode_steps < 1
+        ):
+            raise ValueError(
+                f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}"
+            )
+        max_threads = nb.config.NUMBA_NUM_THREADS
+        if (
+            isinstance(num_threads, bool)
+            or not isinstance(num_threads, (int, np.integer))
+            or not 1 <= num_threads <= max_threads
+        ):
+            raise ValueError(
+                f"num_threads must be an integer in [1, {max_threads}], got {num_threads!r}"
+            )
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be None or one of {tuple(self.metadata['render_modes'])}, "
+                f"got {render_mode!r}"
+            )
+        settings = EnvSettings.from_kwargs(**env_kwargs)
+
+        n = int(num_envs)
+        self.num_envs = n
+        self.settings = settings
+        self.autoreset_mode = mode
+        self.metadata = {**self.metadata, "autoreset_mode": mode}
+        self.max_episode_steps = int(max_episode_steps)
+        self.num_threads = int(num_threads)
+        self.render_mode = render_mode
+        self.params = settings.params
+        self.dt = task.DT
+
+        self.single_action_space = settings.single_action_space()
+        self.single_observation_space = settings.single_observation_space()
+        self.action_space = batch_space(self.single_action_space, n)
+        self.observation_space = batch_space(self.single_observation_space, n)
+
+        self._cfg = settings.config()
+        self._R = settings.reset_spec()
+        self._how = task.reset_how(self._R)
+        # Friction mode at rest: every autoreset starts at rest.
+        self._mode0 = float(initial_mode(settings.params, 0.0))
+        self._P = np.tile(settings.params.packed(), (n, 1))
+        self._C = np.tile(
+            pack_law(settings.law, settings.gains, target=self._R[task.R_TGT : task.R_TGT + 3]),  # type: ignore[arg-type]
+            (n, 1),
+        )
+        self._X = np.tile(self._R[task.R_X0 : task.R_X0 + 6], (n, 1))
+        self._S = np.zeros((n, task.N_MEM))
+        self._pending = np.zeros(n, dtype=np.bool_)
+        # Per-sub-env generators (created when first drawn from) and their blocks of draws.
+        self._k = task.draw_count(self._how)
+        width = DRAW_BLOCK * self._k
+        self._U = np.zeros((n, width))
+        self._ptr = np.full(n, width, dtype=np.int64)
+        self._seeds: list[int | None] = [None] * n
+        self._gens: list[np.random.Generator | None] = [None] * n
+        self._last_Y: NDArray[np.float64] | None = None
+        self._running = False
+
+    # ---- Gymnasium API ----
+
+    def reset(
+        self,
+        *,
+        seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        n = self.num_envs
+        opts = self._check_options(options)
+        seeds = self._check_seed(seed)
+        super().reset(seed=seed if isinstance(seed, (int, np.integer)) else None)
+        if seeds is not None:
+            self._seeds = seeds
+            self._gens = [None] * n
+            self._ptr[:] = self._U.shape[1]
+        how = task.reset_how(self._R, opts)
+        self._refill(np.arange(n), task.draw_count(how))
+        if "I_C3" in opts:
+            self._P[:, P_IC3] = opts["I_C3"]
+        if "state" in opts:
+            self._X[:] = opts["state"]
+            modes = np.array([float(initial_mode(self.params, v3)) for v3 in self._X[:, 5]])
+        else:
+            modes = np.full(n, self._mode0)
+        if "target" in opts:
+            self._C[:, C_Q1F : C_Q3F + 1] = opts["target"]
+        Y = np.full((task.N_Y, n), math.nan)
+        obs = np.empty((n, task.OBS_DIM), dtype=np.float32)
+        _reset_rows(
+            np.arange(n), self._P, self._C, self._X, self._S, Y.T, obs, self._cfg, self._R, how,
+            self._U, self._ptr, modes,
+        )  # fmt: skip
+        self._refill(np.arange(n), self._k)
+        self._pending[:] = False
+        self._last_Y = Y
+        self._running = True
+        everyone = np.ones(n, dtype=np.bool_)
+        infos = {
+            "errors": Y[_E : _E + 3].T,
+            "_errors": everyone,
+            "I_C3": self._P[:, P_IC3].copy(),
+            "_I_C3": everyone.copy(),
+            "target": self._C[:, C_Q1F : C_Q3F + 1].copy(),
+            "_target": everyone.copy(),
+        }
+        return obs, infos
+
+    def step(
+        self, actions: NDArray[Any]
+    ) -> tuple[
+        NDArray[np.float32],
+        NDArray[np.float64],
+        NDArray[np.bool_],
+        NDArray[np.bool_],
+        dict[str, Any],
+    ]:
+        if not self._running:
+            raise RuntimeError("call reset() before step()")
+        n = self.num_envs
+        A = np.asarray(actions, dtype=np.float64)
+        if A.shape != (n, 3):
+            raise ValueError(f"actions must have shape ({n}, 3), got shape {A.shape}")
+        A = np.ascontiguousarray(A)
+        same = self.autoreset_mode == AutoresetMode.SAME_STEP
+        Y = np.empty((task.N_Y, n))
+        obs = np.empty((n, task.OBS_DIM), dtype=np.float32)
+        term = np.empty(n, dtype=np.bool_)
+        trunc = np.empty(n, dtype=np.bool_)
+        reset_now = np.empty(n, dtype=np.bool_)
+        m_over = np.zeros((n, 3))
+        m_settle = np.zeros((n, 3))
+        m_ret = np.zeros(n)
+        m_len = np.zeros(n, dtype=np.int64)
+        final_obs = np.zeros((n if same else 0, task.OBS_DIM), dtype=np.float32)
+        final_err = np.zeros((n if same else 0, 3))
+        if self.num_threads > 1:
+            previous = nb.get_num_threads()
+            nb.set_num_threads(self.num_threads)
+            try:
+                bad = _step_parallel(
+                    self._P, self._C, self._X, self._S, A, Y.T, obs, self._cfg, self._R,
+                    self._how, self._U, self._ptr, self._mode0, self._pending, same,
+                    self.max_episode_steps, term, trunc, reset_now, final_obs, final_err,
+                    m_over, m_settle, m_ret, m_len,
+                )  # fmt: skip
+            finally:
+                nb.set_num_threads(previous)
+        else:
+            bad = _step_serial(
+                self._P, self._C, self._X, self._S, A, Y.T, obs, self._cfg, self._R,
+                self._how, self._U, self._ptr, self._mode0, self._pending, same,
+                self.max_episode_steps, term, trunc, reset_now, final_obs, final_err,
+                m_over, m_settle, m_ret, m_len,
+            )  # fmt: skip
+        if bad >= 0:
+            raise ValueError(f"actions[{bad}] must be finite, got {A[bad].tolist()}")
+        self._last_Y = Y
+        ended = term | trunc
+        any_reset = bool(reset_now.any())
+        if self._k and any_reset:
+            self._refill(np.flatnonzero(self._ptr > self._U.shape[1] - self._k), self._k)
+        # Step infos for the rows that stepped and were not reset (same-step: those that ended
+        # have theirs in final_info).
+        infos = _step_infos(Y, ~reset_now)
+        infos["errors"] = Y[_E : _E + 3].T
+        infos["_errors"] = np.ones(n, dtype=np.bool_)
+        if any_reset:
+            infos["I_C3"] = self._P[:, P_IC3].copy()
+            infos["_I_C3"] = reset_now.copy()
+            infos["target"] = self._C[:, C_Q1F : C_Q3F + 1].copy()
+            infos["_target"] = reset_now.copy()
+        if ended.any():
+            em = {
+                "overshoot": m_over,
+                "_overshoot": ended.copy(),
+                "settling_time": m_settle,
+                "_settling_time": ended.copy(),
+                "return": m_ret,
+                "_return": ended.copy(),
+                "length": m_len,
+                "_length": ended.copy(),
+            }
+            if same:
+                final_info = _step_infos(Y, ended)
+                final_info["errors"] = final_err
+                final_info["_errors"] = ended.copy()
+                final_info["episode_metrics"] = em
+                final_info["_episode_metrics"] = ended.copy()
+                infos["final_obs"] = final_obs
+                infos["_final_obs"] = ended.copy()
+                infos["final_info"] = final_info
+                infos["_final_info"] = ended
+            else:
+                infos["episode_metrics"] = em
+                infos["_episode_metrics"] = ended
+        return obs, Y[task.Y_REWARD], term, trunc, infos
+
+    def render(self) -> tuple[NDArray[np.uint8], ...] | None:
+        if self.render_mode is None:
+            return None
+        if self._last_Y is None:
+            raise RuntimeError("call reset() before render()")
+        p = self.params
+        Y = self._last_Y
+        return tuple(
+            render_frame(
+                self._X[i],
+                L1=p.L1,
+                L2=p.L2,
+                q3_min=p.q3_min,
+                q3_max=p.q3_max,
+                N=float(Y[O_N, i]),
+                p=float(Y[O_P, i]),
+                target=self._C[i, C_Q1F : C_Q3F + 1],
+                size=FRAME_SIZE,
+            )
+            for i in range(self.num_envs)
+        )
+
+    # ---- Views and accounting ----
+
+    @property
+    def states(self) -> NDArray[np.float64]:
+        """A copy of the (N, 6) states (q1, q2, q3, dq1, dq2, dq3) in rad, rad, m, rad/s, m/s."""
+        return self._X.copy()
+
+    @property
+    def targets(self) -> NDArray[np.float64]:
+        """A copy of the (N, 3) targets (q1f, q2f, q3f): rad, rad, m."""
+        return self._C[:, C_Q1F : C_Q3F + 1].copy()
+
+    def nbytes(self) -> dict[str, int]:
+        """Bytes of the arrays the env keeps between steps, and of those one step allocates."""
+        kept = sum(
+            a.nbytes
+            for a in (self._P, self._C, self._X, self._S, self._pending, self._U, self._ptr)
+        )
+        n = self.num_envs
+        per_step = n * (
+            8 * task.N_Y + 4 * task.OBS_DIM + 3 + 8 * (3 + 3 + 1 + 1)
+        )  # Y, obs, flags, metrics
+        return {"kept": kept, "per_step": per_step}
+
+    # ---- Helpers ----
+
+    def _check_seed(self, seed: Any) -> list[int | None] | None:
+        n = self.num_envs
+        if seed is None:
+            return None
+        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            return [int(seed) + i for i in range(n)]
+        if isinstance(seed, Sequence) and not isinstance(seed, str) and len(seed) == n:
+            out: list[int | None] = []
+            for s in seed:
+                if s is not None and (isinstance(s, bool) or not isinstance(s, (int, np.integer))):
+                    break
+                out.append(None if s is None else int(s))
+            else:
+                return out
+        raise ValueError(f"seed must be None, an int or a list of {n} ints or None, got {seed!r}")
+
+    def _check_options(self, options: dict[str, Any] | None) -> dict[str, Any]:
+        """Reset options validated by the single env's checks; "state" (N, 6), "target" (N, 3)
+        and "I_C3" (N,) are checked row by row."""
+        n = self.num_envs
+        lo, hi = self.params.q3_min, self.params.q3_max
+        opts = {} if options is None else dict(options)
+        per_row: dict[str, NDArray[np.float64]] = {}
+        for name, ndim in (("state", 2), ("target", 2), ("I_C3", 1)):
+            if name not in opts:
+                continue
+            try:
+                v = np.asarray(opts[name], dtype=np.float64)
+            except (TypeError, ValueError):
+                continue  # reported by the single env's check below
+            if v.ndim == ndim and v.shape[0] == n:
+                per_row[name] = np.array([check_reset_options({name: r}, lo, hi)[name] for r in v])
+                del opts[name]
+        checked = check_reset_options(opts, lo, hi)
+        checked.update(per_row)
+        return checked
+
+    def _refill(self, rows: NDArray[np.int64], k: int) -> None:
+        """Top up the draw blocks of ``rows`` so that each holds at least k unused draws."""
+        width = self._U.shape[1]
+        if k == 0 or width == 0:
+            return
+        for i in rows[self._ptr[rows] > width - k]:
+            gen = self._gens[i]
+            if gen is None:
+                gen, _ = seeding.np_random(self._seeds[i])
+                self._gens[i] = gen
+            start = self._ptr[i]
+            keep = width - start
+            self._U[i, :keep] = self._U[i, start:]
+            self._U[i, keep:] = gen.random(width - keep)
+            self._ptr[i] = 0
+
+
+def make_vec(env_id: str, num_envs: int = 1, **kwargs: Any) -> PrismaticArmVectorEnv:
+    """The vector env of a registered id: its ``make`` kwargs and horizon, updated by ``kwargs``.
+
+    What ``gymnasium.make_vec(env_id, num_envs, vectorization_mode="vector_entry_point",
+    **kwargs)`` builds (kwargs may hold ``max_episode_steps``, ``autoreset_mode``,
+    ``num_threads`` and every env kwarg). ``env_id`` may carry a ``"module:"`` prefix to import.
+    """
+    if ":" in env_id:
+        module, env_id = env_id.split(":", 1)
+        importlib.import_module(module)
+    spec = gymnasium.spec(env_id)
+    if spec.entry_point != ENTRY_POINT:
+        raise ValueError(f"{env_id} is not a prismatic-arm id (entry point {spec.entry_point!r})")
+    merged = {**spec.kwargs, **kwargs}
+    merged.setdefault("max_episode_steps", spec.max_episode_steps or MAX_EPISODE_STEPS)
+    env = PrismaticArmVectorEnv(num_envs, **merged)
+    env.spec = copy.deepcopy(spec)
+    env.spec.kwargs = {**merged, "num_envs": num_envs}
+    return env
+
+
+def _step_infos(Y: NDArray[np.float64], mask: NDArray[np.bool_]) -> dict[str, Any]:
+    """The per-step infos of a (N_Y, n) output block, valid where ``mask``."""
+    return {
+        "N": Y[O_N],
+        "_N": mask.copy(),
+        "p": Y[O_P],
+        "_p": mask.copy(),
+        "p_defined": Y[O_P_DEFINED] != 0.0,
+        "_p_defined": mask.copy(),
+        "friction_force": Y[O_FRICTION],
+        "_friction_force": mask.copy(),
+        "stuck": Y[O_STUCK] != 0.0,
+        "_stuck": mask.copy(),
+        "efforts": Y[O_M01 : O_F23 + 1].T,
+        "_efforts": mask.copy(),
+        "status": Y[task.Y_STATUS].astype(np.int8),
+        "_status": mask.copy(),
+        "reward_terms": {
+            "error": Y[_T],
+            "_error": mask.copy(),
+            "band": Y[_T + 1],
+            "_band": mask.copy(),
+            "effort": Y[_T + 2],
+            "_effort": mask.copy(),
+            "alive": Y[_T + 3],
+            "_alive": mask.copy(),
+        },
+        "_reward_terms": mask.copy(),
+    }
+
+
+__all__ = ["AUTORESET_MODES", "STATUS_CODES", "PrismaticArmVectorEnv", "make_vec"]

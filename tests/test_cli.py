@@ -1,0 +1,135 @@
+"""The command line: ``prismatic-arm benchmark`` writes every table and figure; the committed
+``results/`` and the README's tables are what the code produces."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from prismatic_arm import benchmark as bm
+from prismatic_arm.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+TABLES = (
+    "table1.md",
+    "table1.csv",
+    "application_point.md",
+    "application_point.csv",
+    "baseline_variants.md",
+    "baseline_variants.csv",
+    "speed_sweep.md",
+    "speed_sweep.csv",
+)
+FIGURES = ("fig3_q2.png", "fig_application_point.png", "fig_speed_sweep.png")
+
+
+@pytest.fixture(scope="module")
+def quick_out(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    pytest.importorskip("matplotlib")
+    out = tmp_path_factory.mktemp("results")
+    lines: list[str] = []
+    written = bm.run_benchmark(out, quick=True, progress=lines.append)
+    assert sorted(p.name for p in written) == sorted(TABLES + FIGURES)
+    return out, "\n".join(lines)
+
+
+def test_benchmark_writes_every_table_and_figure_with_progress(quick_out: tuple) -> None:
+    out, log = quick_out
+    for name in TABLES + FIGURES:
+        assert (out / name).stat().st_size > 0, name
+    for name in FIGURES:
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "table1  paper" in log and "variant PrismaticArm-RandomIC3-v0" in log
+    assert "sweep   s=4" in log and log.rstrip().splitlines()[-1].startswith("done in")
+    rows = list(csv.DictReader((out / "table1.csv").open(encoding="utf-8")))
+    assert len(rows) == len(bm.SETTINGS) * 2 * 4
+    paper16 = [r for r in rows if r["setting"] == "paper" and float(r["horizon_s"]) == 16.0]
+    assert all(r["e2max_within_printed"] == r["ts2_within_printed"] == "True" for r in paper16)
+    variants = list(csv.DictReader((out / "baseline_variants.csv").open(encoding="utf-8")))
+    ids = {r["env_id"] for r in variants}
+    assert ids == set(bm.VARIANT_IDS)
+    assert sum(r["env_id"] == "PrismaticArm-RandomIC3-v0" for r in variants) == 2 * 5
+    assert all(r["success"] == "True" for r in variants)
+    sweep = list(csv.DictReader((out / "speed_sweep.csv").open(encoding="utf-8")))
+    assert len(sweep) == len(bm.QUICK_SPEEDS) * 4
+
+
+@pytest.mark.parametrize(
+    "name", ["table1.md", "table1.csv", "application_point.md", "baseline_variants.md"]
+)
+def test_committed_results_are_what_the_code_produces(quick_out: tuple, name: str) -> None:
+    # --quick only thins the speed sweep; these files do not depend on it.
+    out, _ = quick_out
+    committed = ROOT / "results" / name
+    assert committed.read_text(encoding="utf-8") == (out / name).read_text(encoding="utf-8"), (
+        f"results/{name} is stale: run `prismatic-arm benchmark`"
+    )
+
+
+def test_readme_shows_the_generated_tables(quick_out: tuple) -> None:
+    out, _ = quick_out
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = readme.split("## Baseline and the paper's results", 1)[1].split("\n## ", 1)[0]
+    for name, n in (("table1.md", 2), ("application_point.md", 1), ("speed_sweep.md", 1)):
+        generated = (out / name).read_text(encoding="utf-8")
+        tables = [b for b in generated.split("\n\n") if b.startswith("| ")]
+        if name == "speed_sweep.md":  # its summary, not every run (--quick has fewer runs)
+            tables = [b for b in tables if b.startswith("| s | 0.25 |")]
+        assert len(tables) == n
+        for table in tables:
+            assert table in section, (name, table.splitlines()[0])
+
+
+def test_the_speed_sweep_shows_the_claim(quick_out: tuple) -> None:
+    out, _ = quick_out
+    rows = list(csv.DictReader((out / "speed_sweep.csv").open(encoding="utf-8")))
+    at = {(float(r["s"]), float(r["I_C3"])): r for r in rows}
+    slow, fast = at[(0.25, 0.15)], at[(4.0, 0.15)]
+    # Low speed: the application point stays within 1 mm of the slider's centre and the slider
+    # takes < 1 % of the joint-A torque; 16x faster it moves by more than the link's length.
+    assert float(slow["peak_offset_m"]) < 1e-3 and float(slow["inertial_share"]) < 0.01
+    assert float(fast["peak_offset_m"]) > 0.1 and float(fast["inertial_share"]) > 0.3
+    # Accelerations scale as s²: so does the offset while N is still mostly gravity's.
+    ratio = float(at[(1.0, 0.15)]["peak_offset_m"]) / float(slow["peak_offset_m"])
+    assert ratio == pytest.approx(16.0, rel=0.05)
+    # With gains scaled for speed, the relative increase of the settling time does not depend
+    # on speed: the closed loop is invariant under t -> t / s, up to the 0.01 s output grid and
+    # RK4's error, which grow with s (+272 % at s = 0.25, +268 % at s = 8).
+    changes = [float(at[(s, 0.15)]["settling_change"]) for s in bm.QUICK_SPEEDS]
+    assert max(changes) - min(changes) < 0.05 and min(changes) > 2.5
+
+
+def test_figures_are_skipped_with_a_message_without_matplotlib(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib -> ImportError
+    lines: list[str] = []
+    assert bm.write_figures(tmp_path, [], [], progress=lines.append) == []
+    assert "matplotlib is not installed" in lines[0] and "[plot]" in lines[0]
+    assert not list(tmp_path.iterdir())
+
+
+def test_help_and_module_entry_point() -> None:
+    for cmd in (
+        [sys.executable, "-m", "prismatic_arm", "--help"],
+        [sys.executable, "-m", "prismatic_arm", "benchmark", "--help"],
+    ):
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=60, cwd=ROOT)
+        assert proc.returncode == 0, proc.stderr
+        assert "benchmark" in proc.stdout
+    assert "--out" in proc.stdout and "--quick" in proc.stdout
+    with pytest.raises(SystemExit):
+        main(["no-such-command"])
+
+
+def test_evaluate_command_prints_the_summary(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["evaluate", "PrismaticArm-IC3-0.05-v0", "--max-episode-steps", "1000"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["n_episodes"] == 1 and summary["success_rate"] == 1.0
+    assert summary["settling_time_q2"] == pytest.approx(8.19, abs=1e-9)
+    assert summary["env_kwargs"] == {"action_mode": "residual", "controller": "exact"}

@@ -1,0 +1,482 @@
+"""PrismaticArmVectorEnv: equality with the single env, seeding, autoreset, Gymnasium checks.
+
+The reference for every sub-env is the single env made by ``gymnasium.make`` (default wrappers),
+driven by Gymnasium's own ``SyncVectorEnv`` in the same autoreset mode: it defines what a vector
+env of this env must return, and the native one must return it bit for bit.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import pickle
+import warnings
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils import env_checker
+from gymnasium.utils.passive_env_checker import data_shares_objects
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
+
+import prismatic_arm
+from prismatic_arm import dynamics, task
+from prismatic_arm.controllers import PAPER_START, PAPER_TARGET
+from prismatic_arm.env import PrismaticArmEnv
+from prismatic_arm.vector import STATUS_CODES, PrismaticArmVectorEnv, make_vec
+
+IDS = prismatic_arm.VARIANT_IDS
+STEP_KEYS = ("N", "p", "p_defined", "friction_force", "stuck", "efforts", "errors")
+TERMS = ("error", "band", "effort", "alive")
+METRICS = ("overshoot", "settling_time", "return", "length")
+
+
+def _sync(vid: str, n: int, mode: str, **kwargs: Any) -> SyncVectorEnv:
+    steps = kwargs.pop("max_episode_steps", None)
+    return SyncVectorEnv(
+        [lambda: gym.make(vid, max_episode_steps=steps, **kwargs) for _ in range(n)],
+        autoreset_mode=AutoresetMode({"next_step": "NextStep", "same_step": "SameStep"}[mode]),
+    )
+
+
+def _check_step_infos(mine: dict[str, Any], ref: dict[str, Any]) -> None:
+    """The native infos hold what SyncVectorEnv's hold, where its masks say so."""
+    for key in STEP_KEYS:
+        if f"_{key}" not in ref:
+            continue
+        mask = ref[f"_{key}"]
+        np.testing.assert_array_equal(mine[f"_{key}"], mask, err_msg=key)
+        np.testing.assert_array_equal(mine[key][mask], ref[key][mask], err_msg=key)
+    if "_status" in ref:
+        mask = ref["_status"]
+        np.testing.assert_array_equal(mine["_status"], mask)
+        names = [STATUS_CODES[int(c)] for c in mine["status"][mask]]
+        assert names == list(ref["status"][mask])
+        for term in TERMS:
+            np.testing.assert_array_equal(
+                mine["reward_terms"][term][mask], ref["reward_terms"][term][mask]
+            )
+    if "_episode_metrics" in ref:
+        mask = ref["_episode_metrics"]
+        np.testing.assert_array_equal(mine["_episode_metrics"], mask)
+        for m in METRICS:
+            np.testing.assert_array_equal(
+                mine["episode_metrics"][m][mask], ref["episode_metrics"][m][mask], err_msg=m
+            )
+    for key in ("I_C3", "target"):
+        if f"_{key}" in ref:
+            mask = ref[f"_{key}"]
+            np.testing.assert_array_equal(mine[f"_{key}"], mask, err_msg=key)
+            np.testing.assert_array_equal(mine[key][mask], ref[key][mask], err_msg=key)
+        else:
+            assert f"_{key}" not in mine or not mine[f"_{key}"].any()
+
+
+def _compare_with_sync(
+    vid: str, n: int, mode: str, steps: int, seed: int, actions: np.ndarray, **kwargs: Any
+) -> int:
+    """Step the native env and SyncVectorEnv side by side; return the number of episode ends."""
+    mine = make_vec(vid, n, autoreset_mode=mode, **kwargs)
+    ref = _sync(vid, n, mode, **kwargs)
+    o1, i1 = mine.reset(seed=seed)
+    o2, i2 = ref.reset(seed=seed)
+    np.testing.assert_array_equal(o1, o2)
+    _check_step_infos(i1, i2)
+    ends = 0
+    for k in range(steps):
+        a = actions[k % len(actions)]
+        s1 = mine.step(a)
+        s2 = ref.step(a)
+        for x, y in zip(s1[:4], s2[:4], strict=True):
+            np.testing.assert_array_equal(x, y, err_msg=f"step {k}")
+        _check_step_infos(s1[4], s2[4])
+        if mode == "same_step" and "_final_obs" in s2[4]:
+            mask = s2[4]["_final_obs"]
+            np.testing.assert_array_equal(s1[4]["_final_obs"], mask)
+            np.testing.assert_array_equal(
+                s1[4]["final_obs"][mask], np.stack(s2[4]["final_obs"][mask])
+            )
+            _check_step_infos(s1[4]["final_info"], s2[4]["final_info"])
+        ends += int(np.sum(s1[2] | s1[3]))
+    return ends
+
+
+def _identical(a: Any, b: Any) -> bool:
+    """Bitwise equality of nested step data (NaN equals NaN: p is NaN where undefined)."""
+    if type(a) is not type(b):
+        return False
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(_identical(a[k], b[k]) for k in a)
+    if isinstance(a, (tuple, list)):
+        return len(a) == len(b) and all(_identical(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, np.ndarray):
+        return a.dtype == b.dtype and np.array_equal(a, b, equal_nan=a.dtype.kind == "f")
+    return bool(a == b)
+
+
+# ---- Equality with the single env ----
+
+
+@pytest.mark.parametrize("mode", ["next_step", "same_step"])
+def test_n1_equals_the_single_env_over_a_full_episode_and_its_reset(mode: str) -> None:
+    # The residual baseline runs the whole horizon (2500 steps) and is truncated, then resets.
+    zero = np.zeros((1, 1, 3), dtype=np.float32)
+    ends = _compare_with_sync(
+        "PrismaticArm-IC3-0.15-v0", 1, mode, 2510, 0, zero, action_mode="residual"
+    )
+    assert ends == 1
+
+
+@pytest.mark.parametrize("mode", ["next_step", "same_step"])
+@pytest.mark.parametrize("vid", IDS)
+def test_every_sub_env_equals_the_single_env_seeded_seed_plus_i(vid: str, mode: str) -> None:
+    # Random efforts end episodes (out of travel) every few steps: many autoresets, random
+    # starts and targets drawn per sub-env, stick/slip events.
+    actions = np.random.default_rng(1).uniform(-1, 1, (97, 3, 3)).astype(np.float32)
+    ends = _compare_with_sync(
+        vid, 3, mode, 300, 7, actions, start="random", target="random", max_episode_steps=40
+    )
+    assert ends > 20
+
+
+def test_kinematics_friction_and_controller_kwargs_reach_every_row() -> None:
+    actions = np.random.default_rng(2).uniform(-0.3, 0.3, (50, 2, 3)).astype(np.float32)
+    for kwargs in (
+        {"kinematics": "paper", "friction": "paper", "controller": "paper"},
+        {"friction": "none", "n_substeps": 3, "effort_limits": (2.0, 1.0, 3.0)},
+        {"gains": {"c1": 0.2, "c2": 0.3, "c3": 0.1, "c4": 0.1, "c5": 2.0, "c6": 1.5}},
+    ):
+        _compare_with_sync(
+            "PrismaticArm-IC3-0.05-v0", 2, "next_step", 120, 3, actions,
+            action_mode="residual", residual_scale=0.5, alive_bonus=2.0, **kwargs,
+        )  # fmt: skip
+
+
+# ---- Seeding ----
+
+
+def _run(env: PrismaticArmVectorEnv, seed: int, actions: np.ndarray) -> list[Any]:
+    out: list[Any] = [env.reset(seed=seed)]
+    out += [env.step(a) for a in actions]
+    return out
+
+
+def test_seeded_runs_are_reproducible_and_seeds_differ() -> None:
+    kwargs = {"I_C3": (0.0, 0.15), "start": "random", "target": "random", "max_episode_steps": 30}
+    actions = np.random.default_rng(0).uniform(-1, 1, (200, 4, 3)).astype(np.float32)
+    a = _run(PrismaticArmVectorEnv(4, **kwargs), 5, actions)  # type: ignore[arg-type]
+    b = _run(PrismaticArmVectorEnv(4, **kwargs), 5, actions)  # type: ignore[arg-type]
+    assert _identical(a, b)
+    c = _run(PrismaticArmVectorEnv(4, **kwargs), 6, actions)  # type: ignore[arg-type]
+    # Seed 6 gives sub-env i what seed 5 gave sub-env i + 1.
+    np.testing.assert_array_equal(c[0][0][:3], a[0][0][1:])
+    assert not np.array_equal(c[0][0][3], a[0][0][3])
+
+
+def test_reset_without_seed_continues_each_generator_like_the_single_env() -> None:
+    kwargs = {"I_C3": (0.0, 0.15), "start": "random", "target": "random"}
+    venv = PrismaticArmVectorEnv(2, **kwargs)  # type: ignore[arg-type]
+    singles = [PrismaticArmEnv(**kwargs) for _ in range(2)]  # type: ignore[arg-type]
+    venv.reset(seed=[3, 11])
+    for s, seed in zip(singles, (3, 11), strict=True):
+        s.reset(seed=seed)
+    for _ in range(40):  # 40 resets: past the block of pre-drawn uniforms
+        obs, info = venv.reset()
+        for i, s in enumerate(singles):
+            o, inf = s.reset()
+            np.testing.assert_array_equal(obs[i], o)
+            assert info["I_C3"][i] == inf["I_C3"]
+            np.testing.assert_array_equal(info["target"][i], inf["target"])
+
+
+def test_seed_list_and_invalid_seeds() -> None:
+    venv = PrismaticArmVectorEnv(2, start="random")
+    obs, _ = venv.reset(seed=[4, 9])
+    o4, _ = PrismaticArmEnv(start="random").reset(seed=4)
+    o9, _ = PrismaticArmEnv(start="random").reset(seed=9)
+    np.testing.assert_array_equal(obs, np.stack([o4, o9]))
+    for bad in ([1], [1, 2, 3], "abc", 1.5, [1.5, 2]):
+        with pytest.raises(ValueError, match="seed"):
+            venv.reset(seed=bad)  # type: ignore[arg-type]
+
+
+# ---- Autoreset, step counting, truncation ----
+
+
+def test_next_step_autoreset_returns_the_reset_step_after_the_end() -> None:
+    venv = PrismaticArmVectorEnv(2, max_episode_steps=3, action_mode="residual")
+    obs0, _ = venv.reset(seed=0)
+    zero = np.zeros((2, 3))
+    for k in range(1, 4):
+        obs, reward, term, trunc, info = venv.step(zero)
+        assert not term.any() and trunc.all() == (k == 3)
+    assert venv.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    np.testing.assert_array_equal(info["episode_metrics"]["length"], [3, 3])
+    assert info["_episode_metrics"].all()
+    obs, reward, term, trunc, info = venv.step(np.full((2, 3), math.nan))  # actions ignored
+    np.testing.assert_array_equal(obs, obs0)
+    np.testing.assert_array_equal(reward, [0.0, 0.0])
+    assert not term.any() and not trunc.any()
+    assert not info["_N"].any() and info["_I_C3"].all() and "episode_metrics" not in info
+    obs, reward, term, trunc, info = venv.step(zero)
+    assert info["_N"].all() and "I_C3" not in info and reward.min() > 0.0
+
+
+def test_same_step_autoreset_returns_the_reset_observation_and_the_final_one() -> None:
+    kw = {"max_episode_steps": 3, "action_mode": "residual"}
+    same = PrismaticArmVectorEnv(2, autoreset_mode="same_step", **kw)  # type: ignore[arg-type]
+    nxt = PrismaticArmVectorEnv(2, **kw)  # type: ignore[arg-type]
+    assert same.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
+    obs0, _ = same.reset(seed=0)
+    nxt.reset(seed=0)
+    zero = np.zeros((2, 3))
+    for _ in range(3):
+        obs_s, r_s, term_s, trunc_s, info_s = same.step(zero)
+        obs_n, r_n, term_n, trunc_n, info_n = nxt.step(zero)
+        np.testing.assert_array_equal(r_s, r_n)
+    assert trunc_s.all() and trunc_n.all()
+    np.testing.assert_array_equal(obs_s, obs0)
+    np.testing.assert_array_equal(info_s["final_obs"], obs_n)
+    assert info_s["_final_obs"].all() and not info_s["_N"].any() and info_s["_I_C3"].all()
+    final = info_s["final_info"]
+    np.testing.assert_array_equal(final["N"], info_n["N"])
+    np.testing.assert_array_equal(final["errors"], info_n["errors"])
+    np.testing.assert_array_equal(
+        final["episode_metrics"]["return"], info_n["episode_metrics"]["return"]
+    )
+    # The next step is an ordinary first step of the new episode.
+    obs_s, r_s, *_ = same.step(zero)
+    assert r_s.min() > 0.0
+
+
+def test_termination_ends_a_row_alone_and_truncation_counts_steps_per_row() -> None:
+    venv = PrismaticArmVectorEnv(2, max_episode_steps=50, action_mode="residual")
+    venv.reset(seed=0)
+    # Row 0 drives the slider off its rod; row 1 runs the baseline.
+    push = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 0.0]])
+    k = 0
+    while k < 50:
+        k += 1
+        _, _, term, trunc, info = venv.step(push)
+        if term[0]:
+            break
+    assert term[0] and not term[1] and not trunc.any()
+    assert STATUS_CODES[int(info["status"][0])] == "out_of_travel"
+    assert info["_episode_metrics"].tolist() == [True, False]
+    assert info["episode_metrics"]["length"][0] == k
+    venv.step(push)  # row 0 resets, row 1 steps on
+    for _ in range(50 - k - 1):
+        _, _, term, trunc, _ = venv.step(np.zeros((2, 3)))
+    assert trunc.tolist() == [False, True]
+
+
+# ---- Gymnasium conformance ----
+
+
+def test_gymnasium_checks_pass() -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for n in (1, 3):
+            venv = PrismaticArmVectorEnv(n, I_C3=(0.0, 0.1), start="random", target="random")
+            env_checker.check_reset_seed_determinism(venv)
+            env_checker.check_reset_options(venv)
+            env_checker.check_reset_return_type(venv)
+            env_checker.check_reset_return_info_deprecation(venv)
+        env_checker.check_returned_data_not_reused(PrismaticArmVectorEnv(1))
+
+
+@pytest.mark.parametrize("mode", ["next_step", "same_step"])
+def test_spaces_dtypes_and_fresh_arrays(mode: str) -> None:
+    venv = PrismaticArmVectorEnv(4, autoreset_mode=mode, max_episode_steps=5)
+    assert venv.single_observation_space == PrismaticArmEnv().observation_space
+    assert venv.single_action_space == PrismaticArmEnv().action_space
+    assert venv.observation_space.shape == (4, 11) and venv.action_space.shape == (4, 3)
+    previous = venv.reset(seed=0)
+    venv.action_space.seed(0)
+    for _ in range(12):
+        out = venv.step(venv.action_space.sample())
+        obs, reward, term, trunc, info = out
+        assert venv.observation_space.contains(obs) and obs.dtype == np.float32
+        assert reward.dtype == np.float64 and reward.shape == (4,)
+        assert term.dtype == np.bool_ and trunc.dtype == np.bool_
+        assert not data_shares_objects((previous[0], previous[-1]), (obs, info))
+        previous = out
+
+
+def test_invalid_actions_raise_and_change_nothing() -> None:
+    venv = PrismaticArmVectorEnv(3)
+    with pytest.raises(RuntimeError, match="reset"):
+        venv.step(np.zeros((3, 3)))
+    venv.reset(seed=0)
+    venv.step(np.zeros((3, 3)))
+    before = (venv.states, venv._S.copy())
+    for bad in (np.zeros((3,)), np.zeros((2, 3)), np.zeros((3, 4)), np.zeros((1, 3, 3))):
+        with pytest.raises(ValueError, match="shape"):
+            venv.step(bad)
+    a = np.zeros((3, 3))
+    a[1, 2] = math.inf
+    with pytest.raises(ValueError, match=r"actions\[1\]"):
+        venv.step(a)
+    np.testing.assert_array_equal(venv.states, before[0])
+    np.testing.assert_array_equal(venv._S, before[1])
+    a[1, 2] = 1e300  # finite: clipped like 1.0
+    b = copy.deepcopy(venv)
+    o1 = venv.step(a)
+    a[1, 2] = 1.0
+    o2 = b.step(a)
+    assert _identical(o1, o2)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"I_C3": -0.1}, "I_C3"),
+        ({"I_C3": (0.2, 0.1)}, "I_C3"),
+        ({"kinematics": "spline"}, "kinematics"),
+        ({"friction": "viscous"}, "friction"),
+        ({"action_mode": "torque"}, "action_mode"),
+        ({"controller": "lqr"}, "controller"),
+        ({"effort_limits": (1.0, 0.0, 1.0)}, "effort_limits"),
+        ({"residual_scale": 0.0}, "residual_scale"),
+        ({"n_substeps": 0}, "n_substeps"),
+        ({"start": "anywhere"}, "start"),
+        ({"target": "moon"}, "target"),
+        ({"alive_bonus": -1.0}, "alive_bonus"),
+        ({"gains": "high"}, "gains"),
+        ({"render_mode": "human"}, "render_mode"),
+        ({"num_envs": 0}, "num_envs"),
+        ({"autoreset_mode": "disabled"}, "autoreset_mode"),
+        ({"max_episode_steps": 0}, "max_episode_steps"),
+        ({"num_threads": 0}, "num_threads"),
+        ({"num_threads": 10_000}, "num_threads"),
+    ],
+)
+def test_invalid_kwargs_raise_naming_the_parameter(kwargs: dict, name: str) -> None:
+    kwargs = {"num_envs": 2, **kwargs}
+    with pytest.raises(ValueError, match=name):
+        PrismaticArmVectorEnv(**kwargs)
+    if name in ("num_envs", "autoreset_mode", "max_episode_steps", "num_threads", "render_mode"):
+        return
+    kwargs.pop("num_envs")
+    with pytest.raises(ValueError, match=name):  # the single env says the same
+        PrismaticArmEnv(**kwargs)
+
+
+def test_unknown_kwarg_is_a_type_error() -> None:
+    with pytest.raises(TypeError):
+        PrismaticArmVectorEnv(2, speed=3.0)
+
+
+# ---- Reset options ----
+
+
+def test_reset_options_for_all_rows_and_per_row_match_the_single_env() -> None:
+    x0 = np.array([0.3, -0.2, 0.05, 0.1, 0.0, -0.02])
+    tgt = np.array([0.5, 0.4, 0.07])
+    venv = PrismaticArmVectorEnv(2, I_C3=(0.0, 0.15), start="random", target="random")
+    single = PrismaticArmEnv(I_C3=(0.0, 0.15), start="random", target="random")
+    obs, info = venv.reset(seed=0, options={"state": x0, "I_C3": 0.05})
+    o, inf = single.reset(seed=0, options={"state": x0, "I_C3": 0.05})
+    np.testing.assert_array_equal(obs[0], o)
+    np.testing.assert_array_equal(info["target"][0], inf["target"])  # drawn, as in the single env
+    np.testing.assert_array_equal(venv.states, np.stack([x0, x0]))
+    assert venv._S[0, task.S_MODE] == -1.0  # sliding downwards (dq3 < 0)
+    states = np.stack([x0, np.r_[PAPER_START, 0.0, 0.0, 0.0]])
+    obs, info = venv.reset(options={"state": states, "target": tgt, "I_C3": [0.1, 0.0]})
+    np.testing.assert_array_equal(venv.states, states)
+    np.testing.assert_array_equal(venv.targets, np.stack([tgt, tgt]))
+    np.testing.assert_array_equal(info["I_C3"], [0.1, 0.0])
+    np.testing.assert_array_equal(venv._S[:, task.S_MODE], [-1.0, 0.0])
+    obs = venv.step(np.zeros((2, 3)))[0]
+    for i, (state, ic3) in enumerate(((x0, 0.1), (states[1], 0.0))):
+        s = PrismaticArmEnv(I_C3=ic3)
+        s.reset(options={"state": state, "target": tgt})
+        np.testing.assert_array_equal(obs[i], s.step(np.zeros(3))[0])
+
+
+def test_invalid_reset_options_raise_and_change_nothing() -> None:
+    venv = PrismaticArmVectorEnv(2, start="random")
+    venv.reset(seed=0)
+    venv.step(np.zeros((2, 3)))
+    before = (venv.states, venv._S.copy(), venv._U.copy(), venv._ptr.copy())
+    for opts in (
+        {"state": np.zeros(5)},
+        {"state": np.r_[0.0, 0.0, 0.2, 0.0, 0.0, 0.0]},
+        {"state": np.zeros((2, 6)) + [0, 0, 0.3, 0, 0, 0]},
+        {"target": (0.0, 0.0, math.nan)},
+        {"I_C3": -1.0},
+        {"I_C3": [0.1, -1.0]},
+        {"speed": 1.0},
+    ):
+        with pytest.raises(ValueError):
+            venv.reset(seed=1, options=opts)
+        for x, y in zip(before, (venv.states, venv._S, venv._U, venv._ptr), strict=True):
+            np.testing.assert_array_equal(x, y)
+    venv.step(np.zeros((2, 3)))
+
+
+# ---- Threads, copies, rendering, registered ids ----
+
+
+def test_two_threads_give_bitwise_the_one_thread_result() -> None:
+    kwargs = {"start": "random", "target": "random", "max_episode_steps": 25}
+    actions = np.random.default_rng(3).uniform(-1, 1, (120, 64, 3)).astype(np.float32)
+    one = _run(PrismaticArmVectorEnv(64, **kwargs), 2, actions)  # type: ignore[arg-type]
+    two = _run(PrismaticArmVectorEnv(64, num_threads=2, **kwargs), 2, actions)  # type: ignore[arg-type]
+    assert _identical(one, two)
+
+
+def test_pickle_round_trip_continues_identically() -> None:
+    venv = PrismaticArmVectorEnv(3, I_C3=(0.0, 0.15), max_episode_steps=10)
+    venv.reset(seed=0)
+    actions = np.random.default_rng(4).uniform(-1, 1, (30, 3, 3))
+    for a in actions[:5]:
+        venv.step(a)
+    clone = pickle.loads(pickle.dumps(venv))
+    for a in actions[5:]:
+        assert _identical(venv.step(a), clone.step(a))
+
+
+def test_rgb_array_render_gives_one_frame_per_sub_env() -> None:
+    venv = PrismaticArmVectorEnv(2, render_mode="rgb_array", start="random")
+    assert PrismaticArmVectorEnv(2).render() is None
+    venv.reset(seed=0)
+    frames = venv.render()
+    assert frames is not None and len(frames) == 2
+    assert all(f.dtype == np.uint8 and f.shape[2] == 3 for f in frames)
+    assert not np.array_equal(frames[0], frames[1])
+
+
+@pytest.mark.parametrize("vid", IDS)
+def test_make_vec_uses_the_registered_kwargs_and_horizon(vid: str) -> None:
+    venv = make_vec(vid, 2, max_episode_steps=4, action_mode="residual")
+    spec = gym.spec(vid)
+    assert venv.spec is not None and venv.spec.id == vid
+    assert venv.max_episode_steps == 4 and make_vec(vid, 1).max_episode_steps == 2500
+    assert venv.settings.I_C3_range == (
+        tuple(spec.kwargs["I_C3"]) if isinstance(spec.kwargs["I_C3"], tuple) else None
+    )
+    venv.reset(seed=0)
+    for _ in range(4):
+        *_, trunc, _ = venv.step(np.zeros((2, 3)))
+    assert trunc.all()
+    assert isinstance(make_vec(f"prismatic_arm:{vid}", 1), PrismaticArmVectorEnv)
+    with pytest.raises(ValueError, match="prismatic-arm"):
+        make_vec("CartPole-v1", 1)
+
+
+def test_memory_accounting() -> None:
+    venv = PrismaticArmVectorEnv(100)
+    kept = venv.nbytes()["kept"]
+    assert 8 * (15 + 10 + 6 + task.N_MEM) * 100 <= kept <= 8 * 50 * 100
+    random = PrismaticArmVectorEnv(100, start="random", target="random")
+    assert random.nbytes()["kept"] > kept  # the blocks of pre-drawn uniforms
+
+
+def test_initial_observation_is_the_papers() -> None:
+    obs, info = PrismaticArmVectorEnv(2).reset(seed=0)
+    o, _ = PrismaticArmEnv().reset(seed=0)
+    np.testing.assert_array_equal(obs, np.stack([o, o]))
+    np.testing.assert_array_equal(info["target"], np.stack([PAPER_TARGET] * 2))
+    assert dynamics.STATUS_NAMES is STATUS_CODES
