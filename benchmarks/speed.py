@@ -33,9 +33,11 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import csv  # noqa: E402
+import json  # noqa: E402
 import math  # noqa: E402
 import platform  # noqa: E402
 import statistics  # noqa: E402
+import subprocess  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 import tracemalloc  # noqa: E402
@@ -86,6 +88,7 @@ class Case:
         self.budget = budget
         self.k = 1
         self.times: list[float] = []
+        self.cpu: list[float] = []  # process CPU time / wall time of each timing
 
     def warm(self) -> None:
         self.run(2)
@@ -95,9 +98,12 @@ class Case:
         self.k = max(2, int(self.budget / est))
 
     def time_once(self) -> None:
+        c0 = time.process_time()
         t0 = time.perf_counter()
         self.run(self.k)
-        self.times.append((time.perf_counter() - t0) / (self.k * self.per))
+        wall = time.perf_counter() - t0
+        self.times.append(wall / (self.k * self.per))
+        self.cpu.append((time.process_time() - c0) / wall)
 
     @property
     def sec_per_step(self) -> float:
@@ -106,6 +112,11 @@ class Case:
     @property
     def rate(self) -> float:
         return 1.0 / self.sec_per_step
+
+    @property
+    def cpu_per_wall(self) -> float:
+        """Cores busy on average (1 for one thread that ran all the time it was timed)."""
+        return statistics.median(self.cpu)
 
 
 def measure(cases: list[Case], repeats: int) -> None:
@@ -135,9 +146,13 @@ def single_case(name: str, env: gym.Env, steps: int, budget: float, seed: int = 
     return Case(name, run, 1, budget)
 
 
-def vector_case(name: str, env: Any, n: int, budget: float, n_actions: int = 16) -> Case:
+def vector_case(
+    name: str, env: Any, n: int, budget: float, n_actions: int = 16, scale: float = 1.0
+) -> Case:
     env.action_space.seed(0)
     actions = [env.action_space.sample() for _ in range(n_actions)]
+    if scale != 1.0:
+        actions = [scale * a for a in actions]
     env.reset(seed=0)
     state = {"i": 0}
 
@@ -208,9 +223,9 @@ def vector_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str
     rows = []
     lines = [
         "| N | native env-steps/s | ns / env-step | × SyncVectorEnv | × CartPole-v1 native "
-        "| 2 threads env-steps/s | 2 threads / 1 | SyncVectorEnv env-steps/s "
-        "| CartPole-v1 native env-steps/s |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| 2 threads env-steps/s | 2 threads / 1 | cores busy, 2 threads "
+        "| SyncVectorEnv env-steps/s | CartPole-v1 native env-steps/s |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for n in VECTOR_NS:
         nat, two = by[f"native N={n}"], by[f"native 2 threads N={n}"]
@@ -224,6 +239,7 @@ def vector_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str
             "vs CartPole-v1 native": nat.rate / cart.rate,
             "two_threads_steps_per_s": two.rate,
             "two_over_one": two.rate / nat.rate,
+            "two_threads_cores_busy": two.cpu_per_wall,
             "sync_steps_per_s": syn.rate,
             "cartpole_steps_per_s": cart.rate,
         }
@@ -231,9 +247,61 @@ def vector_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str
         lines.append(
             f"| {n} | {nat.rate:,.0f} | {1e9 * nat.sec_per_step:.0f} | "
             f"{row['vs SyncVectorEnv']:.1f} | {row['vs CartPole-v1 native']:.2f} | "
-            f"{two.rate:,.0f} | {row['two_over_one']:.2f} | {syn.rate:,.0f} | {cart.rate:,.0f} |"
+            f"{two.rate:,.0f} | {row['two_over_one']:.2f} | {two.cpu_per_wall:.2f} | "
+            f"{syn.rate:,.0f} | {cart.rate:,.0f} |"
         )
     return rows, "\n".join(lines), by
+
+
+WORKLOADS: tuple[tuple[str, dict[str, Any], float], ...] = (
+    ("effort mode, uniform random actions (tables above)", {}, 1.0),
+    ("effort mode, small random actions (x 0.1)", {}, 0.1),
+    ("residual mode, uniform random residuals", {"action_mode": "residual"}, 1.0),
+    ("residual mode, zero residual (the baseline controller)", {"action_mode": "residual"}, 0.0),
+    ("effort mode, random actions, friction='none' (no events)", {"friction": "none"}, 1.0),
+)
+
+
+def workload_section(
+    quick: bool, repeats: int
+) -> tuple[list[dict[str, Any]], str, dict[str, Case]]:
+    """The vector env at N = 4096, one thread, under other actions and settings: how much of its
+    time the stick/slip events of random efforts take."""
+    n = 4096
+    budget = 0.1 if quick else 0.3
+    cases = []
+    for label, kwargs, scale in WORKLOADS:
+        cases.append(vector_case(label, make_vec(ARM, n, **kwargs), n, budget, scale=scale))
+    measure(cases, repeats)
+    # The kernel's work per env step in each workload, counted with numba off (small batch).
+    out = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "event_counts.py"), "--json"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    counts = list(json.loads(out.stdout).values())
+    rows = []
+    lines = [
+        "| workload (N = 4096, 1 thread) | env-steps/s | ns / env-step "
+        "| RK4 steps / env step | right-hand sides / env step |",
+        "|---|---|---|---|---|",
+    ]
+    for c, k in zip(cases, counts, strict=True):
+        rows.append(
+            {
+                "section": "workload",
+                "case": c.name,
+                "steps_per_s": c.rate,
+                "rk4_per_env_step": k["rk4_steps"],
+                "rhs_per_env_step": k["rhs"],
+            }
+        )
+        lines.append(
+            f"| {c.name} | {c.rate:,.0f} | {1e9 * c.sec_per_step:.0f} | {k['rk4_steps']:.2f} "
+            f"| {k['rhs']:.2f} |"
+        )
+    return rows, "\n".join(lines), {c.name: c for c in cases}
 
 
 def _kernel_inputs(n: int, law: str, friction: str, rng: np.random.Generator) -> dict[str, Any]:
@@ -247,9 +315,7 @@ def _kernel_inputs(n: int, law: str, friction: str, rng: np.random.Generator) ->
     return {"P": P, "C": C, "X": X, "modes": modes}
 
 
-def kernel_section(
-    quick: bool, repeats: int, vector_cases: dict[str, Case]
-) -> tuple[list[dict[str, Any]], str]:
+def kernel_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str]:
     n = 4096
     budget = 0.1 if quick else 0.3
     rng = np.random.default_rng(0)
@@ -275,8 +341,35 @@ def kernel_section(
     cases.append(kernel_case("RK4, no friction, no law", "none", "none", 0.1, False))
     cases.append(kernel_case("RK4, Coulomb sliding, no law", "coulomb", "none", 0.1, False))
     cases.append(kernel_case("RK4, Coulomb, exact law in the loop", "coulomb", "exact", 0.1, False))
-    cases.append(kernel_case("RK4, Coulomb, random efforts (events)", "coulomb", "none", 1.0, False))
-    cases.append(kernel_case("  + end-of-step outputs (N, p, ...)", "coulomb", "none", 1.0, True))
+
+    # The kernel alone on the env's own states and efforts: 16 steps of the vector env under
+    # random efforts (recorded after 32 steps, so that episodes of every age are in the batch),
+    # replayed. Its rows about to autoreset are stepped too (1 in 16).
+    rec = make_vec(ARM, n)
+    rec.reset(seed=1)
+    rec.action_space.seed(1)
+    rec_acts = [rec.action_space.sample() for _ in range(48)]
+    for a in rec_acts[:32]:
+        rec.step(a)
+    scale = rec._cfg[task.CFG_SCALE : task.CFG_SCALE + 3]
+    recorded = []
+    for a in rec_acts[32:]:
+        u = np.clip(a.astype(np.float64), -1.0, 1.0) * scale
+        recorded.append((rec._X.copy(), rec._S[:, task.S_MODE].copy(), u))
+        rec.step(a)
+
+    def replay_case(name: str, want: bool) -> Case:
+        def run(k: int) -> None:
+            for j in range(k):
+                X, m, U = recorded[j % len(recorded)]
+                integrate.step_batch(
+                    rec._P, rec._C, X.copy(), m.copy(), U, task.DT, 1, out, status, want
+                )
+
+        return Case(name, run, n, budget)
+
+    cases.append(replay_case("RK4 on the env's states, random efforts (Coulomb events)", False))
+    cases.append(replay_case("  + end-of-step outputs (N, p, ...)", True))
 
     # The task's fused step (kernel + outputs + observation + reward + metrics), same rows as
     # the env: the env at N = 4096 under random efforts, resets included, minus its Python.
@@ -310,10 +403,14 @@ def kernel_section(
             )  # fmt: skip
 
     cases.append(Case("fused compiled env step (task + kernel + autoreset)", fused, n, budget))
+    whole = vector_case("whole vector env step (infos, fresh arrays)", make_vec(ARM, n), n, budget)
+    cases.append(whole)
+    calm = make_vec(ARM, n, friction="none")
+    smooth_env = vector_case("whole vector env step, friction='none' (no events)", calm, n, budget)
+    cases.append(smooth_env)
     # The machine: the same kinds of work in isolation.
     cases += _machine_cases(budget)
     measure(cases, repeats)
-    env_case = vector_cases[f"native N={n}"]
     rows: list[dict[str, Any]] = []
     lines = [
         f"| what (N = {n}, 1 thread) | ns per state per step |",
@@ -325,18 +422,16 @@ def kernel_section(
         ns = 1e9 * c.sec_per_step
         rows.append({"section": "kernel", "case": c.name, "ns_per_state_step": ns})
         lines.append(f"| {c.name} | {ns:.0f} |")
-    ns_env = 1e9 * env_case.sec_per_step
-    rows.append({"section": "kernel", "case": "whole vector env step", "ns_per_state_step": ns_env})
-    lines.append(f"| whole vector env step (infos, fresh arrays; table 2) | {ns_env:.0f} |")
+    ns_env = 1e9 * whole.sec_per_step
     machine = {c.name: 1e9 * c.sec_per_step for c in cases if c.name.startswith("machine:")}
     flop_ns = machine["machine: independent multiply-adds (per flop)"]
     sincos_ns = machine["machine: sin + cos of one angle (libm)"]
     log1p_ns = machine["machine: log1p (libm)"]
     div_ns = machine["machine: independent divisions (per division)"]
     smooth = next(r for r in rows if r["case"].startswith("RK4, Coulomb sliding"))
-    model_rk4 = (
-        FLOPS_PER_RK4 * flop_ns + 4 * SINCOS_PER_RHS * sincos_ns + 4 * DIVS_PER_RHS * div_ns
-    )
+    events = next(r for r in rows if r["case"].startswith("RK4 on the env's states"))
+    no_events = 1e9 * smooth_env.sec_per_step
+    model_rk4 = FLOPS_PER_RK4 * flop_ns + 4 * SINCOS_PER_RHS * sincos_ns + 4 * DIVS_PER_RHS * div_ns
     model_env = (
         FLOPS_PER_ENV_STEP * flop_ns
         + SINCOS_PER_ENV_STEP * sincos_ns
@@ -353,10 +448,12 @@ def kernel_section(
         f"| divisions | ~{4 * DIVS_PER_RHS} | ~{5 * DIVS_PER_RHS} |",
         f"| sin + cos pairs | {4 * SINCOS_PER_RHS} | {SINCOS_PER_ENV_STEP} |",
         f"| log1p | 0 | {LOG1P_PER_ENV_STEP} |",
-        f"| time at the machine's rates below, no dependency stalls | {model_rk4:.0f} ns "
+        f"| that work at the machine's rates below, summed (no overlap) | {model_rk4:.0f} ns "
         f"| {model_env:.0f} ns |",
-        f"| measured (smooth sliding RK4; whole env step) | {smooth['ns_per_state_step']:.0f} ns "
-        f"| {ns_env:.0f} ns |",
+        f"| measured without events (smooth sliding RK4; env step, friction='none') "
+        f"| {smooth['ns_per_state_step']:.0f} ns | {no_events:.0f} ns |",
+        f"| measured with Coulomb events (random efforts; whole env step) "
+        f"| {events['ns_per_state_step']:.0f} ns | {ns_env:.0f} ns |",
         "",
         "| the machine, same run | ns |",
         "|---|---|",
@@ -451,9 +548,11 @@ def main() -> None:
 
     single_rows, single_md = single_env_section(args.quick, repeats)
     print(single_md, "\n", flush=True)
-    vector_rows, vector_md, vector_cases = vector_section(args.quick, repeats)
+    vector_rows, vector_md, _ = vector_section(args.quick, repeats)
     print(vector_md, "\n", flush=True)
-    kernel_rows, kernel_md = kernel_section(args.quick, repeats, vector_cases)
+    workload_rows, workload_md, _ = workload_section(args.quick, repeats)
+    print(workload_md, "\n", flush=True)
+    kernel_rows, kernel_md = kernel_section(args.quick, repeats)
     print(kernel_md, "\n", flush=True)
     memory_rows, memory_md = memory_section()
     print(memory_md, flush=True)
@@ -466,6 +565,14 @@ def main() -> None:
         f"{load1[0]:.1f} at the end"
     )
     command = "python benchmarks/speed.py" + (" --quick" if args.quick else "")
+    busy = max(r["two_threads_cores_busy"] for r in vector_rows)
+    threads_note = (
+        f"\nWith 2 threads at most {busy:.2f} cores were busy: the second core was taken by other "
+        "work during this run, so the 2-thread column measures the overhead of the threaded "
+        "step, not its scaling.\n"
+        if busy < 1.5
+        else ""
+    )
     md = f"""# Speed
 
 Measured by `{command}` on {started} ({machine}). Medians of {repeats} interleaved repeats;
@@ -478,6 +585,11 @@ ratios are of medians from this run. Random actions; wall-clock time; one thread
 ## Vector env, env-steps/s (PrismaticArm-v0, random efforts, autoreset)
 
 {vector_md}
+{threads_note}
+
+## Vector env under other workloads
+
+{workload_md}
 
 ## Where the time goes, and the kernel against the machine
 
@@ -489,7 +601,7 @@ ratios are of medians from this run. Random actions; wall-clock time; one thread
 """
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "speed.md").write_text(md)
-    rows = single_rows + vector_rows + kernel_rows + memory_rows
+    rows = single_rows + vector_rows + workload_rows + kernel_rows + memory_rows
     keys: list[str] = []
     for r in rows:
         keys += [k for k in r if k not in keys]

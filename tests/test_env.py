@@ -26,7 +26,7 @@ from hypothesis import strategies as st
 import prismatic_arm
 from prismatic_arm import dynamics, integrate, metrics, task
 from prismatic_arm.controllers import PAPER_START, PAPER_TARGET, pack_law
-from prismatic_arm.env import PrismaticArmEnv
+from prismatic_arm.env import EpisodeMetrics, PrismaticArmEnv
 from prismatic_arm.params import ArmParams
 from prismatic_arm.render import display_available
 from prismatic_arm.variants import MAX_EPISODE_STEPS, PAPER_I_C3, RANDOM_I_C3_RANGE, VARIANTS
@@ -250,7 +250,7 @@ def test_reward_terms_follow_the_documented_formula() -> None:
 
 @pytest.mark.parametrize("vid", IDS)
 def test_truncation_exactly_at_max_episode_steps(vid: str) -> None:
-    env = gym.make(vid, action_mode="residual", max_episode_steps=7)
+    env = EpisodeMetrics(gym.make(vid, action_mode="residual", max_episode_steps=7))
     env.reset(seed=0)
     for k in range(1, 8):
         _, _, terminated, truncated, info = env.step(ZERO)
@@ -263,7 +263,7 @@ def test_truncation_exactly_at_max_episode_steps(vid: str) -> None:
 
 def test_default_horizon_lets_every_baseline_settle() -> None:
     for vid in IDS:
-        env = gym.make(vid, action_mode="residual")
+        env = EpisodeMetrics(gym.make(vid, action_mode="residual"))
         env.reset(seed=0)
         rewards = []
         n = 0
@@ -515,7 +515,7 @@ def test_table1_cross_check_through_episode_metrics() -> None:
     while not truncated:
         _, _, terminated, truncated, info = env.step(ZERO)
         assert not terminated
-    m = info["episode_metrics"]
+    m = env.unwrapped.episode_metrics()  # truncation: the TimeLimit ended it, ask the env
     assert m["overshoot"][1] == pytest.approx(0.0207, abs=1e-4)  # Table 1: e2max = 0.02
     assert m["settling_time"][1] == pytest.approx(7.42, abs=1e-9)  # Table 1: ts2 = 7.42 s
 

@@ -16,6 +16,7 @@ import torch
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecMonitor, VecNormalize
 
+from prismatic_arm.env import EpisodeMetrics
 from prismatic_arm.sb3 import NativeVecEnv
 from prismatic_arm.vector import PrismaticArmVectorEnv
 
@@ -27,7 +28,9 @@ def _one_torch_thread() -> None:
 
 def _dummy(vid: str, n: int, seed: int, **kwargs: Any) -> DummyVecEnv:
     steps = kwargs.pop("max_episode_steps", None)
-    env = DummyVecEnv([lambda: gym.make(vid, max_episode_steps=steps, **kwargs)] * n)
+    env = DummyVecEnv(
+        [lambda: EpisodeMetrics(gym.make(vid, max_episode_steps=steps, **kwargs))] * n
+    )
     env.seed(seed)
     return env
 

@@ -23,7 +23,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 import prismatic_arm
 from prismatic_arm import dynamics, task
 from prismatic_arm.controllers import PAPER_START, PAPER_TARGET
-from prismatic_arm.env import PrismaticArmEnv
+from prismatic_arm.env import EpisodeMetrics, PrismaticArmEnv
 from prismatic_arm.vector import STATUS_CODES, PrismaticArmVectorEnv, make_vec
 
 IDS = prismatic_arm.VARIANT_IDS
@@ -35,7 +35,10 @@ METRICS = ("overshoot", "settling_time", "return", "length")
 def _sync(vid: str, n: int, mode: str, **kwargs: Any) -> SyncVectorEnv:
     steps = kwargs.pop("max_episode_steps", None)
     return SyncVectorEnv(
-        [lambda: gym.make(vid, max_episode_steps=steps, **kwargs) for _ in range(n)],
+        [
+            lambda: EpisodeMetrics(gym.make(vid, max_episode_steps=steps, **kwargs))
+            for _ in range(n)
+        ],
         autoreset_mode=AutoresetMode({"next_step": "NextStep", "same_step": "SameStep"}[mode]),
     )
 
@@ -480,3 +483,18 @@ def test_initial_observation_is_the_papers() -> None:
     np.testing.assert_array_equal(obs, np.stack([o, o]))
     np.testing.assert_array_equal(info["target"], np.stack([PAPER_TARGET] * 2))
     assert dynamics.STATUS_NAMES is STATUS_CODES
+
+
+@pytest.mark.parametrize("vid", IDS)
+def test_gymnasium_make_vec_works_for_every_id_and_agrees(vid: str) -> None:
+    # The ids register the native vector env; make_vec's default mode is then that entry point.
+    envs = gym.make_vec(vid, num_envs=2)
+    assert isinstance(envs.unwrapped, PrismaticArmVectorEnv)
+    explicit = gym.make_vec(vid, num_envs=2, vectorization_mode="vector_entry_point")
+    assert isinstance(explicit.unwrapped, PrismaticArmVectorEnv)
+    assert explicit.unwrapped.max_episode_steps == gym.spec(vid).max_episode_steps
+    mine = make_vec(vid, 2)
+    obs, _ = envs.reset(seed=3)
+    np.testing.assert_array_equal(obs, mine.reset(seed=3)[0])
+    a = np.full((2, 3), 0.3, dtype=np.float32)
+    np.testing.assert_array_equal(envs.step(a)[0], mine.step(a)[0])

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, SupportsFloat
+from typing import Any, SupportsFloat, cast
 
 import gymnasium
 import numpy as np
@@ -212,12 +212,15 @@ class EnvSettings:
         """The in-the-loop law the kernel runs: the controller in residual mode, else "none"."""
         return self.controller if self.action_mode == "residual" else "none"
 
-    def single_action_space(self) -> spaces.Box:
-        return spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+    def single_action_space(self) -> spaces.Space[NDArray[np.float32]]:
+        """``Box(-1, 1, (3,), float32)``: the normalized efforts."""
+        box = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+        return cast("spaces.Space[NDArray[np.float32]]", box)
 
-    def single_observation_space(self) -> spaces.Box:
+    def single_observation_space(self) -> spaces.Space[NDArray[np.float32]]:
+        """``Box(low, high, (11,), float32)`` with ``task.observation_bounds`` of the travel."""
         low, high = task.observation_bounds(self.params.q3_min, self.params.q3_max)
-        return spaces.Box(low, high, dtype=np.float32)
+        return cast("spaces.Space[NDArray[np.float32]]", spaces.Box(low, high, dtype=np.float32))
 
     def config(self) -> NDArray[np.float64]:
         """The task's ``cfg`` vector (``task.make_config``) for these settings."""
@@ -348,10 +351,14 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     `"friction_force"` (N, on the slider along link 2), `"stuck"` (bool), `"efforts"` (the
     applied `M_c01, M_c12, F_c23`; in residual mode their value at the step's end), `"errors"`
     (`q − q_f`, wrapped), `"reward_terms"`, `"status"` (the kernel's status name). At the
-    episode's end (termination here, truncation from the `EpisodeMetrics` wrapper that `make`
-    adds): `"episode_metrics"` = `{"overshoot": (3,), "settling_time": (3,) s, "return",
+    episode's end: `"episode_metrics"` = `{"overshoot": (3,), "settling_time": (3,) s, "return",
     "length"}` (see `prismatic_arm.metrics`; settling time `inf` where the episode ended outside
-    the band) and, on termination, `"termination"` (the reason).
+    the band) and, on termination, `"termination"` (the reason). The env adds the metrics itself
+    on termination; truncation comes from Gymnasium's `TimeLimit`, which the env cannot see, so
+    there wrap the env in `prismatic_arm.env.EpisodeMetrics` (`EpisodeMetrics(gym.make(id))`) or
+    call `env.unwrapped.episode_metrics()`, which is valid at any step. (The ids do not add the
+    wrapper themselves: Gymnasium's `make_vec(..., vectorization_mode="vector_entry_point")`
+    refuses specs with additional wrappers.) The vector env adds them on every episode end.
 
     ## Arguments
 
@@ -448,6 +455,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         self.observation_space = settings.single_observation_space()
         self._cfg = settings.config()
         self._R = settings.reset_spec()
+        self._how = task.reset_how(self._R)  # what a reset without options draws
         self._law = settings.law
         self._P = self.params.packed().reshape(1, N_PARAMS)
         x0 = self._R[task.R_X0 : task.R_X0 + 6].copy()
@@ -484,7 +492,8 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         # Validate the options before anything (the generator included) changes.
         opts = check_reset_options(options, self.params.q3_min, self.params.q3_max)
         super().reset(seed=seed)
-        I_C3, x0, tgt = task.draw_initial(self.np_random, self._R, task.reset_how(self._R, opts))
+        how = task.reset_how(self._R, opts) if opts else self._how
+        I_C3, x0, tgt = task.draw_initial(self.np_random, self._R, how)
         I_C3 = opts.get("I_C3", I_C3)
         x0 = opts.get("state", x0)
         tgt = opts.get("target", tgt)

@@ -225,7 +225,9 @@ def _run_episode(
             errs.append(info["errors"])
             per_step.append((info["N"], info["p"], info["friction_force"], float(reward)))
             efforts.append(info["efforts"])
-    m = info["episode_metrics"]
+    # On termination the env puts them in info; on truncation (by the TimeLimit, which the env
+    # cannot see) they are read from the env directly: the same folded metrics.
+    m = info["episode_metrics"] if "episode_metrics" in info else arm.episode_metrics()
     length = int(m["length"])
     settling = np.asarray(m["settling_time"], dtype=np.float64).copy()
     term = bool(terminated)

@@ -56,6 +56,16 @@ N_OUT = 11
 def _rk4(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
     """One RK4 step of length h in a fixed friction mode. Returns (x', status)."""
     a1, a2, a3, _, _, _, _, _, _, s1 = _accel(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3)
+    return _rk4_from(P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, h)
+
+
+@_jit
+def _rk4_from(P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]  # noqa: E501
+    """:func:`_rk4` given its first stage: the accelerations (a1, a2, a3) and status s1 at x.
+
+    The event location takes many RK4 steps of different lengths from the same state in the
+    same mode; their first stage is the same, and is computed once.
+    """
     hh = 0.5 * h
     y0 = x0 + hh * x3
     y1 = x1 + hh * x4
@@ -111,15 +121,22 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
         return mode, STATUS_OK
     remaining = h
     for _ in range(MAX_EVENTS):
+        x0, x1, x2, x3, x4, x5 = x[0], x[1], x[2], x[3], x[4], x[5]
+        # First RK4 stage at x in the mode that holds from x, shared by every RK4 step below.
+        a1, a2, a3, _, F, _, _, _, slack, s1 = _accel(
+            P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3
+        )
         if mode == 0:
-            acc = _accel(P, C, x[0], x[1], x[2], x[3], x[4], x[5], 0.0, u1, u2, u3)
-            if acc[9] >= STATUS_PAINLEVE_NONE:
-                return mode, acc[9]
-            if acc[8] < 0.0:
+            if s1 >= STATUS_PAINLEVE_NONE:
+                return mode, s1
+            if slack < 0.0:
                 # Break-away, opposite to the friction that could no longer hold the slider.
-                mode = -1.0 if acc[4] > 0.0 else 1.0
-        n0, n1, n2, n3, n4, n5, st = _rk4(
-            P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode, u1, u2, u3, remaining
+                mode = -1.0 if F > 0.0 else 1.0
+                a1, a2, a3, _, _, _, _, _, slack, s1 = _accel(
+                    P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3
+                )
+        n0, n1, n2, n3, n4, n5, st = _rk4_from(
+            P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, remaining
         )
         if st >= STATUS_PAINLEVE_NONE:
             return mode, st
@@ -127,9 +144,10 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
         if g_end > 0.0 or (mode == 0 and g_end >= 0.0) or remaining == 0.0:
             x[0], x[1], x[2], x[3], x[4], x[5] = n0, n1, n2, n3, n4, n5
             return mode, STATUS_OK
-        # An event lies in (0, remaining]: bracket [lo, hi] with g(lo) > 0 >= g(hi).
+        # An event lies in (0, remaining]: bracket [lo, hi] with g(lo) > 0 >= g(hi); the state
+        # at hi is kept (it is where the step ends).
         lo = 0.0
-        g_lo = _event(P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode, u1, u2, u3)
+        g_lo = slack  # the event function at x: _accel's slack is _event's value
         hi = remaining
         g_hi = g_end
         if g_lo <= 0.0:
@@ -138,8 +156,8 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
             found = False
             for _k in range(40):
                 probe *= 0.5
-                p0, p1, p2, p3, p4, p5, _s = _rk4(
-                    P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode, u1, u2, u3, probe
+                p0, p1, p2, p3, p4, p5, _s = _rk4_from(
+                    P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, probe
                 )
                 gp = _event(P, C, p0, p1, p2, p3, p4, p5, mode, u1, u2, u3)
                 if gp > 0.0:
@@ -156,8 +174,8 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
             t = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
             if not (lo < t < hi):
                 t = 0.5 * (lo + hi)
-            p0, p1, p2, p3, p4, p5, _s = _rk4(
-                P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode, u1, u2, u3, t
+            p0, p1, p2, p3, p4, p5, _s = _rk4_from(
+                P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, t
             )
             gt = _event(P, C, p0, p1, p2, p3, p4, p5, mode, u1, u2, u3)
             if gt > 0.0:
@@ -169,12 +187,10 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
             else:
                 hi = t
                 g_hi = gt
+                n0, n1, n2, n3, n4, n5 = p0, p1, p2, p3, p4, p5
                 if side == -1:
                     g_lo *= 0.5
                 side = -1
-        n0, n1, n2, n3, n4, n5, st = _rk4(
-            P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode, u1, u2, u3, hi
-        )
         x[0], x[1], x[2], x[3], x[4], x[5] = n0, n1, n2, n3, n4, n5
         remaining -= hi
         if remaining < 0.0:
@@ -195,8 +211,17 @@ def control_step(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: ignore[no
     On a physics failure (Painlevé case, singular system, non-finite state, stick/slip chatter
     beyond MAX_EVENTS in one physics step) the state and mode are restored to their values
     before the call, the status says why, and out holds NaN (p_defined 0, stuck as at the start).
-    Out of travel is checked at the end of the period.
+    Out of travel is checked at the end of the period. Returns (mode, status).
     """
+    r = control_step_trig(P, C, x, mode, u, dt, n_sub, out, want_out)
+    return r[0], r[1]
+
+
+@_jit
+def control_step_trig(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: ignore[no-untyped-def]
+    """:func:`control_step`, also returning (cos q1, sin q1, cos q2, sin q2) of the final state
+    (where ``want_out``; NaN otherwise): the end-of-step outputs evaluate them anyway, and the
+    observation needs them. Returns (mode, status, cos q1, sin q1, cos q2, sin q2)."""
     s0, s1, s2, s3, s4, s5 = x[0], x[1], x[2], x[3], x[4], x[5]
     mode0 = mode
     h = dt / n_sub
@@ -212,22 +237,28 @@ def control_step(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: ignore[no
             finite = False
     if status >= STATUS_PAINLEVE_NONE or not finite:
         x[0], x[1], x[2], x[3], x[4], x[5] = s0, s1, s2, s3, s4, s5
+        trig = (math.nan, math.nan, math.nan, math.nan)
         if want_out:
             # The step was undone: no outputs of its end; stuck as at its (restored) start.
             for j in range(N_OUT):
                 out[j] = math.nan
             out[O_P_DEFINED] = 0.0
             out[O_STUCK] = 1.0 if (P[P_FRIC] == FRIC_COULOMB and mode0 == 0) else 0.0
+            trig = (math.cos(s0), math.sin(s0), math.cos(s1), math.sin(s1))
         if finite:
-            return mode0, status
-        return mode0, STATUS_NONFINITE
+            return mode0, status, trig[0], trig[1], trig[2], trig[3]
+        return mode0, STATUS_NONFINITE, trig[0], trig[1], trig[2], trig[3]
+    trig = (math.nan, math.nan, math.nan, math.nan)
     if want_out:
+        q1, q2, q3, v1, v2, v3 = x[0], x[1], x[2], x[3], x[4], x[5]
         a1, a2, a3, N, F, e1, e2, e3, _sl, st = _accel(
-            P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode, u[0], u[1], u[2]
+            P, C, q1, q2, q3, v1, v2, v3, mode, u[0], u[1], u[2]
         )
+        # The same calls as in the inlined _model above: the compiler evaluates them once.
+        trig = (math.cos(q1), math.sin(q1), math.cos(q2), math.sin(q2))
         out[0] = N
         if abs(N) > N_EPS:
-            out[1] = x[2] + P[P_IC3] * a2 / N
+            out[1] = q3 + P[P_IC3] * a2 / N
             out[2] = 1.0
         else:
             out[1] = math.nan
@@ -244,7 +275,7 @@ def control_step(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: ignore[no
             status = st
     if status == STATUS_OK and (x[2] < P[P_Q3MIN] or x[2] > P[P_Q3MAX]):
         status = STATUS_OUT_OF_TRAVEL
-    return mode, status
+    return mode, status, trig[0], trig[1], trig[2], trig[3]
 
 
 def _step_batch_py(P, C, X, modes, U, dt, n_sub, out, status, want_out):  # type: ignore[no-untyped-def]

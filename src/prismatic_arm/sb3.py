@@ -106,7 +106,7 @@ class NativeVecEnv(VecEnv):
             ):
                 raise ValueError("every sub-env must get the same reset options")
             options = first
-        obs, infos = self.venv.reset(seed=seeds, options=options)
+        obs, infos = self.venv.reset(seed=seeds, options=options)  # type: ignore[arg-type]
         self.reset_infos = _per_env(infos, self.num_envs)
         self._reset_seeds()
         self._reset_options()
@@ -146,7 +146,9 @@ class NativeVecEnv(VecEnv):
         if self.render_mode != "rgb_array":
             return [None] * self.num_envs
         frames = self.venv.render()
-        return list(frames) if frames is not None else [None] * self.num_envs
+        if frames is None:
+            return [None] * self.num_envs
+        return [np.asarray(f) for f in frames]
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         value = getattr(self.venv, attr_name)

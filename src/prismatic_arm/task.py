@@ -52,7 +52,7 @@ from numpy.typing import ArrayLike, NDArray
 from prismatic_arm._jit import jit
 from prismatic_arm.controllers import PAPER_START, PAPER_TARGET
 from prismatic_arm.dynamics import C_Q1F, C_Q2F, C_Q3F, N_CONTROL, STATUS_OK
-from prismatic_arm.integrate import N_OUT, control_step
+from prismatic_arm.integrate import N_OUT, control_step_trig
 from prismatic_arm.metrics import N_ACC, SETTLING_BAND, accumulate_row
 from prismatic_arm.params import N_PARAMS, P_IC3
 
@@ -260,12 +260,14 @@ def draw_initial(
     in the order I_C3, start, target; only what is random is drawn.
     """
     k = draw_count(how)
-    u = rng.random(k) if k else np.empty(0)
-    p = np.full(N_PARAMS, math.nan)
-    c = np.full(N_CONTROL, math.nan)
-    x = np.full(6, math.nan)
-    draw_initial_row(R, how, u, p, c, x)
-    return float(p[P_IC3]), x, c[C_Q1F : C_Q3F + 1].copy()
+    u = rng.random(k) if k else _NO_DRAWS
+    buf = np.full(N_PARAMS + N_CONTROL + 6, math.nan)  # p, c, x in one allocation
+    draw_initial_row(R, how, u, buf[:N_PARAMS], buf[N_PARAMS:-6], buf[-6:])
+    c = N_PARAMS + C_Q1F
+    return float(buf[P_IC3]), buf[-6:], buf[c : c + 3].copy()
+
+
+_NO_DRAWS = np.empty(0)
 
 
 def initial_conditions(
@@ -349,19 +351,15 @@ def _clip(v, lo, hi):  # type: ignore[no-untyped-def]
 @_jit
 def observation_row(x, e, cfg, ob):  # type: ignore[no-untyped-def]
     """ob (OBS_DIM,) float32 from state x (6,) and errors e (3,), clipped into the bounds."""
-    vals = (
-        math.cos(x[0]),
-        math.sin(x[0]),
-        math.cos(x[1]),
-        math.sin(x[1]),
-        x[2],
-        x[3],
-        x[4],
-        x[5],
-        e[0],
-        e[1],
-        e[2],
+    observation_row_trig(
+        math.cos(x[0]), math.sin(x[0]), math.cos(x[1]), math.sin(x[1]), x, e, cfg, ob
     )
+
+
+@_jit
+def observation_row_trig(c1, s1, c2, s2, x, e, cfg, ob):  # type: ignore[no-untyped-def]
+    """:func:`observation_row` given (cos q1, sin q1, cos q2, sin q2) of x."""
+    vals = (c1, s1, c2, s2, x[2], x[3], x[4], x[5], e[0], e[1], e[2])
     for j in range(OBS_DIM):
         ob[j] = _clip(vals[j], cfg[CFG_OBS_LO + j], cfg[CFG_OBS_HI + j])
 
@@ -404,13 +402,13 @@ def step_row(p, c, x, s, a, y, ob, cfg):  # type: ignore[no-untyped-def]
     u[0] = a1 * cfg[CFG_SCALE]
     u[1] = a2 * cfg[CFG_SCALE + 1]
     u[2] = a3 * cfg[CFG_SCALE + 2]
-    mode, status = control_step(
+    mode, status, c1, s1, c2, s2 = control_step_trig(
         p, c, x, s[S_MODE], u, cfg[CFG_DT], int(cfg[CFG_NSUB]), y[:N_OUT], True
     )
     s[S_MODE] = mode
     e = y[Y_ERR : Y_ERR + 3]
     errors_row(x, c, e)
-    observation_row(x, e, cfg, ob)
+    observation_row_trig(c1, s1, c2, s2, x, e, cfg, ob)
     done = terminal(status)
     reward_row(e, a1, a2, a3, done, cfg, y)
     y[Y_STATUS] = status

@@ -20,21 +20,18 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import gymnasium
-from gymnasium.envs.registration import WrapperSpec
 
 ENTRY_POINT = "prismatic_arm.env:PrismaticArmEnv"
+#: ``gymnasium.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` builds this.
+#: (Gymnasium refuses that mode for a spec with ``additional_wrappers``, which is why the ids add
+#: none: ``prismatic_arm.env.EpisodeMetrics`` is applied by hand where it is wanted.)
+VECTOR_ENTRY_POINT = "prismatic_arm.vector:PrismaticArmVectorEnv"
 #: Default horizon: 2500 control steps of 0.01 s = 25 s; the slowest baseline settles at ~19.4 s.
 MAX_EPISODE_STEPS = 2500
 #: I_C3 of the paper's Table 1, kg·m².
 PAPER_I_C3: tuple[float, ...] = (0.0, 0.05, 0.10, 0.15)
 #: Range of I_C3 drawn at every reset by the RandomIC3 variant, kg·m².
 RANDOM_I_C3_RANGE: tuple[float, float] = (0.0, 0.15)
-
-#: Applied by ``make`` outside the TimeLimit, so that ``info["episode_metrics"]`` also comes with
-#: truncation, whatever ``max_episode_steps`` is (the env itself cannot see the TimeLimit).
-EPISODE_METRICS_WRAPPER = WrapperSpec(
-    name="EpisodeMetrics", entry_point="prismatic_arm.env:EpisodeMetrics", kwargs={}
-)
 
 
 @dataclass(frozen=True)
@@ -81,6 +78,6 @@ def register_envs() -> None:
             id=v.id,
             entry_point=ENTRY_POINT,
             max_episode_steps=MAX_EPISODE_STEPS,
-            additional_wrappers=(EPISODE_METRICS_WRAPPER,),
+            vector_entry_point=VECTOR_ENTRY_POINT,
             kwargs=dict(v.kwargs),
         )

@@ -1,9 +1,9 @@
 """``PrismaticArmVectorEnv``: N arms stepped in one compiled call, on the single env's kernel.
 
-A native Gymnasium :class:`~gymnasium.vector.VectorEnv` (what ``gymnasium.make_vec`` builds from
-a ``vector_entry_point``). It holds one row per sub-env in the batch-first arrays of
-:mod:`prismatic_arm.task` and advances all rows with the same compiled row functions the single
-env calls with ``n = 1`` (``task.step_row``, ``task.reset_row``, ``task.draw_initial_row``):
+A native Gymnasium :class:`~gymnasium.vector.VectorEnv`. It holds one row per sub-env in the
+batch-first arrays of :mod:`prismatic_arm.task` and advances all rows with the same compiled row
+functions the single env calls with ``n = 1`` (``task.step_row``, ``task.reset_row``,
+``task.draw_initial_row``):
 there is no second copy of the physics, the task or the reset draws. Autoresets, step counting
 and truncation run inside the same compiled call, so a step does no per-row Python work.
 
@@ -13,6 +13,10 @@ what ``PrismaticArmEnv`` reset with seed ``s + i`` draws, in the same order, so 
 equals ``SyncVectorEnv`` of the single env (and, for N = 1, the single env) step for step. Draws are
 taken from each sub-env's generator in blocks ahead of use (``rng.random``, which is bit for bit
 what ``rng.uniform`` maps from), so that resets inside the compiled step need no Python.
+
+Making one: ``gymnasium.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` for
+every registered id (the default mode of ``make_vec`` for these ids), ``PrismaticArmVectorEnv(
+num_envs, **env_kwargs)``, or :func:`make_vec` (a registered id's kwargs and horizon, updated).
 """
 
 from __future__ import annotations
@@ -313,11 +317,12 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             or num_envs < 1
         ):
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        mode: AutoresetMode | None = None
         if isinstance(autoreset_mode, AutoresetMode):
             mode = autoreset_mode
-        else:
-            mode = AUTORESET_MODES.get(autoreset_mode)  # type: ignore[arg-type]
-        if mode not in AUTORESET_MODES.values():
+        elif isinstance(autoreset_mode, str):
+            mode = AUTORESET_MODES.get(autoreset_mode)
+        if mode is None or mode not in AUTORESET_MODES.values():
             raise ValueError(
                 f"autoreset_mode must be one of {tuple(AUTORESET_MODES)}, got {autoreset_mode!r}"
             )
@@ -329,7 +334,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             raise ValueError(
                 f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}"
             )
-        max_threads = nb.config.NUMBA_NUM_THREADS
+        max_threads = int(nb.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
         if (
             isinstance(num_threads, bool)
             or not isinstance(num_threads, (int, np.integer))
@@ -449,17 +454,22 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             raise ValueError(f"actions must have shape ({n}, 3), got shape {A.shape}")
         A = np.ascontiguousarray(A)
         same = self.autoreset_mode == AutoresetMode.SAME_STEP
-        Y = np.empty((task.N_Y, n))
-        obs = np.empty((n, task.OBS_DIM), dtype=np.float32)
-        term = np.empty(n, dtype=np.bool_)
-        trunc = np.empty(n, dtype=np.bool_)
-        reset_now = np.empty(n, dtype=np.bool_)
-        m_over = np.zeros((n, 3))
-        m_settle = np.zeros((n, 3))
-        m_ret = np.zeros(n)
+        # One fresh block per dtype for this step's outputs; what is returned are views of them.
+        block = np.empty((task.N_Y + 7, n))
+        Y = block[: task.N_Y]  # every entry written by the step
+        block[task.N_Y :] = 0.0
+        m_over = block[task.N_Y : task.N_Y + 3].T
+        m_settle = block[task.N_Y + 3 : task.N_Y + 6].T
+        m_ret = block[task.N_Y + 6]
         m_len = np.zeros(n, dtype=np.int64)
-        final_obs = np.zeros((n if same else 0, task.OBS_DIM), dtype=np.float32)
-        final_err = np.zeros((n if same else 0, 3))
+        flags = np.empty((3, n), dtype=np.bool_)
+        term, trunc, reset_now = flags[0], flags[1], flags[2]
+        obs = np.empty((n, task.OBS_DIM), dtype=np.float32)
+        if same:
+            final_obs = np.zeros((n, task.OBS_DIM), dtype=np.float32)
+            final_err = np.zeros((n, 3))
+        else:
+            final_obs, final_err = _NO_FINAL_OBS, _NO_FINAL_ERR
         if self.num_threads > 1:
             previous = nb.get_num_threads()
             nb.set_num_threads(self.num_threads)
@@ -645,35 +655,36 @@ def make_vec(env_id: str, num_envs: int = 1, **kwargs: Any) -> PrismaticArmVecto
     return env
 
 
+_NO_FINAL_OBS = np.zeros((0, task.OBS_DIM), dtype=np.float32)
+_NO_FINAL_ERR = np.zeros((0, 3))
+_STEP_KEYS = ("N", "p", "p_defined", "friction_force", "stuck", "efforts", "status")
+_TERM_KEYS = ("error", "band", "effort", "alive")
+
+
 def _step_infos(Y: NDArray[np.float64], mask: NDArray[np.bool_]) -> dict[str, Any]:
     """The per-step infos of a (N_Y, n) output block, valid where ``mask``."""
-    return {
-        "N": Y[O_N],
-        "_N": mask.copy(),
-        "p": Y[O_P],
-        "_p": mask.copy(),
-        "p_defined": Y[O_P_DEFINED] != 0.0,
-        "_p_defined": mask.copy(),
-        "friction_force": Y[O_FRICTION],
-        "_friction_force": mask.copy(),
-        "stuck": Y[O_STUCK] != 0.0,
-        "_stuck": mask.copy(),
-        "efforts": Y[O_M01 : O_F23 + 1].T,
-        "_efforts": mask.copy(),
-        "status": Y[task.Y_STATUS].astype(np.int8),
-        "_status": mask.copy(),
-        "reward_terms": {
-            "error": Y[_T],
-            "_error": mask.copy(),
-            "band": Y[_T + 1],
-            "_band": mask.copy(),
-            "effort": Y[_T + 2],
-            "_effort": mask.copy(),
-            "alive": Y[_T + 3],
-            "_alive": mask.copy(),
-        },
-        "_reward_terms": mask.copy(),
-    }
+    masks = np.empty((len(_STEP_KEYS) + len(_TERM_KEYS) + 1, mask.shape[0]), dtype=np.bool_)
+    masks[:] = mask  # one row (its own memory) per key
+    values = (
+        Y[O_N],
+        Y[O_P],
+        Y[O_P_DEFINED] != 0.0,
+        Y[O_FRICTION],
+        Y[O_STUCK] != 0.0,
+        Y[O_M01 : O_F23 + 1].T,
+        Y[task.Y_STATUS].astype(np.int8),
+    )
+    infos: dict[str, Any] = {}
+    for j, (key, value) in enumerate(zip(_STEP_KEYS, values, strict=True)):
+        infos[key] = value
+        infos[f"_{key}"] = masks[j]
+    terms: dict[str, Any] = {}
+    for j, key in enumerate(_TERM_KEYS):
+        terms[key] = Y[_T + j]
+        terms[f"_{key}"] = masks[len(_STEP_KEYS) + j]
+    infos["reward_terms"] = terms
+    infos["_reward_terms"] = masks[-1]
+    return infos
 
 
 __all__ = ["AUTORESET_MODES", "STATUS_CODES", "PrismaticArmVectorEnv", "make_vec"]

@@ -1,0 +1,166 @@
+"""What the agents' scripts share: hyperparameter files in rl-baselines3-zoo's format, env
+wrappers named in them, and the run folder's config.
+
+The hyperparameter files (``agents/hyperparams/<algo>.yml``) are keyed by env id and hold only
+keys the zoo understands, so ``python -m rl_zoo3.train --conf-file agents/hyperparams/ppo.yml``
+reads the same file. Their values are interpreted here as the zoo does: ``policy_kwargs`` and
+``normalize`` are Python expressions in strings, ``lin_<x>`` is a linear schedule,
+``env_wrapper`` is a list of ``module.Class`` names (with optional kwargs), ``noise_type`` /
+``noise_std`` build the action noise of the off-policy algorithms, and ``n_envs``,
+``n_timesteps`` and ``normalize`` are not passed to the algorithm. Env kwargs come from the
+command line (``--env-kwargs key:value``), as in the zoo.
+"""
+
+from __future__ import annotations
+
+import ast
+import importlib
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import yaml
+from stable_baselines3 import PPO, SAC, TD3
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+from torch import nn
+
+ROOT = Path(__file__).resolve().parents[1]
+HYPERPARAMS_DIR = ROOT / "agents" / "hyperparams"
+ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
+#: Env kwargs that shape training only; evaluation runs the registered horizon.
+TRAINING_ONLY_ENV_KWARGS = ("max_episode_steps",)
+
+
+def read_hyperparams(path: str | Path, env_id: str) -> dict[str, Any]:
+    """The raw entry of ``env_id`` in the zoo-format YAML file ``path`` (a fresh dict)."""
+    with open(path) as f:
+        table = yaml.safe_load(f)
+    if env_id not in table:
+        raise ValueError(f"no hyperparameters for {env_id!r} in {path}; ids there: {list(table)}")
+    return dict(table[env_id])
+
+
+def parse_env_kwargs(items: Sequence[str]) -> dict[str, Any]:
+    """``["key:value", ...]`` -> dict, as the zoo's ``--env-kwargs``: each value is a Python
+    literal (``residual_scale:0.4``, ``action_mode:'residual'``) or else a plain string
+    (``action_mode:residual``)."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, value = item.partition(":")
+        if not sep or not key:
+            raise ValueError(f"env kwargs must be key:value, got {item!r}")
+        try:
+            out[key] = ast.literal_eval(value)
+        except (ValueError, SyntaxError):
+            out[key] = value
+    return out
+
+
+def _schedule(value: Any) -> Any:
+    """``lin_<x>``: linear from x to 0 over training (the zoo's syntax); numbers pass."""
+    if isinstance(value, str) and value.startswith("lin_"):
+        start = float(value.split("_", 1)[1])
+        return lambda progress_remaining: progress_remaining * start
+    return value
+
+
+def import_name(name: str) -> Any:
+    """``"package.module.Name"`` -> the object."""
+    module, _, attr = name.rpartition(".")
+    return getattr(importlib.import_module(module), attr)
+
+
+def wrapper_specs(raw: Any) -> list[tuple[str, dict[str, Any]]]:
+    """The zoo's ``env_wrapper`` value (a name, or a list of names / ``{name: kwargs}``) as
+    ``[(name, kwargs), ...]``."""
+    if raw is None:
+        return []
+    items = raw if isinstance(raw, list) else [raw]
+    specs = []
+    for item in items:
+        if isinstance(item, str):
+            specs.append((item, {}))
+        elif isinstance(item, dict) and len(item) == 1:
+            ((name, kwargs),) = item.items()
+            specs.append((name, dict(kwargs or {})))
+        else:
+            raise ValueError(f"invalid env_wrapper entry {item!r}")
+    return specs
+
+
+def make_wrapper(specs: list[tuple[str, dict[str, Any]]]) -> Callable[[gym.Env], gym.Env] | None:  # type: ignore[type-arg]
+    """One callable that applies the wrappers of ``specs`` in order (innermost first)."""
+    if not specs:
+        return None
+    classes = [(import_name(name), kwargs) for name, kwargs in specs]
+
+    def wrap(env: gym.Env) -> gym.Env:  # type: ignore[type-arg]
+        for cls, kwargs in classes:
+            env = cls(env, **kwargs)
+        return env
+
+    return wrap
+
+
+@dataclass
+class Preprocessed:
+    """A hyperparameter entry split into what goes where."""
+
+    algo_kwargs: dict[str, Any]  # to the algorithm's constructor
+    n_envs: int
+    n_timesteps: int
+    normalize_kwargs: dict[str, Any] | None  # VecNormalize kwargs, None: no normalization
+    wrappers: list[tuple[str, dict[str, Any]]]  # env_wrapper entries
+
+
+def preprocess(raw: dict[str, Any], n_actions: int = 3) -> Preprocessed:
+    """Interpret a raw entry the way rl-baselines3-zoo's ExperimentManager does."""
+    hp = dict(raw)
+    n_envs = int(hp.pop("n_envs", 1))
+    n_timesteps = int(float(hp.pop("n_timesteps")))
+    normalize = hp.pop("normalize", False)
+    normalize_kwargs: dict[str, Any] | None = None
+    if isinstance(normalize, str):
+        normalize_kwargs = dict(eval(normalize, {"__builtins__": {}}, {"dict": dict}))  # noqa: S307
+    elif isinstance(normalize, dict):
+        normalize_kwargs = dict(normalize)
+    elif normalize:
+        normalize_kwargs = {}
+    if normalize_kwargs is not None and "gamma" in hp:
+        normalize_kwargs["gamma"] = hp["gamma"]
+    wrappers = wrapper_specs(hp.pop("env_wrapper", None))
+    for key in ("learning_rate", "clip_range", "clip_range_vf"):
+        if key in hp:
+            hp[key] = _schedule(hp[key])
+    if isinstance(hp.get("policy_kwargs"), str):
+        hp["policy_kwargs"] = eval(  # noqa: S307
+            hp["policy_kwargs"], {"__builtins__": {}}, {"dict": dict, "nn": nn}
+        )
+    if isinstance(hp.get("train_freq"), list):
+        hp["train_freq"] = tuple(hp["train_freq"])
+    noise_type = hp.pop("noise_type", None)
+    noise_std = hp.pop("noise_std", None)
+    if noise_type is not None:
+        sigma = float(noise_std) * np.ones(n_actions)
+        if "normal" in noise_type:
+            hp["action_noise"] = NormalActionNoise(np.zeros(n_actions), sigma)
+        elif "ornstein-uhlenbeck" in noise_type:
+            hp["action_noise"] = OrnsteinUhlenbeckActionNoise(np.zeros(n_actions), sigma)
+        else:
+            raise ValueError(f"unknown noise_type {noise_type!r}")
+    return Preprocessed(hp, n_envs, n_timesteps, normalize_kwargs, wrappers)
+
+
+def evaluation_env_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """The training env kwargs without the training-only ones (``max_episode_steps``)."""
+    return {k: v for k, v in env_kwargs.items() if k not in TRAINING_ONLY_ENV_KWARGS}
+
+
+def load_config(run_dir: str | Path) -> dict[str, Any]:
+    """The ``config.yml`` of a run folder or committed policy."""
+    with open(Path(run_dir) / "config.yml") as f:
+        return dict(yaml.safe_load(f))

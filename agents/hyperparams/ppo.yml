@@ -1,0 +1,34 @@
+# PPO on the PrismaticArm ids, in rl-baselines3-zoo's format (keys: env ids); stage 1 of 2
+# (stage 2, the fine-tuning against overshoot: ppo_finetune.yml). Env kwargs are given on the
+# command line (--env-kwargs), as in the zoo; the committed policies used
+# action_mode:residual residual_scale:0.4 max_episode_steps:500 (see agents/README.md).
+# env_wrapper: the training env's wrappers, innermost first. ErrorFeatures changes the
+# observation (agents.policy.TrainedPolicy applies it at evaluation); OvershootPenalty shapes
+# the training reward only.
+PrismaticArm-v0: &ppo
+  n_timesteps: !!float 3e5
+  policy: 'MlpPolicy'
+  n_envs: 16
+  normalize: "dict(norm_obs=True, norm_reward=True)"
+  env_wrapper:
+    - agents.wrappers.OvershootPenalty:
+        weight: [0.0, 0.0, 0.05]
+    - agents.wrappers.ErrorFeatures:
+        horizon: 0.05
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 10
+  learning_rate: !!float 3e-4
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  max_grad_norm: 0.5
+  policy_kwargs: "dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+PrismaticArm-IC3-0.00-v0: *ppo
+PrismaticArm-IC3-0.05-v0: *ppo
+PrismaticArm-IC3-0.10-v0: *ppo
+PrismaticArm-IC3-0.15-v0: *ppo
+PrismaticArm-RandomIC3-v0:
+  <<: *ppo
+  n_timesteps: !!float 6e5

@@ -1,0 +1,378 @@
+"""Train SAC, TD3 or PPO on a registered PrismaticArm id, with hyperparameters from a YAML file.
+
+From the repository root::
+
+    python agents/train.py --algo ppo --env PrismaticArm-v0 --seed 0 \\
+        --env-kwargs action_mode:residual residual_scale:0.4 max_episode_steps:500
+
+The hyperparameters are ``agents/hyperparams/<algo>.yml`` (rl-baselines3-zoo's format, keyed by
+env id); ``--env-kwargs`` go to ``gymnasium.make`` (``max_episode_steps`` there shortens the
+training episodes only: evaluation always runs the registered 2500-step horizon). The run folder
+(``--out``, default ``runs/<algo>/<env>_<seed>``) receives:
+
+* ``config.yml``: the resolved configuration (algorithm, env, seed, env kwargs, the
+  hyperparameter entry as read, the command line, versions, wall time);
+* ``model.zip`` (final), ``best_model.zip`` (best periodic evaluation), ``vecnormalize.pkl`` /
+  ``best_vecnormalize.pkl`` when the entry normalizes, ``checkpoints/``;
+* ``learning_curve.csv`` / ``learning_curve.png``: periodic evaluations through
+  ``prismatic_arm.evaluation.evaluate`` on the full horizon (return, success rate, settling
+  time and overshoot per coordinate) and the training episodes' returns (``monitor.csv``).
+
+Seeds: ``--seed s`` seeds the algorithm (torch, numpy, the action sampling) and the training envs
+(env ``i`` resets first with ``s + i``); periodic evaluations use ``--eval-seed``. Torch runs on
+one CPU thread (``--threads``): on a shared 2-core machine more threads made SB3 much slower.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import platform
+import shlex
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+import gymnasium as gym  # noqa: E402
+import numpy as np  # noqa: E402
+import stable_baselines3 as sb3  # noqa: E402
+import torch  # noqa: E402
+import yaml  # noqa: E402
+from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback  # noqa: E402
+from stable_baselines3.common.env_util import make_vec_env  # noqa: E402
+from stable_baselines3.common.utils import set_random_seed  # noqa: E402
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize  # noqa: E402
+
+import prismatic_arm  # noqa: E402
+from agents.common import (  # noqa: E402
+    ALGOS,
+    HYPERPARAMS_DIR,
+    evaluation_env_kwargs,
+    make_wrapper,
+    parse_env_kwargs,
+    preprocess,
+    read_hyperparams,
+)
+from agents.policy import TrainedPolicy, observation_pipeline  # noqa: E402
+from prismatic_arm.evaluation import COORDS, evaluate  # noqa: E402
+
+CURVE_FIELDS = (
+    ["timesteps", "time_s", "return_mean", "success_rate", "max_settling_time"]
+    + [f"settling_time_{c}" for c in COORDS]
+    + [f"overshoot_{c}" for c in COORDS]
+)
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("--algo", required=True, choices=sorted(ALGOS), help="algorithm")
+    p.add_argument("--env", required=True, choices=prismatic_arm.VARIANT_IDS, help="env id")
+    p.add_argument("--seed", type=int, default=0, help="seed of the algorithm and envs")
+    p.add_argument(
+        "-n", "--n-timesteps", type=int, default=-1, help="override the file's n_timesteps"
+    )
+    p.add_argument(
+        "-c",
+        "--conf-file",
+        "--hyperparams",
+        dest="conf_file",
+        default=None,
+        help="hyperparameter YAML (default agents/hyperparams/<algo>.yml)",
+    )
+    p.add_argument(
+        "--env-kwargs", nargs="*", default=[], help="gymnasium.make kwargs, key:value (zoo syntax)"
+    )
+    p.add_argument(
+        "-i",
+        "--trained-agent",
+        default="",
+        help="continue training this model.zip (with the vecnormalize.pkl beside it), as the zoo",
+    )
+    p.add_argument("--out", default=None, help="run folder (default runs/<algo>/<env>_<seed>)")
+    p.add_argument(
+        "--eval-freq", type=int, default=25_000, help="evaluate every N env steps (<= 0: never)"
+    )
+    p.add_argument("--eval-episodes", type=int, default=3, help="episodes per evaluation")
+    p.add_argument("--eval-seed", type=int, default=10_000, help="seed of the evaluations")
+    p.add_argument(
+        "--save-freq", type=int, default=100_000, help="checkpoint every N env steps (<= 0: never)"
+    )
+    p.add_argument(
+        "--vec-env",
+        choices=("dummy", "native"),
+        default="dummy",
+        help="training VecEnv: dummy = SB3's DummyVecEnv of single envs (as the zoo), native =\n"
+        "prismatic_arm.sb3.NativeVecEnv (every sub-env in one compiled call; for PPO)",
+    )
+    p.add_argument("--threads", type=int, default=1, help="torch CPU threads")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return p.parse_args(argv)
+
+
+def make_train_env(
+    env_id: str,
+    n_envs: int,
+    seed: int,
+    env_kwargs: dict[str, Any],
+    wrappers: list[tuple[str, dict[str, Any]]],
+    monitor_dir: Path,
+    vec_env: str,
+) -> tuple[VecEnv, str]:
+    """The training VecEnv (before normalization) and which kind it is ("dummy" or "native")."""
+    if vec_env == "native":
+        from agents.vec import make_native_env
+
+        native = make_native_env(env_id, n_envs, seed, env_kwargs, wrappers, monitor_dir)
+        if native is None:
+            raise RuntimeError("prismatic_arm.sb3.NativeVecEnv is not available")
+        return native, "native"
+    venv = make_vec_env(
+        env_id,
+        n_envs=n_envs,
+        seed=seed,
+        env_kwargs=env_kwargs,
+        wrapper_class=make_wrapper(wrappers),
+        monitor_dir=str(monitor_dir),
+    )
+    return venv, "dummy"
+
+
+class PeriodicEvaluation(BaseCallback):
+    """Every ``eval_freq`` env steps, evaluate the current policy through
+    ``prismatic_arm.evaluation.evaluate`` (full horizon, deterministic) and append a row to
+    ``learning_curve.csv``; keep the best model (most successes, then shortest settling time,
+    then highest return) as ``best_model.zip``."""
+
+    def __init__(
+        self,
+        run: Path,
+        env_id: str,
+        env_kwargs: dict[str, Any],
+        transforms: list[Any],
+        eval_freq: int,
+        n_episodes: int,
+        seed: int,
+    ) -> None:
+        super().__init__()
+        self.run = run
+        self.env_id = env_id
+        self.env_kwargs = env_kwargs
+        self.transforms = transforms
+        self.eval_freq = eval_freq
+        self.n_episodes = n_episodes
+        self.seed = seed
+        self.t0 = time.perf_counter()
+        self.next_eval = eval_freq
+        self.best: tuple[float, float, float] | None = None
+        self.curve = run / "learning_curve.csv"
+        with open(self.curve, "w", newline="") as f:
+            csv.writer(f).writerow(CURVE_FIELDS)
+
+    def _on_step(self) -> bool:
+        if self.eval_freq > 0 and self.num_timesteps >= self.next_eval:
+            self.next_eval += self.eval_freq
+            self.evaluate_now()
+        return True
+
+    def _on_training_end(self) -> None:
+        self.evaluate_now()
+
+    def evaluate_now(self) -> None:
+        vn = self.model.get_vec_normalize_env()
+        policy = TrainedPolicy(self.model, self.transforms, vn, self.env_kwargs)
+        s = evaluate(
+            policy,
+            self.env_id,
+            n_episodes=self.n_episodes,
+            seed=self.seed,
+            env_kwargs=self.env_kwargs,
+            record=False,
+        ).summary()
+        row = [self.num_timesteps, round(time.perf_counter() - self.t0, 1)]
+        row += [s[k] for k in CURVE_FIELDS[2:]]
+        with open(self.curve, "a", newline="") as f:
+            csv.writer(f).writerow(row)
+        settle = ", ".join(f"{s[f'settling_time_{c}']:.2f}" for c in COORDS)
+        over = ", ".join(f"{s[f'overshoot_{c}']:.2g}" for c in COORDS)
+        print(
+            f"[eval] {self.num_timesteps} steps: return {s['return_mean']:.1f}, success "
+            f"{s['success_rate']:.2f}, settling ({settle}) s, overshoot ({over})",
+            flush=True,
+        )
+        score = (s["success_rate"], -s["max_settling_time"], s["return_mean"])
+        if self.best is None or score > self.best:
+            self.best = score
+            self.model.save(self.run / "best_model.zip")
+            if vn is not None:
+                vn.save(str(self.run / "best_vecnormalize.pkl"))
+
+
+def plot_learning_curve(run: Path) -> None:
+    """learning_curve.png: training episode returns (the env's reward, from the monitors) and
+    the periodic evaluations' return and settling times."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.6))
+    episodes: list[tuple[float, float, float]] = []  # (wall time, length, return)
+    for m in sorted(run.glob("monitor/*.monitor.csv")):
+        with open(m) as f:
+            next(f)  # the monitor's JSON header
+            episodes += [(float(r["t"]), float(r["l"]), float(r["r"])) for r in csv.DictReader(f)]
+    if episodes:
+        episodes.sort()
+        steps = np.cumsum([e[1] for e in episodes])
+        ax1.plot(steps, [e[2] for e in episodes], ".", ms=1, alpha=0.3, label="training episodes")
+    with open(run / "learning_curve.csv") as f:
+        rows = list(csv.DictReader(f))
+    t = [float(r["timesteps"]) for r in rows]
+    ax1.plot(t, [float(r["return_mean"]) for r in rows], "o-", label="evaluation (2500 steps)")
+    ax1.set_xlabel("env steps")
+    ax1.set_ylabel("return")
+    ax1.legend(fontsize=8)
+    for c in COORDS:
+        ts = [float(r[f"settling_time_{c}"]) for r in rows]
+        ax2.plot(t, [x if math.isfinite(x) else 25.0 for x in ts], "o-", ms=3, label=c)
+    ax2.set_yscale("log")
+    ax2.set_xlabel("env steps")
+    ax2.set_ylabel("settling time [s] (25: not settled)")
+    ax2.legend(fontsize=8)
+    fig.suptitle(run.name, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(run / "learning_curve.png", dpi=100)
+    plt.close(fig)
+
+
+def _relative(path: Path) -> str:
+    """``path`` relative to the repository root where it lies inside it."""
+    p = path.resolve()
+    return str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else str(path)
+
+
+def _git_commit() -> str:
+    try:
+        out = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True
+        )
+        return out.stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def main(argv: list[str] | None = None) -> Path:
+    args = parse_args(argv)
+    torch.set_num_threads(args.threads)
+    conf = Path(args.conf_file) if args.conf_file else HYPERPARAMS_DIR / f"{args.algo}.yml"
+    raw = read_hyperparams(conf, args.env)
+    if args.n_timesteps > 0:
+        raw["n_timesteps"] = args.n_timesteps
+    hp = preprocess(raw)
+    env_kwargs = parse_env_kwargs(args.env_kwargs)
+    run = Path(args.out) if args.out else ROOT / "runs" / args.algo / f"{args.env}_{args.seed}"
+    run.mkdir(parents=True, exist_ok=True)
+    (run / "monitor").mkdir(exist_ok=True)
+
+    set_random_seed(args.seed)
+    venv, kind = make_train_env(
+        args.env, hp.n_envs, args.seed, env_kwargs, hp.wrappers, run / "monitor", args.vec_env
+    )
+    if args.trained_agent:
+        # Continue training: the saved model and its normalization statistics, the entry's
+        # hyperparameters for everything else (the zoo's --trained-agent).
+        start = Path(args.trained_agent)
+        stats = start.with_name("vecnormalize.pkl")
+        if hp.normalize_kwargs is not None:
+            venv = (
+                VecNormalize.load(str(stats), venv)
+                if stats.exists()
+                else VecNormalize(venv, **hp.normalize_kwargs)
+            )
+            venv.training = True
+            venv.norm_reward = bool(hp.normalize_kwargs.get("norm_reward", True))
+        # The network (policy, policy_kwargs) is the saved one.
+        kwargs = {k: v for k, v in hp.algo_kwargs.items() if k not in ("policy", "policy_kwargs")}
+        model = ALGOS[args.algo].load(
+            start, env=venv, seed=args.seed, device="cpu", verbose=0, **kwargs
+        )
+    else:
+        if hp.normalize_kwargs is not None:
+            venv = VecNormalize(venv, **hp.normalize_kwargs)
+        model = ALGOS[args.algo](
+            env=venv, seed=args.seed, device="cpu", verbose=0, **hp.algo_kwargs
+        )
+
+    command = " ".join(
+        ["python", "agents/train.py"] + [shlex.quote(a) for a in (argv or sys.argv[1:])]
+    )
+    config: dict[str, Any] = {
+        "algo": args.algo,
+        "env_id": args.env,
+        "seed": args.seed,
+        "n_timesteps": hp.n_timesteps,
+        "env_kwargs": env_kwargs,
+        "trained_agent": _relative(Path(args.trained_agent)) if args.trained_agent else None,
+        "hyperparams": raw,
+        "hyperparams_file": _relative(conf),
+        "vec_env": kind,
+        "eval": {"freq": args.eval_freq, "episodes": args.eval_episodes, "seed": args.eval_seed},
+        "command": command,
+        "versions": {
+            "python": platform.python_version(),
+            "torch": str(torch.__version__),
+            "stable_baselines3": sb3.__version__,
+            "gymnasium": gym.__version__,
+            "numpy": np.__version__,
+            "git_commit": _git_commit(),
+        },
+    }
+    with open(run / "config.yml", "w") as f:
+        yaml.safe_dump(config, f, sort_keys=False)
+
+    eval_kwargs = evaluation_env_kwargs(env_kwargs)
+    transforms = observation_pipeline(raw.get("env_wrapper"))
+    callbacks: list[BaseCallback] = [
+        PeriodicEvaluation(
+            run,
+            args.env,
+            eval_kwargs,
+            transforms,
+            args.eval_freq,
+            args.eval_episodes,
+            args.eval_seed,
+        )
+    ]
+    if args.save_freq > 0:
+        callbacks.append(
+            CheckpointCallback(
+                max(args.save_freq // hp.n_envs, 1),
+                str(run / "checkpoints"),
+                name_prefix="model",
+                save_vecnormalize=True,
+            )
+        )
+    t0 = time.perf_counter()
+    model.learn(hp.n_timesteps, callback=callbacks, progress_bar=not args.no_progress)
+    wall = time.perf_counter() - t0
+    model.save(run / "model.zip")
+    if hp.normalize_kwargs is not None:
+        venv.save(str(run / "vecnormalize.pkl"))  # type: ignore[attr-defined]
+    venv.close()
+    config["wall_time_s"] = round(wall, 1)
+    with open(run / "config.yml", "w") as f:
+        yaml.safe_dump(config, f, sort_keys=False)
+    plot_learning_curve(run)
+    print(f"trained {hp.n_timesteps} steps in {wall:.0f} s -> {run}")
+    return run
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,96 @@
+"""The training wrappers on Stable-Baselines3 ``VecEnv``s, for the native vector env.
+
+``prismatic_arm.sb3.NativeVecEnv`` steps every sub-env in one compiled call, so the per-env
+Gymnasium wrappers of a hyperparameter entry's ``env_wrapper`` list cannot wrap it; this module
+builds the same pipeline from ``VecEnvWrapper``s: ``VecMonitor`` (the env's own rewards),
+:class:`VecOvershootPenalty`, :class:`agents.wrappers.VecErrorFeatures`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor
+
+from agents.wrappers import ERR, SPEED, VecErrorFeatures, overshoot_penalty
+
+
+class VecOvershootPenalty(VecEnvWrapper):
+    """:class:`agents.wrappers.OvershootPenalty` for every sub-env of a ``VecEnv``.
+
+    The vector env's step infos do not carry the errors, so they are read from the
+    observation (float32; the Gymnasium wrapper reads the float64 ``info["errors"]``): the
+    errors and speeds after the step (the terminal observation where the episode ended), and the
+    direction of travel from each episode's first observation.
+    """
+
+    def __init__(
+        self,
+        venv: VecEnv,
+        weight: float | list[float] = 0.05,
+        horizon: float = 0.0,
+        margin: float | list[float] = 0.0,
+        cap: float = 10.0,
+    ) -> None:
+        super().__init__(venv)
+        self.weight = np.broadcast_to(np.asarray(weight, dtype=np.float64), (3,)).copy()
+        self.margin = np.broadcast_to(np.asarray(margin, dtype=np.float64), (3,)).copy()
+        self.horizon = float(horizon)
+        self.cap = float(cap)
+        self._direction = np.zeros((venv.num_envs, 3))
+
+    def reset(self) -> NDArray[np.float32]:
+        obs = self.venv.reset()
+        self._direction = -np.sign(np.asarray(obs, dtype=np.float64)[:, ERR])
+        return obs
+
+    def step_wait(self) -> Any:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        rewards = np.asarray(rewards, dtype=np.float64).copy()
+        for i in range(self.num_envs):
+            last = infos[i]["terminal_observation"] if dones[i] else obs[i]
+            x = np.asarray(last, dtype=np.float64)
+            rewards[i] -= overshoot_penalty(
+                x[ERR],
+                x[SPEED],
+                self._direction[i],
+                self.weight,
+                self.horizon,
+                self.margin,
+                self.cap,
+            )
+            if dones[i]:
+                self._direction[i] = -np.sign(np.asarray(obs[i], dtype=np.float64)[ERR])
+        return obs, rewards.astype(np.float32), dones, infos
+
+
+VEC_WRAPPERS = {
+    "agents.wrappers.OvershootPenalty": VecOvershootPenalty,
+    "agents.wrappers.ErrorFeatures": VecErrorFeatures,
+}
+
+
+def make_native_env(
+    env_id: str,
+    n_envs: int,
+    seed: int,
+    env_kwargs: dict[str, Any],
+    wrappers: list[tuple[str, dict[str, Any]]],
+    monitor_dir: Path,
+) -> VecEnv | None:
+    """The native vector env with the entry's wrappers as ``VecEnvWrapper``s, or None where
+    ``prismatic_arm.sb3`` is not available."""
+    try:
+        from prismatic_arm.sb3 import NativeVecEnv
+    except ImportError:
+        return None
+    venv: VecEnv = NativeVecEnv(env_id, num_envs=n_envs, seed=seed, **env_kwargs)
+    venv = VecMonitor(venv, str(Path(monitor_dir) / "native"))
+    for name, kwargs in wrappers:
+        if name not in VEC_WRAPPERS:
+            raise ValueError(f"no VecEnv version of the wrapper {name!r}")
+        venv = VEC_WRAPPERS[name](venv, **kwargs)
+    return venv

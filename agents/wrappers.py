@@ -1,0 +1,181 @@
+"""Observation features and training-time reward shaping for the agents, as Gymnasium wrappers.
+
+Both are named in the hyperparameter files (``env_wrapper``, the rl-baselines3-zoo key), so the
+zoo and ``agents/train.py`` build the same training env. Evaluation never uses the shaping: a
+trained policy is measured on the registered env through ``prismatic_arm.evaluation.evaluate``,
+and :class:`agents.policy.TrainedPolicy` applies the observation features itself.
+"""
+
+from __future__ import annotations
+
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from numpy.typing import NDArray
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+
+from prismatic_arm import task
+from prismatic_arm.metrics import SETTLING_BAND
+
+#: Index of the errors e1, e2, e3 in the env's observation.
+ERR = slice(8, 11)
+#: Index of the speeds dq1, dq2, dq3 (= de/dt) in the env's observation.
+SPEED = slice(5, 8)
+_BAND = np.asarray(SETTLING_BAND, dtype=np.float64)
+_LOGREF = np.log1p(np.asarray(task.E_REF, dtype=np.float64) / _BAND)
+
+
+def _log_scaled(e: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.sign(e) * np.log1p(np.abs(e) / _BAND) / _LOGREF
+
+
+def error_features(obs: NDArray[np.floating], horizon: float = 0.0) -> NDArray[np.float32]:
+    """obs (..., 11) -> (..., 14), or (..., 17) with ``horizon > 0``: the observation followed
+    by log-scaled signed errors ``f(e_i)`` and, with a horizon [s], ``f(e_i + horizon de_i/dt)``,
+
+        f(e_i) = sign(e_i) log(1 + |e_i|/b_i) / log(1 + e_ref_i/b_i),
+
+    the shape of the env's ``r_error`` term: about +-1 one step response away, +-0.09 at the
+    band's edge ``b_i = 1e-3``, with a slope of ~140 per rad (~1600 per m for e3) at the target.
+    The raw errors reach the network as ~1e-3 of their spread, too small for a layer of 64 units
+    to resolve the band. The extrapolated error is the quantity ``OvershootPenalty`` watches:
+    where it crosses zero, the coordinate must brake.
+    """
+    o = np.asarray(obs, dtype=np.float32)
+    e = o[..., ERR].astype(np.float64)
+    parts = [o, _log_scaled(e).astype(np.float32)]
+    if horizon > 0.0:
+        ahead = e + horizon * o[..., SPEED].astype(np.float64)
+        parts.append(_log_scaled(ahead).astype(np.float32))
+    return np.concatenate(parts, axis=-1)
+
+
+def _feature_space(space: spaces.Box, horizon: float) -> spaces.Box:
+    # f is odd and increasing in each error; the extrapolated error's bounds add the speeds'.
+    lo = error_features(space.low, 0.0)
+    hi = error_features(space.high, 0.0)
+    if horizon > 0.0:
+        reach = space.high[ERR].astype(np.float64) + horizon * space.high[SPEED]
+        lo = np.concatenate([lo, -_log_scaled(reach).astype(np.float32)])
+        hi = np.concatenate([hi, _log_scaled(reach).astype(np.float32)])
+    return spaces.Box(lo, hi, dtype=np.float32)
+
+
+class ErrorFeatures(gym.ObservationWrapper):  # type: ignore[type-arg]
+    """Appends :func:`error_features` to the observation (11 -> 14 float32 values, or 17 with
+    ``horizon`` > 0 s)."""
+
+    def __init__(self, env: gym.Env, horizon: float = 0.0) -> None:  # type: ignore[type-arg]
+        super().__init__(env)
+        assert isinstance(env.observation_space, spaces.Box)
+        self.horizon = float(horizon)
+        self.observation_space = _feature_space(env.observation_space, self.horizon)
+
+    def observation(self, observation: NDArray[np.float32]) -> NDArray[np.float32]:
+        return error_features(observation, self.horizon)
+
+
+class VecErrorFeatures(VecEnvWrapper):
+    """:class:`ErrorFeatures` for a ``VecEnv`` (the native vector env of ``prismatic_arm.sb3``)."""
+
+    def __init__(self, venv: VecEnv, horizon: float = 0.0) -> None:
+        assert isinstance(venv.observation_space, spaces.Box)
+        self.horizon = float(horizon)
+        space = _feature_space(venv.observation_space, self.horizon)
+        super().__init__(venv, observation_space=space)
+
+    def reset(self) -> NDArray[np.float32]:
+        return error_features(self.venv.reset(), self.horizon)
+
+    def step_wait(self) -> Any:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        for info in infos:
+            if "terminal_observation" in info:
+                info["terminal_observation"] = error_features(
+                    info["terminal_observation"], self.horizon
+                )
+        return error_features(obs, self.horizon), rewards, dones, infos
+
+
+class OvershootPenalty(gym.Wrapper):  # type: ignore[type-arg]
+    """Training-time shaping against overshoot: ``reward - sum_i p_i`` with, per coordinate,
+
+        p_i = w_i * (1 + min(o_i / b_i, cap))   if o_i > 0,   else 0,
+        o_i = max(0, d_i (e_i + horizon * de_i/dt) + margin_i * b_i),   d_i = -sign(e_i(0))
+
+    ``d_i`` is the direction of travel and ``o_i`` the excursion past the point ``margin_i b_i``
+    short of the target of the error extrapolated ``horizon`` seconds ahead at the current speed;
+    with ``horizon = 0`` and ``margin = 0`` it is the excursion whose episode maximum
+    ``prismatic_arm.metrics`` reports as overshoot. A coordinate
+    that starts on its target (``e_i(0) = 0``) is not penalized. Keeping ``e_i + horizon de_i/dt``
+    on the start's side of the target makes the error shrink no faster than ``exp(-t/horizon)``,
+    so it never crosses: the penalty asks for that, and pays before the crossing rather than
+    after it. The env's reward does not see which side of the target the arm is on, and the
+    issue's target asks for no more overshoot than the baseline's, which for q3 is none
+    (I_C3 = 0) to 4e-5 m: the constant part makes any crossing cost ``w_i`` per step (more than
+    the ~0.02 per step the log error term gains by sitting on the target rather than 0.3 b_i
+    short of it), the linear part grades larger ones; the margin (a fraction of the band) keeps
+    the arm's resting point that far on the start's side, so that small errors of the policy do
+    not put it past the target (where stiction can then hold the slider). ``b_i`` is the
+    settling band; ``weight`` and ``margin`` are one number or one per coordinate (q1, q2, q3);
+    ``horizon`` in s. The env's own reward is kept in ``info["env_reward"]``.
+    """
+
+    def __init__(
+        self,
+        env: gym.Env,  # type: ignore[type-arg]
+        weight: float | list[float] = 0.05,
+        horizon: float = 0.0,
+        margin: float | list[float] = 0.0,
+        cap: float = 10.0,
+    ) -> None:
+        super().__init__(env)
+        w = np.broadcast_to(np.asarray(weight, dtype=np.float64), (3,)).copy()
+        m = np.broadcast_to(np.asarray(margin, dtype=np.float64), (3,)).copy()
+        if not (np.all(w >= 0.0) and np.all(m >= 0.0) and cap >= 0.0 and horizon >= 0.0):
+            raise ValueError(
+                f"weight, horizon, margin and cap must be >= 0, got {weight!r}, {horizon!r}, "
+                f"{margin!r}, {cap!r}"
+            )
+        self.weight = w
+        self.margin = m
+        self.horizon = float(horizon)
+        self.cap = float(cap)
+        self._direction = np.zeros(3)
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self._direction = -np.sign(np.asarray(info["errors"], dtype=np.float64))
+        return obs, info
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        info["env_reward"] = float(reward)
+        speeds = np.asarray(obs, dtype=np.float64)[SPEED]
+        penalty = self.penalty(info["errors"], speeds)
+        return obs, float(reward) - penalty, terminated, truncated, info
+
+    def penalty(self, errors: NDArray[np.float64], speeds: NDArray[np.float64]) -> float:
+        """The penalty for errors ``e`` (3,) and speeds ``de/dt`` (3,) after a step."""
+        return overshoot_penalty(
+            errors, speeds, self._direction, self.weight, self.horizon, self.margin, self.cap
+        )
+
+
+def overshoot_penalty(
+    errors: NDArray[np.float64],
+    speeds: NDArray[np.float64],
+    direction: NDArray[np.float64],
+    weight: NDArray[np.float64],
+    horizon: float,
+    margin: NDArray[np.float64],
+    cap: float,
+) -> float:
+    """``sum_i p_i`` of :class:`OvershootPenalty` for errors, speeds and directions of travel
+    (3,) each; ``weight``, ``margin`` (3,), ``horizon`` in s, ``cap``."""
+    ahead = np.asarray(errors, dtype=np.float64) + horizon * np.asarray(speeds, dtype=np.float64)
+    past = direction * ahead + np.where(direction != 0.0, margin * _BAND, 0.0)
+    graded = 1.0 + np.minimum(past / _BAND, cap)
+    return float(np.sum(np.where(past > 0.0, weight * graded, 0.0)))

@@ -1,0 +1,240 @@
+"""agents/: training scripts (smoke), committed policies, the shared evaluation path, reproduction.
+
+The training tests run each algorithm for a few hundred steps from a copy of its committed
+hyperparameter entry with tiny rollout/batch sizes; long runs belong to agents/README.md.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import math
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+pytest.importorskip("stable_baselines3")
+
+import prismatic_arm  # noqa: E402
+from agents import common, train  # noqa: E402
+from agents.lower_bound import bang_bang_bound  # noqa: E402
+from agents.policy import TrainedPolicy, load_policy  # noqa: E402
+from agents.wrappers import ErrorFeatures, OvershootPenalty, error_features  # noqa: E402
+from prismatic_arm.controllers import PDBaseline  # noqa: E402
+from prismatic_arm.evaluation import EpisodeRecord, evaluate  # noqa: E402
+from prismatic_arm.params import ArmParams  # noqa: E402
+
+torch.set_num_threads(1)
+
+POLICIES = sorted(p for p in (ROOT / "agents" / "policies").glob("*") if p.is_dir())
+ENV_KWARGS = ["action_mode:residual", "residual_scale:0.4", "max_episode_steps:100"]
+#: Keys rl-baselines3-zoo reads itself (the rest go to the algorithm's constructor).
+ZOO_KEYS = {
+    "n_timesteps", "policy", "n_envs", "normalize", "env_wrapper", "frame_stack", "callback",
+    "vec_env_wrapper", "noise_type", "noise_std", "monitor_kwargs",
+}  # fmt: skip
+TINY = {
+    "ppo": {"n_envs": 2, "n_steps": 64, "batch_size": 64, "n_epochs": 1},
+    "sac": {"learning_starts": 100, "batch_size": 32, "buffer_size": 1000},
+    "td3": {"learning_starts": 100, "batch_size": 32, "buffer_size": 1000},
+}
+
+
+# ---- Hyperparameter files ----
+
+
+@pytest.mark.parametrize("name", ["ppo", "ppo_finetune", "sac", "td3"])
+def test_hyperparameter_files_cover_every_id_with_zoo_keys_only(name: str) -> None:
+    with open(common.HYPERPARAMS_DIR / f"{name}.yml") as f:
+        table = yaml.safe_load(f)
+    assert set(table) == set(prismatic_arm.VARIANT_IDS)
+    algo = common.ALGOS[name.split("_")[0]]
+    import inspect
+
+    accepted = set(inspect.signature(algo.__init__).parameters) | ZOO_KEYS
+    for env_id, entry in table.items():
+        assert set(entry) <= accepted, (env_id, set(entry) - accepted)
+        hp = common.preprocess(entry)
+        assert hp.n_timesteps > 0 and "policy" in hp.algo_kwargs
+        for wrapper, _ in hp.wrappers:
+            common.import_name(wrapper)
+
+
+def test_env_kwargs_parse_like_the_zoo() -> None:
+    kw = common.parse_env_kwargs(["action_mode:residual", "residual_scale:0.4", "x:'a'"])
+    assert kw == {"action_mode": "residual", "residual_scale": 0.4, "x": "a"}
+    with pytest.raises(ValueError):
+        common.parse_env_kwargs(["no_colon"])
+
+
+# ---- Wrappers ----
+
+
+def test_error_features_are_odd_increasing_and_resolve_the_band() -> None:
+    obs = np.zeros(11, dtype=np.float32)
+    values = []
+    for e in (-0.5, -1e-3, -1e-4, 0.0, 1e-4, 1e-3, 0.5):
+        obs[8:11] = e
+        values.append(error_features(obs)[11:14])
+    f = np.array(values)
+    assert np.all(np.diff(f, axis=0) > 0)
+    np.testing.assert_allclose(f, -f[::-1], rtol=0, atol=0)
+    # At the band's edge b = 1e-3: log(2) / log(1 + e_ref/b), far from the float32 noise of e.
+    np.testing.assert_allclose(f[5, :2], math.log(2) / math.log1p(0.5 * math.pi / 1e-3), 1e-6)
+
+
+def test_error_features_wrapper_keeps_observations_in_its_space() -> None:
+    env = ErrorFeatures(gym.make("PrismaticArm-v0"), horizon=0.05)
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (17,) and env.observation_space.contains(obs)
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        obs, _, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 3).astype(np.float32))
+        assert env.observation_space.contains(obs)
+        if terminated or truncated:
+            obs, _ = env.reset()
+
+
+def test_overshoot_penalty_is_zero_before_the_target_and_positive_past_it() -> None:
+    env = OvershootPenalty(gym.make("PrismaticArm-v0", action_mode="residual"), weight=0.5)
+    _, info = env.reset(seed=0)
+    direction = -np.sign(info["errors"])
+    zero = np.zeros(3)
+    assert env.penalty(-direction * 1e-4, zero) == 0.0
+    assert env.penalty(direction * 1e-9, zero) == pytest.approx(3 * 0.5)
+    assert env.penalty(direction * 2e-3, zero) == pytest.approx(3 * 0.5 * (1 + 2))
+    # The zero residual (the baseline) never crosses q3 in 2 s: shaped and env rewards agree.
+    for _ in range(200):
+        _, r, _, _, info = env.step(np.zeros(3, dtype=np.float32))
+        assert r == info["env_reward"]
+
+
+def test_lower_bound_matches_a_hand_computation() -> None:
+    b = bang_bang_bound(0.15)
+    p = ArmParams(I_C3=0.15)
+    # q2: J = m2 L2^2/4 + I_C2 + I_C3 + m3 q3^2 at q3 = 0.1 m; holding g2 = b g cos q2 at pi/4.
+    J2 = 0.25 * p.m2 * p.L2**2 + p.I_C2 + p.I_C3 + p.m3 * 0.1**2
+    g2 = (0.5 * p.m2 * p.L2 + p.m3 * 0.1) * p.g * math.cos(math.pi / 4)
+    t2 = 2 * math.sqrt((math.pi / 12) * J2 / (1.5 - g2))
+    assert b.times[1] == pytest.approx(t2, rel=1e-12)
+    assert b.t_bb == pytest.approx(t2, rel=1e-12)
+    assert bang_bang_bound(0.0).t_bb < b.t_bb < 1.0
+
+
+# ---- Training scripts (smoke) ----
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+def test_training_script_runs_and_writes_its_run_folder(algo: str, tmp_path: Path) -> None:
+    raw = common.read_hyperparams(common.HYPERPARAMS_DIR / f"{algo}.yml", "PrismaticArm-v0")
+    raw.update(TINY[algo])
+    conf = tmp_path / f"{algo}.yml"
+    conf.write_text(yaml.safe_dump({"PrismaticArm-v0": raw}))
+    run = tmp_path / "run"
+    argv = ["--algo", algo, "--env", "PrismaticArm-v0", "--seed", "3", "-n", "300"]
+    argv += ["--conf-file", str(conf), "--out", str(run), "--eval-freq", "200"]
+    argv += ["--eval-episodes", "1", "--save-freq", "200", "--no-progress", "--vec-env", "dummy"]
+    train.main(argv + ["--env-kwargs", *ENV_KWARGS])
+    for name in ("config.yml", "model.zip", "vecnormalize.pkl", "learning_curve.png"):
+        assert (run / name).is_file(), name
+    assert list((run / "checkpoints").glob("*.zip"))
+    cfg = common.load_config(run)
+    assert cfg["seed"] == 3 and cfg["env_kwargs"]["action_mode"] == "residual"
+    with open(run / "learning_curve.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) >= 2 and all(math.isfinite(float(r["return_mean"])) for r in rows)
+    # The run folder is a policy: it loads and goes through the shared evaluation path.
+    policy = load_policy(run)
+    assert policy.env_kwargs == {"action_mode": "residual", "residual_scale": 0.4}
+    res = evaluate(policy, "PrismaticArm-v0", env_kwargs=policy.env_kwargs, max_episode_steps=50)
+    assert 0 < res.episodes[0].length <= 50
+
+
+def test_ppo_trains_on_the_native_vector_env(tmp_path: Path) -> None:
+    pytest.importorskip("prismatic_arm.sb3")
+    raw = common.read_hyperparams(common.HYPERPARAMS_DIR / "ppo.yml", "PrismaticArm-v0")
+    raw.update(TINY["ppo"])
+    conf = tmp_path / "ppo.yml"
+    conf.write_text(yaml.safe_dump({"PrismaticArm-v0": raw}))
+    run = tmp_path / "run"
+    argv = ["--algo", "ppo", "--env", "PrismaticArm-v0", "-n", "256", "--conf-file", str(conf)]
+    argv += ["--out", str(run), "--eval-freq", "0", "--save-freq", "0", "--no-progress"]
+    train.main(argv + ["--vec-env", "native", "--env-kwargs", *ENV_KWARGS])
+    assert common.load_config(run)["vec_env"] == "native"
+    assert (run / "model.zip").is_file() and (run / "vecnormalize.pkl").is_file()
+    assert list((run / "monitor").glob("*.monitor.csv"))
+
+
+# ---- Committed policies through the shared evaluation path ----
+
+
+def test_there_are_committed_policies_for_both_variants() -> None:
+    ids = {common.load_config(p)["env_id"] for p in POLICIES}
+    assert {"PrismaticArm-v0", "PrismaticArm-RandomIC3-v0"} <= ids
+
+
+@pytest.mark.parametrize("path", POLICIES, ids=[p.name for p in POLICIES])
+def test_committed_policy_is_small_and_loads_with_its_normalization(path: Path) -> None:
+    assert (path / "model.zip").stat().st_size < 3_000_000
+    policy = load_policy(path)
+    assert policy.vec_normalize is not None and not policy.vec_normalize.training
+    obs, _ = gym.make("PrismaticArm-v0").reset(seed=0)
+    x = policy.preprocess(obs)
+    # The network sees the normalized features, not the raw observation.
+    assert x.shape == policy.model.observation_space.shape and not np.allclose(x[:11], obs)
+
+
+def test_baseline_and_policy_evaluations_give_the_same_fields() -> None:
+    policy = load_policy(POLICIES[0])
+    a = evaluate(policy, "PrismaticArm-v0", env_kwargs=policy.env_kwargs, max_episode_steps=300)
+    b = evaluate(
+        lambda env: PDBaseline(env, "exact"),
+        "PrismaticArm-v0",
+        env_kwargs={"action_mode": "residual"},
+        max_episode_steps=300,
+    )
+    ea, eb = a.episodes[0], b.episodes[0]
+    names = [f.name for f in dataclasses.fields(EpisodeRecord)]
+    for name in names:
+        va, vb = getattr(ea, name), getattr(eb, name)
+        assert type(va) is type(vb), name
+        if isinstance(va, np.ndarray):
+            assert va.shape == vb.shape and va.dtype == vb.dtype, name
+    assert a.summary().keys() == b.summary().keys()
+    assert a.to_rows()[0].keys() == b.to_rows()[0].keys()
+
+
+@pytest.mark.parametrize("path", POLICIES, ids=[p.name for p in POLICIES])
+def test_saved_policy_reproduces_its_recorded_evaluation(path: Path) -> None:
+    record = json.loads((path / "eval.json").read_text())
+    policy = load_policy(path)
+    assert policy.env_kwargs == record["env_kwargs"]
+    for env_id in ("PrismaticArm-v0", "PrismaticArm-RandomIC3-v0"):
+        got = evaluate(
+            policy,
+            env_id,
+            n_episodes=record["n_episodes"],
+            seed=record["seed"],
+            env_kwargs=policy.env_kwargs,
+            record=False,
+        ).summary()
+        assert got == record["summaries"][env_id], env_id
+
+
+def test_trained_policy_applies_the_saved_statistics() -> None:
+    policy = load_policy(POLICIES[0])
+    raw = TrainedPolicy(policy.model, policy.transforms, None, policy.env_kwargs)
+    obs, _ = gym.make("PrismaticArm-v0").reset(seed=0)
+    a, _ = policy.predict(obs)
+    b, _ = raw.predict(obs)
+    assert a.shape == (3,) and not np.array_equal(a, b)
