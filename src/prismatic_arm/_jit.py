@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import numba
-from numba.core import config
+from numba.core import config as _config
 
 _PACKAGE = Path(__file__).resolve().parent
 #: The modules holding compiled code; their text names the cache.
@@ -71,6 +71,7 @@ def jit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
 
     def decorate(fn: Callable[..., Any]) -> Any:
         # numba picks a function's cache location when it is decorated, from config.CACHE_DIR.
+        config: Any = _config  # numba's config module sets its attributes at run time
         previous = config.CACHE_DIR
         config.CACHE_DIR = CACHE_DIR
         try:
