@@ -20,9 +20,10 @@ from prismatic_arm.controllers import PAPER_START, pack_law
 from prismatic_arm.params import ArmParams
 
 # Floating-point work of one right-hand side evaluation (_accel, sliding branch), counted by hand
-# from dynamics.py: ~110 multiply/add/divide + 4 trig (sin/cos of q1, q2). One RK4 step = 4 of
+# from dynamics.py: ~170 multiply/add + 4 divisions + 4 trig (sin/cos of q1, q2; the count of
+# benchmarks/speed.py, results/speed.md). One RK4 step = 4 of
 # them plus ~40 flops for the stage combinations.
-FLOPS_PER_RHS = 110
+FLOPS_PER_RHS = 170
 TRIG_PER_RHS = 4
 RK4_EXTRA_FLOPS = 40
 

@@ -278,13 +278,44 @@ def control_step_trig(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: igno
     return mode, status, trig[0], trig[1], trig[2], trig[3]
 
 
-def _step_batch_py(P, C, X, modes, U, dt, n_sub, out, status, want_out):  # type: ignore[no-untyped-def]
-    """Step every row of a batch: P (n, NP), C (n, NC), X (n, 6), modes (n,), U (n, 3)."""
-    n = X.shape[0]
-    for i in nb.prange(n):
+#: Chunks of rows per parallel batch step (a compile-time constant: numba cannot cache a
+#: function that asks for the thread count).
+_N_CHUNKS = 64
+
+
+@_jit
+def _step_rows(lo, hi, P, C, X, modes, U, dt, n_sub, out, status, want_out):  # type: ignore[no-untyped-def]
+    for i in range(lo, hi):
         m, st = control_step(P[i], C[i], X[i], modes[i], U[i], dt, n_sub, out[i], want_out)
         modes[i] = m
         status[i] = st
+
+
+def _step_batch_py(P, C, X, modes, U, dt, n_sub, out, status, want_out):  # type: ignore[no-untyped-def]
+    """Step every row of a batch: P (n, NP), C (n, NC), X (n, 6), modes (n,), U (n, 3).
+
+    Rows go in _N_CHUNKS contiguous chunks (several per thread, for balance when events make rows
+    slower) to a function without reference counting: slicing rows inside the parallel loop
+    itself would update the arrays' shared reference counts from every thread at once, and that
+    contention cancelled the second thread's gain entirely.
+    """
+    n = X.shape[0]
+    n_chunks = min(n, _N_CHUNKS)
+    for c in nb.prange(n_chunks):
+        _step_rows(
+            (c * n) // n_chunks,
+            ((c + 1) * n) // n_chunks,
+            P,
+            C,
+            X,
+            modes,
+            U,
+            dt,
+            n_sub,
+            out,
+            status,
+            want_out,
+        )
 
 
 step_batch = jit(_nrt=False)(_step_batch_py)

@@ -41,6 +41,7 @@ from prismatic_arm.controllers import pack_law
 from prismatic_arm.dynamics import C_Q1F, C_Q3F, STATUS_NAMES, STATUS_OK, initial_mode
 from prismatic_arm.env import EnvSettings, check_reset_options
 from prismatic_arm.integrate import (
+    _N_CHUNKS,
     O_F23,
     O_FRICTION,
     O_M01,
@@ -161,6 +162,67 @@ def _row(
             pending[i] = True
 
 
+@_jit
+def _rows(
+    lo,
+    hi,
+    P,
+    C,
+    X,
+    S,
+    A,
+    Y,
+    obs,
+    cfg,
+    R,
+    how,
+    U,
+    ptr,
+    mode0,
+    pending,
+    same_step,
+    max_steps,
+    term,
+    trunc,
+    reset_now,
+    final_obs,
+    final_err,
+    m_over,
+    m_settle,
+    m_ret,
+    m_len,
+):  # type: ignore[no-untyped-def]  # noqa: E501
+    for i in range(lo, hi):
+        _row(
+            i,
+            P,
+            C,
+            X,
+            S,
+            A,
+            Y,
+            obs,
+            cfg,
+            R,
+            how,
+            U,
+            ptr,
+            mode0,
+            pending,
+            same_step,
+            max_steps,
+            term,
+            trunc,
+            reset_now,
+            final_obs,
+            final_err,
+            m_over,
+            m_settle,
+            m_ret,
+            m_len,
+        )
+
+
 def _step_py(
     P,
     C,
@@ -196,9 +258,14 @@ def _step_py(
             for j in range(3):
                 if not math.isfinite(A[i, j]):
                     return i
-    for i in nb.prange(n):
-        _row(
-            i,
+    # _N_CHUNKS contiguous chunks, each handed to a function without reference counting:
+    # passing the arrays to _row from inside the parallel loop updated their shared reference
+    # counts from every thread at once, and that contention cancelled the second thread's gain.
+    n_chunks = min(n, _N_CHUNKS)
+    for c in nb.prange(n_chunks):
+        _rows(
+            (c * n) // n_chunks,
+            ((c + 1) * n) // n_chunks,
             P,
             C,
             X,
@@ -224,7 +291,7 @@ def _step_py(
             m_settle,
             m_ret,
             m_len,
-        )  # noqa: E501
+        )
     return -1
 
 
