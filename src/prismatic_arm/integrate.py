@@ -292,7 +292,12 @@ def _step_rows(lo, hi, P, C, X, modes, U, dt, n_sub, out, status, want_out):  # 
 
 
 def _step_batch_py(P, C, X, modes, U, dt, n_sub, out, status, want_out):  # type: ignore[no-untyped-def]
-    """Step every row of a batch: P (n, NP), C (n, NC), X (n, 6), modes (n,), U (n, 3).
+    """Step every row of a batch: P (n, NP), C (n, NC), X (n, 6), modes (n,), U (n, 3)."""
+    _step_rows(0, X.shape[0], P, C, X, modes, U, dt, n_sub, out, status, want_out)
+
+
+def _step_batch_parallel_py(P, C, X, modes, U, dt, n_sub, out, status, want_out):  # type: ignore[no-untyped-def]
+    """``step_batch`` on numba's threads.
 
     Rows go in _N_CHUNKS contiguous chunks (several per thread, for balance when events make rows
     slower) to a function without reference counting: slicing rows inside the parallel loop
@@ -319,7 +324,7 @@ def _step_batch_py(P, C, X, modes, U, dt, n_sub, out, status, want_out):  # type
 
 
 step_batch = jit(_nrt=False)(_step_batch_py)
-step_batch_parallel = jit(parallel=True)(_step_batch_py)
+step_batch_parallel = jit(parallel=True)(_step_batch_parallel_py)
 
 
 def step(
