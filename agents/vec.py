@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor
 
-from agents.wrappers import ERR, SPEED, VecErrorFeatures, overshoot_penalty
+from agents.wrappers import ERR, SPEED, VecErrorFeatures, overshoot_penalty, penalty_settings
 
 
 class VecOvershootPenalty(VecEnvWrapper):
@@ -36,10 +36,9 @@ class VecOvershootPenalty(VecEnvWrapper):
         cap: float = 10.0,
     ) -> None:
         super().__init__(venv)
-        self.weight = np.broadcast_to(np.asarray(weight, dtype=np.float64), (3,)).copy()
-        self.margin = np.broadcast_to(np.asarray(margin, dtype=np.float64), (3,)).copy()
-        self.horizon = float(horizon)
-        self.cap = float(cap)
+        self.weight, self.horizon, self.margin, self.cap = penalty_settings(
+            weight, horizon, margin, cap
+        )
         self._direction = np.zeros((venv.num_envs, 3))
 
     def reset(self) -> NDArray[np.float32]:

@@ -132,17 +132,9 @@ class OvershootPenalty(gym.Wrapper):  # type: ignore[type-arg]
         cap: float = 10.0,
     ) -> None:
         super().__init__(env)
-        w = np.broadcast_to(np.asarray(weight, dtype=np.float64), (3,)).copy()
-        m = np.broadcast_to(np.asarray(margin, dtype=np.float64), (3,)).copy()
-        if not (np.all(w >= 0.0) and np.all(m >= 0.0) and cap >= 0.0 and horizon >= 0.0):
-            raise ValueError(
-                f"weight, horizon, margin and cap must be >= 0, got {weight!r}, {horizon!r}, "
-                f"{margin!r}, {cap!r}"
-            )
-        self.weight = w
-        self.margin = m
-        self.horizon = float(horizon)
-        self.cap = float(cap)
+        self.weight, self.horizon, self.margin, self.cap = penalty_settings(
+            weight, horizon, margin, cap
+        )
         self._direction = np.zeros(3)
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
@@ -162,6 +154,20 @@ class OvershootPenalty(gym.Wrapper):  # type: ignore[type-arg]
         return overshoot_penalty(
             errors, speeds, self._direction, self.weight, self.horizon, self.margin, self.cap
         )
+
+
+def penalty_settings(
+    weight: float | list[float], horizon: float, margin: float | list[float], cap: float
+) -> tuple[NDArray[np.float64], float, NDArray[np.float64], float]:
+    """(weight (3,), horizon, margin (3,), cap) of an overshoot penalty, validated (all >= 0)."""
+    w = np.broadcast_to(np.asarray(weight, dtype=np.float64), (3,)).copy()
+    m = np.broadcast_to(np.asarray(margin, dtype=np.float64), (3,)).copy()
+    if not (np.all(w >= 0.0) and np.all(m >= 0.0) and cap >= 0.0 and horizon >= 0.0):
+        raise ValueError(
+            f"weight, horizon, margin and cap must be >= 0, got {weight!r}, {horizon!r}, "
+            f"{margin!r}, {cap!r}"
+        )
+    return w, float(horizon), m, float(cap)
 
 
 def overshoot_penalty(
