@@ -295,10 +295,7 @@ def table1_rows(cells: Sequence[Table1Cell]) -> list[dict[str, Any]]:
             "e2max_within_printed": matches_printed(c.e2max, PAPER_E2MAX[k]),
             "ts2_within_printed": matches_printed(c.ts2, PAPER_TS2[k]),
         }
-        for j, name in enumerate(COORDS):
-            row[f"overshoot_{name}"] = float(ep.overshoot[j])
-        for j, name in enumerate(COORDS):
-            row[f"settling_time_{name}"] = float(ep.settling_time[j])
+        row.update(ep.metric_columns())
         row["return"] = ep.return_
         row["terminated"] = ep.terminated
         row["termination"] = ep.termination or ""

@@ -87,6 +87,13 @@ class EpisodeRecord:
         """The largest settling time over the three coordinates, s."""
         return float(np.max(self.settling_time))
 
+    def metric_columns(self) -> dict[str, float]:
+        """``overshoot_q{1,2,3}`` then ``settling_time_q{1,2,3}`` (s), for CSV rows."""
+        row = {f"overshoot_{name}": float(self.overshoot[j]) for j, name in enumerate(COORDS)}
+        for j, name in enumerate(COORDS):
+            row[f"settling_time_{name}"] = float(self.settling_time[j])
+        return row
+
 
 @dataclass
 class EvaluationResult:
@@ -128,10 +135,7 @@ class EvaluationResult:
         for k, e in enumerate(self.episodes):
             row: dict[str, Any] = {"env_id": self.env_id, "episode": k, "seed": e.seed}
             row["I_C3"] = e.I_C3
-            for j, name in enumerate(COORDS):
-                row[f"overshoot_{name}"] = float(e.overshoot[j])
-            for j, name in enumerate(COORDS):
-                row[f"settling_time_{name}"] = float(e.settling_time[j])
+            row.update(e.metric_columns())
             row["max_settling_time"] = e.max_settling_time
             row["return"] = e.return_
             row["length"] = e.length
