@@ -430,6 +430,23 @@ def test_two_threads_give_bitwise_the_one_thread_result() -> None:
     assert _identical(one, two)
 
 
+def test_threaded_and_serial_steps_are_separate_compiled_functions() -> None:
+    # numba keys its on-disk cache by the Python function, not by the options it was compiled
+    # with: when both steps were one function compiled twice, the threaded step loaded the serial
+    # code from the cache and ran on one core. The package's decorator now refuses a second
+    # compilation of one function.
+    from prismatic_arm import _jit, vector
+
+    assert vector._step_parallel.py_func is not vector._step_serial.py_func
+
+    def f(x: float) -> float:
+        return x
+
+    _jit.jit()(f)
+    with pytest.raises(RuntimeError, match="already compiled"):
+        _jit.jit(parallel=True)(f)
+
+
 def test_pickle_round_trip_continues_identically() -> None:
     venv = PrismaticArmVectorEnv(3, I_C3=(0.0, 0.15), max_episode_steps=10)
     venv.reset(seed=0)

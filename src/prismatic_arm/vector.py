@@ -223,7 +223,23 @@ def _rows(
         )
 
 
-def _step_py(
+@_jit
+def _first_bad_action(A, pending, same_step):  # type: ignore[no-untyped-def]
+    """The first row that steps whose action is not finite, or -1."""
+    for i in range(A.shape[0]):
+        if same_step or not pending[i]:
+            for j in range(3):
+                if not math.isfinite(A[i, j]):
+                    return i
+    return -1
+
+
+# The serial and the threaded step are two Python functions, not one compiled twice: numba keys
+# its on-disk cache by the Python function, so one function compiled with and without
+# parallel=True shares one cache entry, and the threaded step silently loaded the serial code.
+
+
+def _step_serial_py(
     P,
     C,
     X,
@@ -252,15 +268,78 @@ def _step_py(
 ):  # type: ignore[no-untyped-def]  # noqa: E501
     """One step of every row. Returns -1, or the first row (that steps) whose action is not
     finite; then nothing has changed."""
+    bad = _first_bad_action(A, pending, same_step)
+    if bad >= 0:
+        return bad
+    _rows(
+        0,
+        X.shape[0],
+        P,
+        C,
+        X,
+        S,
+        A,
+        Y,
+        obs,
+        cfg,
+        R,
+        how,
+        U,
+        ptr,
+        mode0,
+        pending,
+        same_step,
+        max_steps,
+        term,
+        trunc,
+        reset_now,
+        final_obs,
+        final_err,
+        m_over,
+        m_settle,
+        m_ret,
+        m_len,
+    )
+    return -1
+
+
+def _step_parallel_py(
+    P,
+    C,
+    X,
+    S,
+    A,
+    Y,
+    obs,
+    cfg,
+    R,
+    how,
+    U,
+    ptr,
+    mode0,
+    pending,
+    same_step,
+    max_steps,
+    term,
+    trunc,
+    reset_now,
+    final_obs,
+    final_err,
+    m_over,
+    m_settle,
+    m_ret,
+    m_len,
+):  # type: ignore[no-untyped-def]  # noqa: E501
+    """:func:`_step_serial_py` on numba's threads, in _N_CHUNKS contiguous chunks of rows.
+
+    Each chunk goes to a function without reference counting: passing the arrays to _row from
+    inside the parallel loop updated their shared reference counts from every thread at once,
+    and that contention cancelled the second thread's gain.
+    """
+    bad = _first_bad_action(A, pending, same_step)
+    if bad >= 0:
+        return bad
     n = X.shape[0]
-    for i in range(n):
-        if same_step or not pending[i]:
-            for j in range(3):
-                if not math.isfinite(A[i, j]):
-                    return i
-    # _N_CHUNKS contiguous chunks, each handed to a function without reference counting:
-    # passing the arrays to _row from inside the parallel loop updated their shared reference
-    # counts from every thread at once, and that contention cancelled the second thread's gain.
     n_chunks = min(n, _N_CHUNKS)
     for c in nb.prange(n_chunks):
         _rows(
@@ -295,8 +374,8 @@ def _step_py(
     return -1
 
 
-_step_serial = jit(_nrt=False)(_step_py)
-_step_parallel = jit(parallel=True)(_step_py)
+_step_serial = jit(_nrt=False)(_step_serial_py)
+_step_parallel = jit(parallel=True)(_step_parallel_py)
 
 
 # ---- The vector env ----
