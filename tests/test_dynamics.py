@@ -429,6 +429,63 @@ def hybrid_reference(p, x0, T, dt, u_of_t):
     return np.array(out), events
 
 
+def _rk4_state(P, C, x, mode, u, t):
+    return np.array(it._rk4(P, C, *x, mode, *u, t)[:6])
+
+
+@pytest.mark.parametrize("case", ["slides_to_rest", "breaks_away"])
+def test_located_event_is_the_root_of_the_event_function_on_the_rk4_map(case):
+    """A physics step with one event equals RK4 to the root of the event function on the RK4 map
+    (found here by Brent's method to round-off), the mode switch, and RK4 over the rest of the
+    step. The kernel finds sliding events by Newton from the dense output and stiction events by
+    Illinois regula falsi; both must land on the same root. The links are free and mu_s > mu, so
+    the friction force jumps at either event, and the links' final velocities are first-order in
+    its time."""
+    from scipy.optimize import brentq
+
+    p = ArmParams(mu=0.4, mu_s=0.6)
+    P, C, h = p.packed(), NO_LAW, 0.01
+    if case == "slides_to_rest":
+        # Moving up a rod at 0.3 rad (tan 0.3 < mu_s): stops after about 5 ms, then sticks.
+        x = np.array([0.2, 0.3, 0.05, 0.0, 0.0, 0.03])
+        mode = 1.0
+    else:
+        # Stuck on a link turning at 2 rad/s, half a step before the angle where stiction
+        # gives way (near atan mu_s; the centrifugal force moves it).
+        w = 2.0
+
+        def slack_at(theta):
+            y = np.array([0.2, theta, 0.05, 0.0, w, 0.0])
+            v = d.inverse_dynamics(p, y[:3], np.zeros(3), np.zeros(3))
+            return d._accel(P, C, *y, 0.0, v[0], v[1], 0.0)[8]
+
+        theta_b = brentq(slack_at, 0.3, 0.8)
+        x = np.array([0.2, theta_b - 0.5 * w * h, 0.05, 0.0, w, 0.0])
+        mode = 0.0
+    u = d.inverse_dynamics(p, x[:3], np.zeros(3), np.zeros(3))
+    u[2] = 0.0  # gravity on the links is compensated; only friction holds the slider
+
+    def g(t):
+        y = _rk4_state(P, C, x, mode, u, t)
+        return mode * y[5] if mode != 0.0 else d._accel(P, C, *y, 0.0, *u)[8]
+
+    assert g(0.0) > 0.0 > g(h)
+    t = brentq(g, 0.0, h, xtol=1e-16, rtol=4 * np.finfo(float).eps, maxiter=200)
+    y = _rk4_state(P, C, x, mode, u, t)
+    if mode != 0.0:
+        y[5] = 0.0
+        new_mode = 0.0
+        assert d._accel(P, C, *y, 0.0, *u)[8] >= 0.0  # it does stick
+    else:
+        new_mode = -1.0 if d._accel(P, C, *y, 0.0, *u)[4] > 0.0 else 1.0
+    expect = _rk4_state(P, C, y, new_mode, u, h - t)
+    got = x.copy()
+    m, status = it._advance(P, C, got, mode, *u, h)
+    assert status == d.STATUS_OK
+    assert m == new_mode
+    np.testing.assert_allclose(got, expect, rtol=0.0, atol=1e-13)
+
+
 def reversals(v):
     s = np.sign(v)
     s = s[s != 0]

@@ -2,13 +2,18 @@
 
 The physics step ``h = dt / n_substeps`` is separate from the control period ``dt``. Each physics
 step is one classical Runge–Kutta (RK4) step of the smooth dynamics of the current friction mode.
-Under Coulomb friction the mode changes at events that are located inside the step (Illinois
-regula falsi on the RK4 map, to ``EVENT_TOL`` of the step) rather than stepped over:
+Under Coulomb friction the mode changes at events that are located inside the step, on the RK4
+map, to ``EVENT_TOL`` of the step, rather than stepped over:
 
 * sliding (mode ±1): the event is ``mode * dq3 = 0``; the slider is then set to exactly rest and
   the stiction test decides whether it sticks or reverses;
 * stuck (mode 0, ``dq3 = ddq3 = 0`` enforced): the event is ``mu_s |N| - |F| = 0``; the slider then
   breaks free in the direction of the force it was held against.
+
+A sliding event, the common one, is found by Newton's method on the RK4 map, started from the
+root of the step's dense output and using ``ddq3`` of each trial state as the derivative (about
+2.7 RK4 steps per event); any trial outside the bracket, and every stiction event, goes to
+Illinois regula falsi on the bracket (about 8 RK4 steps).
 
 The ``paper`` friction model is integrated as printed (``sign(dq3)`` in every stage, no events):
 it is discontinuous at ``dq3 = 0``, and the fixed-step solution chatters there.
@@ -46,6 +51,7 @@ _jit: Any = jit(fastmath=False, _nrt=False)
 EVENT_TOL = 1e-12
 MAX_EVENTS = 16  # per physics step
 MAX_ROOT_ITERS = 60
+MAX_NEWTON_ITERS = 8
 
 # Layout of the per-step output row.
 O_N, O_P, O_P_DEFINED, O_FRICTION, O_STUCK, O_M01, O_M12, O_F23, O_A1, O_A2, O_A3 = range(11)
@@ -56,15 +62,19 @@ N_OUT = 11
 def _rk4(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
     """One RK4 step of length h in a fixed friction mode. Returns (x', status)."""
     a1, a2, a3, _, _, _, _, _, _, s1 = _accel(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3)
-    return _rk4_from(P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, h)
+    n0, n1, n2, n3, n4, n5, st, _b, _c, _d = _rk4_from(
+        P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, h
+    )
+    return n0, n1, n2, n3, n4, n5, st
 
 
 @_jit
 def _rk4_from(P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]  # noqa: E501
     """:func:`_rk4` given its first stage: the accelerations (a1, a2, a3) and status s1 at x.
 
-    The event location takes many RK4 steps of different lengths from the same state in the
-    same mode; their first stage is the same, and is computed once.
+    The event location takes several RK4 steps of different lengths from the same state in the
+    same mode; their first stage is the same, and is computed once. Also returns the slider's
+    acceleration at the other three stages, for the step's dense output (:func:`_dense_root`).
     """
     hh = 0.5 * h
     y0 = x0 + hh * x3
@@ -96,7 +106,40 @@ def _rk4_from(P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, h)
     n4 = x4 + h6 * (a2 + 2.0 * (b2 + c2) + d2)
     n5 = x5 + h6 * (a3 + 2.0 * (b3 + c3) + d3)
     st = max(max(s1, s2), max(s3, s4))
-    return n0, n1, n2, n3, n4, n5, st
+    return n0, n1, n2, n3, n4, n5, st, b3, c3, d3
+
+
+@_jit
+def _dense_root(g0, g1, k1, k2, k3, k4, sh):  # type: ignore[no-untyped-def]
+    """First guess for a sliding event: the root in (0, 1) of the step's dense output.
+
+    The RK4 step of length H has a continuous extension of order 3 (Hairer, Nørsett & Wanner,
+    *Solving ODEs I*, II.6): dq3(θH) = dq3 + H (b1(θ) k1 + b2(θ) (k2 + k3) + b4(θ) k4) with the
+    stage accelerations k of the slider, b1 = θ - 3θ²/2 + 2θ³/3, b2 = θ² - 2θ³/3 and
+    b4 = -θ²/2 + 2θ³/3. With ``sh = mode * H`` the event function g = mode * dq3 is the cubic
+    g0 + sh (c1 θ + c2 θ² + c3 θ³), g0 > 0 and g1 <= 0 its values at θ = 0 and 1. Safeguarded
+    Newton on the cubic; no right-hand side is evaluated. Returns θ.
+    """
+    c1 = k1
+    c2 = -1.5 * k1 + (k2 + k3) - 0.5 * k4
+    c3 = (2.0 / 3.0) * (k1 - (k2 + k3) + k4)
+    lo = 0.0
+    hi = 1.0
+    th = g0 / (g0 - g1)
+    for _ in range(12):
+        gt = g0 + sh * (th * (c1 + th * (c2 + th * c3)))
+        if gt > 0.0:
+            lo = th
+        else:
+            hi = th
+        dg = sh * (c1 + th * (2.0 * c2 + th * 3.0 * c3))
+        nxt = th - gt / dg if dg != 0.0 else 0.5 * (lo + hi)
+        if not (lo < nxt < hi):
+            nxt = 0.5 * (lo + hi)
+        if abs(nxt - th) <= 1e-15:
+            return nxt
+        th = nxt
+    return th
 
 
 @_jit
@@ -105,6 +148,15 @@ def _event(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3):  # type: ignore[no-u
     if mode != 0:
         return mode * x5
     return _accel(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3)[8]
+
+
+@_jit
+def _holds(g, mode):  # type: ignore[no-untyped-def]
+    """Whether the friction mode holds where the event function is g: sliding while g > 0,
+    stuck while the slack g >= 0. At the state kept after an event it fails strictly, so the
+    new mode is consistent there (at slack == 0 the slider's acceleration is zero up to
+    round-off, and could point against the break-away direction)."""
+    return g > 0.0 or (mode == 0.0 and g >= 0.0)
 
 
 @_jit
@@ -135,50 +187,80 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
                 a1, a2, a3, _, _, _, _, _, slack, s1 = _accel(
                     P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3
                 )
-        n0, n1, n2, n3, n4, n5, st = _rk4_from(
+        n0, n1, n2, n3, n4, n5, st, k2, k3, k4 = _rk4_from(
             P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, remaining
         )
         if st >= STATUS_PAINLEVE_NONE:
             return mode, st
         g_end = _event(P, C, n0, n1, n2, n3, n4, n5, mode, u1, u2, u3)
-        if g_end > 0.0 or (mode == 0 and g_end >= 0.0) or remaining == 0.0:
+        if _holds(g_end, mode) or remaining == 0.0:
             x[0], x[1], x[2], x[3], x[4], x[5] = n0, n1, n2, n3, n4, n5
             return mode, STATUS_OK
-        # An event lies in (0, remaining]: bracket [lo, hi] with g(lo) > 0 >= g(hi); the state
-        # at hi is kept (it is where the step ends).
+        # An event lies in (0, remaining]: bracket [lo, hi], the mode holding at lo and failing
+        # at hi; the state at hi is kept (it is where the step ends).
         lo = 0.0
         g_lo = slack  # the event function at x: _accel's slack is _event's value
         hi = remaining
         g_hi = g_end
-        if g_lo <= 0.0:
+        if not _holds(g_lo, mode):
             # Just left a transition (g = 0 at the start): find a point where the mode holds.
             probe = remaining
             found = False
             for _k in range(40):
                 probe *= 0.5
-                p0, p1, p2, p3, p4, p5, _s = _rk4_from(
+                p0, p1, p2, p3, p4, p5, _s, _b, _c, _d = _rk4_from(
                     P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, probe
                 )
                 gp = _event(P, C, p0, p1, p2, p3, p4, p5, mode, u1, u2, u3)
-                if gp > 0.0:
+                if _holds(gp, mode):
                     lo = probe
                     g_lo = gp
                     found = True
                     break
             if not found:
                 return mode, STATUS_EVENT_LIMIT
+        located = False
+        if mode != 0.0 and g_lo > 0.0:
+            # Sliding to rest, the common event: Newton on the RK4 map from the dense output's
+            # root, with g' = mode * ddq3 at each trial state; accepted once its correction is
+            # below EVENT_TOL of the step. Any step outside the bracket hands over to Illinois.
+            t = remaining * _dense_root(g_lo, g_end, a3, k2, k3, k4, mode * remaining)
+            for _k in range(MAX_NEWTON_ITERS):
+                if not (lo < t < hi):
+                    break
+                p0, p1, p2, p3, p4, p5, _s, _b, _c, _d = _rk4_from(
+                    P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, t
+                )
+                gt = mode * p5
+                if gt > 0.0:
+                    lo = t
+                    g_lo = gt
+                else:
+                    hi = t
+                    g_hi = gt
+                    n0, n1, n2, n3, n4, n5 = p0, p1, p2, p3, p4, p5
+                dg = mode * _accel(P, C, p0, p1, p2, p3, p4, p5, mode, u1, u2, u3)[2]
+                if not dg < 0.0:
+                    break  # not a simple crossing here: leave it to the bracketing method
+                correction = -gt / dg
+                if abs(correction) <= EVENT_TOL * h:
+                    hi = t
+                    n0, n1, n2, n3, n4, n5 = p0, p1, p2, p3, p4, p5
+                    located = True
+                    break
+                t += correction
         side = 0
         for _k in range(MAX_ROOT_ITERS):
-            if hi - lo <= EVENT_TOL * h:
+            if located or hi - lo <= EVENT_TOL * h:
                 break
             t = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
             if not (lo < t < hi):
                 t = 0.5 * (lo + hi)
-            p0, p1, p2, p3, p4, p5, _s = _rk4_from(
+            p0, p1, p2, p3, p4, p5, _s, _b, _c, _d = _rk4_from(
                 P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, t
             )
             gt = _event(P, C, p0, p1, p2, p3, p4, p5, mode, u1, u2, u3)
-            if gt > 0.0:
+            if _holds(gt, mode):
                 lo = t
                 g_lo = gt
                 if side == 1:
