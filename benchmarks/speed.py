@@ -50,7 +50,7 @@ import numba  # noqa: E402
 import numpy as np  # noqa: E402
 
 import prismatic_arm  # noqa: E402, F401  (registers the ids)
-from prismatic_arm import integrate, task  # noqa: E402
+from prismatic_arm import dynamics, integrate, task  # noqa: E402
 from prismatic_arm.controllers import PAPER_START, pack_law  # noqa: E402
 from prismatic_arm.params import ArmParams  # noqa: E402
 from prismatic_arm.vector import PrismaticArmVectorEnv, make_vec  # noqa: E402
@@ -408,6 +408,10 @@ def kernel_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str
     calm = make_vec(ARM, n, friction="none")
     smooth_env = vector_case("whole vector env step, friction='none' (no events)", calm, n, budget)
     cases.append(smooth_env)
+    # One right-hand side on its own: on independent states (throughput: nothing waits on a
+    # previous result) and chained, each stage on the previous one's result as inside RK4
+    # (latency). Equal costs mean the kernel is bound by the work itself, not by waiting.
+    cases += _rhs_cases(n, budget, rng)
     # The machine: the same kinds of work in isolation.
     cases += _machine_cases(budget)
     measure(cases, repeats)
@@ -460,6 +464,53 @@ def kernel_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str
         *[f"| {k.removeprefix('machine: ')} | {v:.2f} |" for k, v in machine.items()],
     ]
     return rows, "\n".join(lines + work)
+
+
+def _rhs_cases(n: int, budget: float, rng: np.random.Generator) -> list[Case]:
+    inp = _kernel_inputs(n, "none", "coulomb", rng)
+    P, X = inp["P"], inp["X"]
+    C = inp["C"]
+    out = np.empty((n, 3))
+    accel = dynamics._accel
+
+    @numba.njit(cache=False, fastmath=False)
+    def independent(P: Any, C: Any, X: Any, out: Any, reps: int) -> None:
+        for _ in range(reps):
+            for i in range(X.shape[0]):
+                x = X[i]
+                r = accel(P[i], C[i], x[0], x[1], x[2], x[3], x[4], x[5], 1.0, 0.1, 0.2, 0.3)
+                out[i, 0] = r[0]
+                out[i, 1] = r[1]
+                out[i, 2] = r[2]
+
+    @numba.njit(cache=False, fastmath=False)
+    def chained(P: Any, C: Any, X: Any, out: Any, reps: int) -> None:
+        for _ in range(reps):
+            for i in range(X.shape[0]):
+                x = X[i]
+                x0, x1, x2, x3, x4, x5 = x[0], x[1], x[2], x[3], x[4], x[5]
+                for _s in range(4):
+                    r = accel(P[i], C[i], x0, x1, x2, x3, x4, x5, 1.0, 0.1, 0.2, 0.3)
+                    x0, x1, x2 = x0 + 1e-3 * x3, x1 + 1e-3 * x4, x2 + 1e-3 * x5
+                    x3, x4, x5 = x3 + 1e-3 * r[0], x4 + 1e-3 * r[1], x5 + 1e-3 * r[2]
+                out[i, 0] = x3
+                out[i, 1] = x4
+                out[i, 2] = x5
+
+    return [
+        Case(
+            "one right-hand side, independent states",
+            lambda k: independent(P, C, X, out, k),
+            n,
+            budget,
+        ),
+        Case(
+            "one right-hand side, chained on the previous one's result",
+            lambda k: chained(P, C, X, out, k),
+            4 * n,
+            budget,
+        ),
+    ]
 
 
 def _machine_cases(budget: float) -> list[Case]:
@@ -567,9 +618,9 @@ def main() -> None:
     command = "python benchmarks/speed.py" + (" --quick" if args.quick else "")
     busy = max(r["two_threads_cores_busy"] for r in vector_rows)
     threads_note = (
-        f"\nWith 2 threads at most {busy:.2f} cores were busy: the second core was taken by other "
-        "work during this run, so the 2-thread column measures the overhead of the threaded "
-        "step, not its scaling.\n"
+        f"\nWith 2 threads at most {busy:.2f} cores were busy, so the 2-thread column does not "
+        "measure scaling in this run: either the threaded step ran on one thread, or the second "
+        "core was taken by other work (see the load average above).\n"
         if busy < 1.5
         else ""
     )
