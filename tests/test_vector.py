@@ -143,6 +143,29 @@ def test_every_sub_env_equals_the_single_env_seeded_seed_plus_i(vid: str, mode: 
     assert ends > 20
 
 
+@pytest.mark.parametrize("mode", ["next_step", "same_step"])
+@pytest.mark.parametrize(
+    ("vid", "kwargs", "scale"),
+    [
+        ("PrismaticArm-v0", {}, 1.0),
+        ("PrismaticArm-RandomIC3-v0", {"start": "random", "target": "random"}, 0.1),
+        ("PrismaticArm-IC3-0.15-v0", {"action_mode": "residual", "n_substeps": 3}, 0.3),
+        ("PrismaticArm-IC3-0.05-v0", {"kinematics": "paper", "friction": "paper"}, 1.0),
+    ],
+)
+def test_blocks_of_rows_equal_the_single_envs(
+    vid: str, kwargs: dict[str, Any], scale: float, mode: str
+) -> None:
+    # 100 rows: one full block of the vectorized speculative step and one of 36 rows (padded),
+    # both at least MIN_BLOCK_ROWS; rows with events inside a period take the scalar path.
+    from prismatic_arm.vector import MIN_BLOCK_ROWS
+
+    assert 100 - 64 >= MIN_BLOCK_ROWS
+    actions = scale * np.random.default_rng(2).uniform(-1, 1, (31, 100, 3)).astype(np.float32)
+    ends = _compare_with_sync(vid, 100, mode, 60, 3, actions, max_episode_steps=30, **kwargs)
+    assert ends > 100
+
+
 def test_kinematics_friction_and_controller_kwargs_reach_every_row() -> None:
     actions = np.random.default_rng(2).uniform(-0.3, 0.3, (50, 2, 3)).astype(np.float32)
     for kwargs in (
@@ -487,9 +510,12 @@ def test_make_vec_uses_the_registered_kwargs_and_horizon(vid: str) -> None:
 
 
 def test_memory_accounting() -> None:
+    from prismatic_arm import integrate
+
     venv = PrismaticArmVectorEnv(100)
     kept = venv.nbytes()["kept"]
-    assert 8 * (15 + 10 + 6 + task.N_MEM) * 100 <= kept <= 8 * 50 * 100
+    scratch = 8 * integrate.B_ROWS * integrate.LANES  # one block of the vectorized step
+    assert 8 * (15 + 10 + 6 + task.N_MEM) * 100 + scratch <= kept <= 8 * 50 * 100 + scratch
     random = PrismaticArmVectorEnv(100, start="random", target="random")
     assert random.nbytes()["kept"] > kept  # the blocks of pre-drawn uniforms
 

@@ -23,6 +23,7 @@ _PACKAGE = Path(__file__).resolve().parent
 #: The modules holding compiled code; their text names the cache.
 _COMPILED_SOURCES = (
     "_jit.py",
+    "_sincos.py",
     "params.py",
     "dynamics.py",
     "integrate.py",

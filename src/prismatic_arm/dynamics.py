@@ -59,6 +59,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from prismatic_arm._jit import jit
+from prismatic_arm._sincos import sincos
 from prismatic_arm.params import (
     FRIC_COULOMB,
     FRIC_PAPER,
@@ -130,10 +131,8 @@ def _model(P, q1, q2, q3, v1, v2, v3):  # type: ignore[no-untyped-def]
     m2 = P[P_M2]
     m3 = P[P_M3]
     g = P[P_G]
-    s1 = math.sin(q1)
-    cq1 = math.cos(q1)
-    s2 = math.sin(q2)
-    cq2 = math.cos(q2)
+    s1, cq1 = sincos(q1)
+    s2, cq2 = sincos(q2)
     b = 0.5 * m2 * L2 + m3 * q3
     M22 = 0.25 * m2 * L2 * L2 + P[P_IC2] + P[P_IC3] + m3 * q3 * q3
     M33 = m3
@@ -188,10 +187,12 @@ def _law(P, C, q1, q2, q3, v1, v2, v3, mode, g1, g2, g3):  # type: ignore[no-unt
     if law == LAW_PAPER:
         m3 = P[P_M3]
         g = P[P_G]
-        gb = (0.5 * P[P_M2] * P[P_L2] + q3 * m3) * g * math.cos(q2)
-        e1 = pd1 + 0.5 * P[P_L1] * P[P_M1] * g * math.cos(q1) + gb
+        s1, cq1 = sincos(q1)
+        s2, cq2 = sincos(q2)
+        gb = (0.5 * P[P_M2] * P[P_L2] + q3 * m3) * g * cq2
+        e1 = pd1 + 0.5 * P[P_L1] * P[P_M1] * g * cq1 + gb
         e2 = pd2 + gb
-        e3 = pd3 + m3 * g * math.sin(q2)
+        e3 = pd3 + m3 * g * s2
         return e1, e2, e3, mu * _sign(v3), 0.0
     # LAW_EXACT: Q1 = M_c01 - M_c12 = g1 and Q2 = M_c12 = g2 hold the arm against gravity.
     c_lin = 0.0
@@ -275,9 +276,10 @@ def _accel(P, C, q1, q2, q3, v1, v2, v3, mode, u1, u2, u3):  # type: ignore[no-u
         beta_m = c_lin - c_abs
         d_p = 1.0 - kappa * beta_p
         d_m = 1.0 - kappa * beta_m
-        ok_p = d_p != 0.0 and N0 / d_p >= 0.0
-        ok_m = d_m != 0.0 and N0 / d_m <= 0.0
-        if ok_p and ok_m:
+        # `&`, not `and`: no short-circuit branches, so that a loop over rows can vectorize.
+        ok_p = (d_p != 0.0) & (N0 / d_p >= 0.0)
+        ok_m = (d_m != 0.0) & (N0 / d_m <= 0.0)
+        if ok_p & ok_m:
             status = STATUS_PAINLEVE_TWO
             N = N0 / d_p
             beta = beta_p
@@ -316,8 +318,8 @@ def _energies(P, q1, q2, q3, v1, v2, v3):  # type: ignore[no-untyped-def]
     T = 0.5 * (M11 * v1 * v1 + M22 * v2 * v2 + M33 * v3 * v3) + M12 * v1 * v2 + M13 * v1 * v3
     g = P[P_G]
     L1 = P[P_L1]
-    s1 = math.sin(q1)
-    s2 = math.sin(q2)
+    s1 = sincos(q1)[0]
+    s2 = sincos(q2)[0]
     V = P[P_M1] * g * 0.5 * L1 * s1
     V += P[P_M2] * g * 0.5 * P[P_L2] * s2 + P[P_M3] * g * q3 * s2
     if P[P_KIN] == KIN_CHAIN:

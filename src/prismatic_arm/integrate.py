@@ -32,7 +32,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from prismatic_arm._jit import jit
+from prismatic_arm._sincos import sincos
 from prismatic_arm.dynamics import (
+    N_CONTROL,
     N_EPS,
     STATUS_EVENT_LIMIT,
     STATUS_NONFINITE,
@@ -41,11 +43,12 @@ from prismatic_arm.dynamics import (
     STATUS_PAINLEVE_NONE,
     _accel,
 )
-from prismatic_arm.params import FRIC_COULOMB, P_FRIC, P_IC3, P_Q3MAX, P_Q3MIN
+from prismatic_arm.params import FRIC_COULOMB, N_PARAMS, P_FRIC, P_IC3, P_Q3MAX, P_Q3MIN
 
 # No reference counting (_nrt=False): nothing here allocates, and the refcount traffic of passing
 # arrays between compiled functions cost as much as the arithmetic. Typed as Any for mypy.
 _jit: Any = jit(fastmath=False, _nrt=False)
+_jit_inline: Any = jit(fastmath=False, _nrt=False, inline="always")
 
 # Event location: stop when the bracket is below this fraction of the physics step.
 EVENT_TOL = 1e-12
@@ -70,6 +73,13 @@ def _rk4(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3, h):  # type: ignore[no-
 
 @_jit
 def _rk4_from(P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]  # noqa: E501
+    """:func:`_rk4_body` as a function of its own (the scalar stepper calls it from several
+    places; inlining each would multiply its compile time)."""
+    return _rk4_body(P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, h)
+
+
+@_jit_inline
+def _rk4_body(P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]  # noqa: E501
     """:func:`_rk4` given its first stage: the accelerations (a1, a2, a3) and status s1 at x.
 
     The event location takes several RK4 steps of different lengths from the same state in the
@@ -150,13 +160,14 @@ def _event(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3):  # type: ignore[no-u
     return _accel(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3)[8]
 
 
-@_jit
+@_jit_inline
 def _holds(g, mode):  # type: ignore[no-untyped-def]
     """Whether the friction mode holds where the event function is g: sliding while g > 0,
     stuck while the slack g >= 0. At the state kept after an event it fails strictly, so the
     new mode is consistent there (at slack == 0 the slider's acceleration is zero up to
-    round-off, and could point against the break-away direction)."""
-    return g > 0.0 or (mode == 0.0 and g >= 0.0)
+    round-off, and could point against the break-away direction). No short-circuit operators,
+    so that loops over rows can vectorize."""
+    return (g > 0.0) | ((mode == 0.0) & (g >= 0.0))
 
 
 @_jit
@@ -286,6 +297,15 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
     return mode, STATUS_EVENT_LIMIT
 
 
+@_jit_inline
+def _outputs(P, q3, mode, a1, a2, a3, N, F, e1, e2, e3):  # type: ignore[no-untyped-def]
+    """The per-step output row (O_* layout) from the end-of-step right-hand side."""
+    defined = abs(N) > N_EPS
+    p = q3 + P[P_IC3] * a2 / N if defined else math.nan
+    stuck = 1.0 if (P[P_FRIC] == FRIC_COULOMB) & (mode == 0.0) else 0.0
+    return N, p, 1.0 if defined else 0.0, F, stuck, e1, e2, e3, a1, a2, a3
+
+
 @_jit
 def control_step(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: ignore[no-untyped-def]
     """One control period on one state. x (6,) in place, u (3,), out (N_OUT,).
@@ -326,7 +346,9 @@ def control_step_trig(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: igno
                 out[j] = math.nan
             out[O_P_DEFINED] = 0.0
             out[O_STUCK] = 1.0 if (P[P_FRIC] == FRIC_COULOMB and mode0 == 0) else 0.0
-            trig = (math.cos(s0), math.sin(s0), math.cos(s1), math.sin(s1))
+            sa, ca = sincos(s0)
+            sb, cb = sincos(s1)
+            trig = (ca, sa, cb, sb)
         if finite:
             return mode0, status, trig[0], trig[1], trig[2], trig[3]
         return mode0, STATUS_NONFINITE, trig[0], trig[1], trig[2], trig[3]
@@ -336,28 +358,190 @@ def control_step_trig(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: igno
         a1, a2, a3, N, F, e1, e2, e3, _sl, st = _accel(
             P, C, q1, q2, q3, v1, v2, v3, mode, u[0], u[1], u[2]
         )
-        # The same calls as in the inlined _model above: the compiler evaluates them once.
-        trig = (math.cos(q1), math.sin(q1), math.cos(q2), math.sin(q2))
-        out[0] = N
-        if abs(N) > N_EPS:
-            out[1] = q3 + P[P_IC3] * a2 / N
-            out[2] = 1.0
-        else:
-            out[1] = math.nan
-            out[2] = 0.0
-        out[3] = F
-        out[4] = 1.0 if (P[P_FRIC] == FRIC_COULOMB and mode == 0) else 0.0
-        out[5] = e1
-        out[6] = e2
-        out[7] = e3
-        out[8] = a1
-        out[9] = a2
-        out[10] = a3
+        # The same as in the inlined _model above: the compiler evaluates them once.
+        sa, ca = sincos(q1)
+        sb, cb = sincos(q2)
+        trig = (ca, sa, cb, sb)
+        o = _outputs(P, q3, mode, a1, a2, a3, N, F, e1, e2, e3)
+        for j in range(N_OUT):
+            out[j] = o[j]
         if st >= STATUS_PAINLEVE_NONE:
             status = st
     if status == STATUS_OK and (x[2] < P[P_Q3MIN] or x[2] > P[P_Q3MAX]):
         status = STATUS_OUT_OF_TRAVEL
     return mode, status, trig[0], trig[1], trig[2], trig[3]
+
+
+# ---- The vectorized speculative step of a block of rows ----
+#
+# A batch of rows is stepped LANES at a time by one loop over lanes that LLVM vectorizes (AVX2 or
+# AVX-512: 4 lanes of doubles). The lanes' inputs and results lie in one scratch vector B, row r of
+# the block layout at B[r * LANES : (r + 1) * LANES]; one array with offsets fixed at compile
+# time is what lets LLVM prove that the loop's loads and stores do not overlap. The loop runs
+# the very functions of the scalar stepper (_accel, _rk4_body, _outputs, sincos), so a lane's
+# result has the bits the scalar stepper gives. It is speculative: it assumes the control period
+# has no stick/slip event inside it and no failure (a stuck slider breaking free at its start
+# is no event: the new efforts decide it there), and clears the lane's B_VALID where that does
+# not hold; those rows are stepped again by control_step_trig.
+
+LANES = 64
+B_X = 0  # (6) state in, the state at the end of the period out
+B_P = B_X + 6  # (N_PARAMS) packed parameters
+B_C = B_P + N_PARAMS  # (N_CONTROL) packed in-the-loop law
+B_MODE = B_C + N_CONTROL  # (1) friction mode: in, and out (a break-away at the start)
+B_U = B_MODE + 1  # (3) efforts added to the law
+B_OUT = B_U + 3  # (N_OUT) outputs at the end of the period, O_* layout
+B_TRIG = B_OUT + N_OUT  # (4) cos q1, sin q1, cos q2, sin q2 at the end
+B_STATUS = B_TRIG + 4  # (1) STATUS_OK or STATUS_OUT_OF_TRAVEL
+B_VALID = B_STATUS + 1  # (1) 1.0 in, 0.0 out where the lane must be stepped by the scalar path
+B_ROWS = B_VALID + 1
+
+
+@_jit_inline
+def _lane_p(B, i):  # type: ignore[no-untyped-def]
+    """Lane i's packed parameters, as a tuple (N_PARAMS = 15 entries)."""
+    L = LANES
+    return (
+        B[(B_P + 0) * L + i], B[(B_P + 1) * L + i], B[(B_P + 2) * L + i],
+        B[(B_P + 3) * L + i], B[(B_P + 4) * L + i], B[(B_P + 5) * L + i],
+        B[(B_P + 6) * L + i], B[(B_P + 7) * L + i], B[(B_P + 8) * L + i],
+        B[(B_P + 9) * L + i], B[(B_P + 10) * L + i], B[(B_P + 11) * L + i],
+        B[(B_P + 12) * L + i], B[(B_P + 13) * L + i], B[(B_P + 14) * L + i],
+    )  # fmt: skip
+
+
+@_jit_inline
+def _lane_c(B, i):  # type: ignore[no-untyped-def]
+    """Lane i's packed law, as a tuple (N_CONTROL = 11 entries)."""
+    L = LANES
+    return (
+        B[(B_C + 0) * L + i], B[(B_C + 1) * L + i], B[(B_C + 2) * L + i],
+        B[(B_C + 3) * L + i], B[(B_C + 4) * L + i], B[(B_C + 5) * L + i],
+        B[(B_C + 6) * L + i], B[(B_C + 7) * L + i], B[(B_C + 8) * L + i],
+        B[(B_C + 9) * L + i], B[(B_C + 10) * L + i],
+    )  # fmt: skip
+
+
+@_jit
+def fill_lane(B, i, P, C, x, mode, u1, u2, u3):  # type: ignore[no-untyped-def]
+    """Put one row's inputs into lane i of the block B, and mark the lane valid."""
+    L = LANES
+    for j in range(6):
+        B[(B_X + j) * L + i] = x[j]
+    for j in range(N_PARAMS):
+        B[(B_P + j) * L + i] = P[j]
+    for j in range(N_CONTROL):
+        B[(B_C + j) * L + i] = C[j]
+    B[B_MODE * L + i] = mode
+    B[B_U * L + i] = u1
+    B[(B_U + 1) * L + i] = u2
+    B[(B_U + 2) * L + i] = u3
+    B[B_VALID * L + i] = 1.0
+
+
+@_jit
+def copy_lane(B, src, dst):  # type: ignore[no-untyped-def]
+    """Copy lane src's inputs into lane dst, invalid (padding: finite, never read back)."""
+    L = LANES
+    for r in range(B_MODE + 1 + 3):
+        B[r * L + dst] = B[r * L + src]
+    B[B_VALID * L + dst] = 0.0
+
+
+@_jit
+def speculate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
+    """One event-free control period of every lane of B (see the block layout above)."""
+    L = LANES
+    h = dt / n_sub
+    for k in range(n_sub):
+        for i in range(L):
+            p = _lane_p(B, i)
+            c = _lane_c(B, i)
+            mode = B[B_MODE * L + i]
+            u1 = B[B_U * L + i]
+            u2 = B[(B_U + 1) * L + i]
+            u3 = B[(B_U + 2) * L + i]
+            x0 = B[B_X * L + i]
+            x1 = B[(B_X + 1) * L + i]
+            x2 = B[(B_X + 2) * L + i]
+            x3 = B[(B_X + 3) * L + i]
+            x4 = B[(B_X + 4) * L + i]
+            x5 = B[(B_X + 5) * L + i]
+            a1, a2, a3, _, F, _, _, _, slack, s1 = _accel(
+                p, c, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3
+            )
+            coulomb = p[P_FRIC] == FRIC_COULOMB
+            stuck = coulomb & (mode == 0.0)
+            starts_ok = not (stuck & (s1 >= STATUS_PAINLEVE_NONE))
+            if k == 0:
+                # As _advance: a stuck slider that the new efforts break free slides from the
+                # start of the period, in the direction of the force it was held against.
+                brk = stuck & (slack < 0.0) & starts_ok
+                new_mode = (-1.0 if F > 0.0 else 1.0) if brk else mode
+                b1, b2, b3, _, _, _, _, _, _, t1 = _accel(
+                    p, c, x0, x1, x2, x3, x4, x5, new_mode, u1, u2, u3
+                )
+                a1 = b1 if brk else a1
+                a2 = b2 if brk else a2
+                a3 = b3 if brk else a3
+                s1 = t1 if brk else s1
+                mode = new_mode
+                B[B_MODE * L + i] = mode
+            else:
+                # The mode must hold at the end of the previous physics step (_event there).
+                starts_ok = starts_ok & (not (coulomb & (not _holds(slack, mode))))
+            n0, n1, n2, n3, n4, n5, st, _b, _c, _d = _rk4_body(
+                p, c, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, h
+            )
+            ok = starts_ok & (st < STATUS_PAINLEVE_NONE)
+            B[B_X * L + i] = n0
+            B[(B_X + 1) * L + i] = n1
+            B[(B_X + 2) * L + i] = n2
+            B[(B_X + 3) * L + i] = n3
+            B[(B_X + 4) * L + i] = n4
+            B[(B_X + 5) * L + i] = n5
+            B[B_VALID * L + i] = B[B_VALID * L + i] if ok else 0.0
+    for i in range(L):
+        p = _lane_p(B, i)
+        c = _lane_c(B, i)
+        mode = B[B_MODE * L + i]
+        q1 = B[B_X * L + i]
+        q2 = B[(B_X + 1) * L + i]
+        q3 = B[(B_X + 2) * L + i]
+        v1 = B[(B_X + 3) * L + i]
+        v2 = B[(B_X + 4) * L + i]
+        v3 = B[(B_X + 5) * L + i]
+        a1, a2, a3, N, F, e1, e2, e3, slack, st = _accel(
+            p, c, q1, q2, q3, v1, v2, v3, mode, B[B_U * L + i], B[(B_U + 1) * L + i],
+            B[(B_U + 2) * L + i],
+        )  # fmt: skip
+        coulomb = p[P_FRIC] == FRIC_COULOMB
+        finite = (
+            math.isfinite(q1) & math.isfinite(q2) & math.isfinite(q3)
+            & math.isfinite(v1) & math.isfinite(v2) & math.isfinite(v3)
+        )  # fmt: skip
+        ok = finite & (not (coulomb & (not _holds(slack, mode)))) & (st < STATUS_PAINLEVE_NONE)
+        o = _outputs(p, q3, mode, a1, a2, a3, N, F, e1, e2, e3)
+        B[B_OUT * L + i] = o[0]
+        B[(B_OUT + 1) * L + i] = o[1]
+        B[(B_OUT + 2) * L + i] = o[2]
+        B[(B_OUT + 3) * L + i] = o[3]
+        B[(B_OUT + 4) * L + i] = o[4]
+        B[(B_OUT + 5) * L + i] = o[5]
+        B[(B_OUT + 6) * L + i] = o[6]
+        B[(B_OUT + 7) * L + i] = o[7]
+        B[(B_OUT + 8) * L + i] = o[8]
+        B[(B_OUT + 9) * L + i] = o[9]
+        B[(B_OUT + 10) * L + i] = o[10]
+        sa, ca = sincos(q1)
+        sb, cb = sincos(q2)
+        B[B_TRIG * L + i] = ca
+        B[(B_TRIG + 1) * L + i] = sa
+        B[(B_TRIG + 2) * L + i] = cb
+        B[(B_TRIG + 3) * L + i] = sb
+        out_of_travel = (q3 < p[P_Q3MIN]) | (q3 > p[P_Q3MAX])
+        B[B_STATUS * L + i] = float(STATUS_OUT_OF_TRAVEL) if out_of_travel else float(STATUS_OK)
+        B[B_VALID * L + i] = B[B_VALID * L + i] if ok else 0.0
 
 
 #: Chunks of rows per parallel batch step (a compile-time constant: numba cannot cache a

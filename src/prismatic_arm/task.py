@@ -50,9 +50,20 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from prismatic_arm._jit import jit
+from prismatic_arm._sincos import sincos
 from prismatic_arm.controllers import PAPER_START, PAPER_TARGET
 from prismatic_arm.dynamics import C_Q1F, C_Q2F, C_Q3F, N_CONTROL, STATUS_OK
-from prismatic_arm.integrate import N_OUT, control_step_trig
+from prismatic_arm.integrate import (
+    B_MODE,
+    B_OUT,
+    B_STATUS,
+    B_TRIG,
+    B_X,
+    LANES,
+    N_OUT,
+    control_step_trig,
+    fill_lane,
+)
 from prismatic_arm.metrics import N_ACC, SETTLING_BAND, accumulate_row
 from prismatic_arm.params import N_PARAMS, P_IC3
 
@@ -351,9 +362,9 @@ def _clip(v, lo, hi):  # type: ignore[no-untyped-def]
 @_jit
 def observation_row(x, e, cfg, ob):  # type: ignore[no-untyped-def]
     """ob (OBS_DIM,) float32 from state x (6,) and errors e (3,), clipped into the bounds."""
-    observation_row_trig(
-        math.cos(x[0]), math.sin(x[0]), math.cos(x[1]), math.sin(x[1]), x, e, cfg, ob
-    )
+    s1, c1 = sincos(x[0])
+    s2, c2 = sincos(x[1])
+    observation_row_trig(c1, s1, c2, s2, x, e, cfg, ob)
 
 
 @_jit
@@ -395,16 +406,57 @@ def terminal(status):  # type: ignore[no-untyped-def]
 @_jit
 def step_row(p, c, x, s, a, y, ob, cfg):  # type: ignore[no-untyped-def]
     """One control period of one row (the transition of :func:`step_batch`); a (3,) finite."""
-    a1 = _clip(a[0], -1.0, 1.0)
-    a2 = _clip(a[1], -1.0, 1.0)
-    a3 = _clip(a[2], -1.0, 1.0)
+    a1, a2, a3, u1, u2, u3 = efforts_row(a, cfg)
     u = y[Y_U : Y_U + 3]
-    u[0] = a1 * cfg[CFG_SCALE]
-    u[1] = a2 * cfg[CFG_SCALE + 1]
-    u[2] = a3 * cfg[CFG_SCALE + 2]
+    u[0] = u1
+    u[1] = u2
+    u[2] = u3
     mode, status, c1, s1, c2, s2 = control_step_trig(
         p, c, x, s[S_MODE], u, cfg[CFG_DT], int(cfg[CFG_NSUB]), y[:N_OUT], True
     )
+    _finish_row(c, x, s, a1, a2, a3, mode, status, c1, s1, c2, s2, y, ob, cfg)
+
+
+@_jit
+def efforts_row(a, cfg):  # type: ignore[no-untyped-def]
+    """The clipped action (a1, a2, a3) and the efforts (u1, u2, u3) it commands."""
+    a1 = _clip(a[0], -1.0, 1.0)
+    a2 = _clip(a[1], -1.0, 1.0)
+    a3 = _clip(a[2], -1.0, 1.0)
+    return a1, a2, a3, a1 * cfg[CFG_SCALE], a2 * cfg[CFG_SCALE + 1], a3 * cfg[CFG_SCALE + 2]
+
+
+@_jit
+def fill_block_row(B, lane, p, c, x, s, a, cfg):  # type: ignore[no-untyped-def]
+    """Put one row (params, law, state, mode, efforts of action a) into lane ``lane`` of B."""
+    _a1, _a2, _a3, u1, u2, u3 = efforts_row(a, cfg)
+    fill_lane(B, lane, p, c, x, s[S_MODE], u1, u2, u3)
+
+
+@_jit
+def step_row_from_block(c, x, s, a, y, ob, cfg, B, lane):  # type: ignore[no-untyped-def]
+    """:func:`step_row` for a row whose control period the vectorized block pass
+    (``integrate.speculate_block``) has stepped: lane ``lane`` of B is valid."""
+    L = LANES
+    a1, a2, a3, u1, u2, u3 = efforts_row(a, cfg)
+    y[Y_U] = u1
+    y[Y_U + 1] = u2
+    y[Y_U + 2] = u3
+    for j in range(6):
+        x[j] = B[(B_X + j) * L + lane]
+    for j in range(N_OUT):
+        y[j] = B[(B_OUT + j) * L + lane]
+    c1 = B[B_TRIG * L + lane]
+    s1 = B[(B_TRIG + 1) * L + lane]
+    c2 = B[(B_TRIG + 2) * L + lane]
+    s2 = B[(B_TRIG + 3) * L + lane]
+    status = int(B[B_STATUS * L + lane])
+    _finish_row(c, x, s, a1, a2, a3, B[B_MODE * L + lane], status, c1, s1, c2, s2, y, ob, cfg)
+
+
+@_jit
+def _finish_row(c, x, s, a1, a2, a3, mode, status, c1, s1, c2, s2, y, ob, cfg):  # type: ignore[no-untyped-def]  # noqa: E501
+    """The task's part of a step, after the physics: errors, observation, reward, metrics."""
     s[S_MODE] = mode
     e = y[Y_ERR : Y_ERR + 3]
     errors_row(x, c, e)

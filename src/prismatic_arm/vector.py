@@ -35,7 +35,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
-from prismatic_arm import metrics, task
+from prismatic_arm import integrate, metrics, task
 from prismatic_arm._jit import jit
 from prismatic_arm.controllers import pack_law
 from prismatic_arm.dynamics import C_Q1F, C_Q3F, STATUS_NAMES, STATUS_OK, initial_mode
@@ -67,6 +67,10 @@ DRAW_BLOCK = 16
 
 _E = task.Y_ERR
 _T = task.Y_R_ERROR
+
+#: A block of rows goes through the vectorized speculative step when at least this many of its
+#: rows step; fewer, and the scalar path is cheaper than a block of integrate.LANES lanes.
+MIN_BLOCK_ROWS = 16
 
 # No reference counting (as in integrate.py and task.py): nothing compiled here allocates.
 _jit: Any = jit(fastmath=False, _nrt=False)
@@ -121,6 +125,8 @@ def _row(
     m_settle,
     m_ret,
     m_len,
+    B,
+    lane,
 ):  # type: ignore[no-untyped-def]  # noqa: E501
     y = Y[i]
     if pending[i] and not same_step:
@@ -137,7 +143,10 @@ def _row(
         trunc[i] = False
         reset_now[i] = True
         return
-    task.step_row(P[i], C[i], X[i], S[i], A[i], y, obs[i], cfg)
+    if B[integrate.B_VALID * integrate.LANES + lane] == 1.0:
+        task.step_row_from_block(C[i], X[i], S[i], A[i], y, obs[i], cfg, B, lane)
+    else:
+        task.step_row(P[i], C[i], X[i], S[i], A[i], y, obs[i], cfg)
     s = S[i]
     done = y[task.Y_TERMINATED] != 0.0
     # The time limit, as gymnasium's TimeLimit counts it (truncated also on a terminating step).
@@ -191,36 +200,73 @@ def _rows(
     m_settle,
     m_ret,
     m_len,
+    BB,
+    chunk,
 ):  # type: ignore[no-untyped-def]  # noqa: E501
-    for i in range(lo, hi):
-        _row(
-            i,
-            P,
-            C,
-            X,
-            S,
-            A,
-            Y,
-            obs,
-            cfg,
-            R,
-            how,
-            U,
-            ptr,
-            mode0,
-            pending,
-            same_step,
-            max_steps,
-            term,
-            trunc,
-            reset_now,
-            final_obs,
-            final_err,
-            m_over,
-            m_settle,
-            m_ret,
-            m_len,
-        )
+    """Rows lo..hi-1, in blocks of integrate.LANES: the block's rows that step go through the
+    vectorized speculative step first (in scratch BB[chunk]); the rows it could not step (an
+    event, a failure) and blocks of fewer than MIN_BLOCK_ROWS stepping rows take the scalar
+    path."""
+    B = BB[chunk]
+    L = integrate.LANES
+    dt = cfg[task.CFG_DT]
+    n_sub = int(cfg[task.CFG_NSUB])
+    for b0 in range(lo, hi, L):
+        b1 = min(b0 + L, hi)
+        stepping = 0
+        for i in range(b0, b1):
+            if same_step or not pending[i]:
+                stepping += 1
+        first = -1
+        for lane in range(L):
+            B[integrate.B_VALID * L + lane] = 0.0
+        if stepping >= MIN_BLOCK_ROWS:
+            for i in range(b0, b1):
+                if same_step or not pending[i]:
+                    task.fill_block_row(B, i - b0, P[i], C[i], X[i], S[i], A[i], cfg)
+                    if first < 0:
+                        first = i - b0
+            for lane in range(L):
+                if B[integrate.B_VALID * L + lane] != 1.0:
+                    integrate.copy_lane(B, first, lane)
+            integrate.speculate_block(B, dt, n_sub)
+        for i in range(b0, b1):
+            _row(
+                i,
+                P,
+                C,
+                X,
+                S,
+                A,
+                Y,
+                obs,
+                cfg,
+                R,
+                how,
+                U,
+                ptr,
+                mode0,
+                pending,
+                same_step,
+                max_steps,
+                term,
+                trunc,
+                reset_now,
+                final_obs,
+                final_err,
+                m_over,
+                m_settle,
+                m_ret,
+                m_len,
+                B,
+                i - b0,
+            )
+
+
+@_jit
+def _n_chunks(n):  # type: ignore[no-untyped-def]
+    """Chunks of whole blocks for the threaded step: at most _N_CHUNKS, at least one block each."""
+    return min(_N_CHUNKS, (n + integrate.LANES - 1) // integrate.LANES)
 
 
 @_jit
@@ -265,6 +311,7 @@ def _step_serial_py(
     m_settle,
     m_ret,
     m_len,
+    BB,
 ):  # type: ignore[no-untyped-def]  # noqa: E501
     """One step of every row. Returns -1, or the first row (that steps) whose action is not
     finite; then nothing has changed."""
@@ -299,6 +346,8 @@ def _step_serial_py(
         m_settle,
         m_ret,
         m_len,
+        BB,
+        0,
     )
     return -1
 
@@ -329,8 +378,9 @@ def _step_parallel_py(
     m_settle,
     m_ret,
     m_len,
+    BB,
 ):  # type: ignore[no-untyped-def]  # noqa: E501
-    """:func:`_step_serial_py` on numba's threads, in _N_CHUNKS contiguous chunks of rows.
+    """:func:`_step_serial_py` on numba's threads, in contiguous chunks of whole blocks of rows.
 
     Each chunk goes to a function without reference counting: passing the arrays to _row from
     inside the parallel loop updated their shared reference counts from every thread at once,
@@ -340,11 +390,13 @@ def _step_parallel_py(
     if bad >= 0:
         return bad
     n = X.shape[0]
-    n_chunks = min(n, _N_CHUNKS)
+    n_chunks = _n_chunks(n)
+    n_blocks = (n + integrate.LANES - 1) // integrate.LANES
     for c in nb.prange(n_chunks):
+        # Whole blocks of LANES rows per chunk, so that no chunk splits a block.
         _rows(
-            (c * n) // n_chunks,
-            ((c + 1) * n) // n_chunks,
+            min(n, ((c * n_blocks) // n_chunks) * integrate.LANES),
+            min(n, (((c + 1) * n_blocks) // n_chunks) * integrate.LANES),
             P,
             C,
             X,
@@ -370,6 +422,8 @@ def _step_parallel_py(
             m_settle,
             m_ret,
             m_len,
+            BB,
+            c,
         )
     return -1
 
@@ -534,6 +588,8 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         self._gens: list[np.random.Generator | None] = [None] * n
         self._last_Y: NDArray[np.float64] | None = None
         self._running = False
+        # Scratch of the vectorized block step: one block per chunk of rows (1 when serial).
+        self._B = np.zeros((1, integrate.B_ROWS * integrate.LANES))
 
     # ---- Gymnasium API ----
 
@@ -617,6 +673,9 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         else:
             final_obs, final_err = _NO_FINAL_OBS, _NO_FINAL_ERR
         if self.num_threads > 1:
+            chunks = _n_chunks(n)
+            if self._B.shape[0] < chunks:
+                self._B = np.zeros((chunks, integrate.B_ROWS * integrate.LANES))
             previous = nb.get_num_threads()
             nb.set_num_threads(self.num_threads)
             try:
@@ -624,7 +683,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
                     self._P, self._C, self._X, self._S, A, Y.T, obs, self._cfg, self._R,
                     self._how, self._U, self._ptr, self._mode0, self._pending, same,
                     self.max_episode_steps, term, trunc, reset_now, final_obs, final_err,
-                    m_over, m_settle, m_ret, m_len,
+                    m_over, m_settle, m_ret, m_len, self._B,
                 )  # fmt: skip
             finally:
                 nb.set_num_threads(previous)
@@ -633,7 +692,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
                 self._P, self._C, self._X, self._S, A, Y.T, obs, self._cfg, self._R,
                 self._how, self._U, self._ptr, self._mode0, self._pending, same,
                 self.max_episode_steps, term, trunc, reset_now, final_obs, final_err,
-                m_over, m_settle, m_ret, m_len,
+                m_over, m_settle, m_ret, m_len, self._B,
             )  # fmt: skip
         if bad >= 0:
             raise ValueError(f"actions[{bad}] must be finite, got {A[bad].tolist()}")
@@ -716,7 +775,16 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         """Bytes of the arrays the env keeps between steps, and of those one step allocates."""
         kept = sum(
             a.nbytes
-            for a in (self._P, self._C, self._X, self._S, self._pending, self._U, self._ptr)
+            for a in (
+                self._P,
+                self._C,
+                self._X,
+                self._S,
+                self._pending,
+                self._U,
+                self._ptr,
+                self._B,
+            )
         )
         n = self.num_envs
         per_step = n * (
