@@ -3,17 +3,17 @@
 libm's ``sin`` and ``cos`` are calls, and a call in a loop keeps LLVM from vectorizing it (this
 llvmlite has no SVML vector library). This is the algorithm of fdlibm/musl written without calls
 or branches: the Cody–Waite reduction of ``__rem_pio2`` (two rounds, pi/2 in three pieces), the
-minimax polynomials of ``__sin`` and ``__cos`` on [-pi/4, pi/4], and the quadrant chosen by
-selects. Scalar code and vectorized loops run the same operations and give the same bits.
+minimax polynomials of ``__sin`` and ``__cos`` on [-pi/4, pi/4] (their tails evaluated by
+Estrin's scheme), and the quadrant chosen by selects. Scalar code and vectorized loops run the
+same operations and give the same bits.
 
-Accuracy: within 1 ulp of glibc for |x| < 1e5 rad (``tests/test_dynamics.py`` checks it), which
+Accuracy: within 1 ulp of glibc for |x| < 1e5 rad (``tests/test_block.py`` checks it), which
 is what the kernel needs (an arm at 1e5 rad has turned 16,000 times). Beyond ~1e6 rad the
 reduction is no longer exact and the error grows with |x|; NaN and infinities give NaN.
 """
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 from prismatic_arm._jit import jit
@@ -21,6 +21,7 @@ from prismatic_arm._jit import jit
 _jit_inline: Any = jit(fastmath=False, inline="always")
 
 _INVPIO2 = 6.36619772367581382433e-01
+_TOINT = 1.5 / 2.220446049250313e-16  # 1.5 * 2^52: adding and subtracting it rounds to integer
 # pi/2 in pieces of 33 bits (fdlibm): fn * _PIO2_1 and fn * _PIO2_2 are exact while |fn| < 2^20.
 _PIO2_1 = 1.57079632673412561417e00
 _PIO2_2 = 6.07710050630396597660e-11
@@ -43,8 +44,9 @@ _C6 = -1.13596475577881948265e-11
 @_jit_inline
 def sincos(x):  # type: ignore[no-untyped-def]
     """(sin x, cos x)."""
-    # x = fn pi/2 + (y0 + y1) with |y0 + y1| <= pi/4 (fdlibm __rem_pio2, its second round).
-    fn = math.floor(x * _INVPIO2 + 0.5)
+    # x = fn pi/2 + (y0 + y1) with |y0 + y1| <= pi/4 (fdlibm __rem_pio2, its second round);
+    # fn = x 2/pi rounded to nearest by the add-and-subtract trick (no call, no conversion).
+    fn = (x * _INVPIO2 + _TOINT) - _TOINT
     r = x - fn * _PIO2_1
     w = fn * _PIO2_2
     t = r
@@ -52,18 +54,22 @@ def sincos(x):  # type: ignore[no-untyped-def]
     w = fn * _PIO2_2T - ((t - r) - w)
     y0 = r - w
     y1 = (r - y0) - w
-    quadrant = fn - 4.0 * math.floor(fn * 0.25)  # fn mod 4, as 0.0, 1.0, 2.0 or 3.0
+    # fn mod 4 as q in {-2, -1, 0, 1, 2}: q = fn - 4 round(fn / 4).
+    q = fn - 4.0 * ((fn * 0.25 + _TOINT) - _TOINT)
     z = y0 * y0
     v = z * y0
-    rs = _S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))
+    # The polynomials' tails by Estrin's scheme, not Horner's: a shorter chain of dependent
+    # operations (the scalar stepper is latency-bound); they only correct the leading terms.
+    z2 = z * z
+    rs = (_S2 + z * _S3) + z2 * ((_S4 + z * _S5) + z2 * _S6)
     s = y0 - ((z * (0.5 * y1 - v * rs) - y1) - v * _S1)
-    rc = z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
+    rc = z * ((_C1 + z * _C2) + z2 * ((_C3 + z * _C4) + z2 * (_C5 + z * _C6)))
     hz = 0.5 * z
     w = 1.0 - hz
     c = w + (((1.0 - w) - hz) + (z * rc - y0 * y1))
-    odd = (quadrant == 1.0) | (quadrant == 3.0)
+    odd = (q == 1.0) | (q == -1.0)
     sin_x = c if odd else s
     cos_x = s if odd else c
-    sin_x = -sin_x if quadrant >= 2.0 else sin_x
-    cos_x = -cos_x if (quadrant == 1.0) | (quadrant == 2.0) else cos_x
+    sin_x = -sin_x if (q == 2.0) | (q == -2.0) | (q == -1.0) else sin_x
+    cos_x = -cos_x if (q == 1.0) | (q == 2.0) | (q == -2.0) else cos_x
     return sin_x, cos_x
