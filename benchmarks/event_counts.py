@@ -3,9 +3,9 @@
     .venv/bin/python benchmarks/event_counts.py [--n 256] [--steps 40] [--json]
 
 Runs the vector env with numba disabled (plain Python, slow, so small) and counts the calls the
-integrator makes into its building blocks, per env step that stepped, for the workloads of
-``speed.py``. It explains the timings: with Coulomb friction, every located stick/slip event
-costs several RK4 steps.
+scalar integrator makes into its building blocks, per env step that stepped, for the workloads of
+``speed.py`` (the vectorized block step is switched off for the count). It explains the
+timings: with Coulomb friction, every located stick/slip event costs several RK4 steps.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from typing import Any  # noqa: E402
 import numpy as np  # noqa: E402
 from speed import WORKLOADS  # noqa: E402  (this folder: the workloads of speed.py)
 
-from prismatic_arm import integrate  # noqa: E402
+from prismatic_arm import integrate, vector  # noqa: E402
 from prismatic_arm.vector import make_vec  # noqa: E402
 
 COUNTS: Counter[str] = Counter()
@@ -38,6 +38,9 @@ def _counting(name: str, fn: Callable[..., Any]) -> Callable[..., Any]:
 
 
 def _instrument() -> None:
+    # The vectorized block step off: what is counted is the scalar stepper's work, the physics
+    # each env step needs (the block step does it in vector lanes where no event occurs).
+    vector.MIN_BLOCK_ROWS = 1 << 62  # type: ignore[attr-defined]
     # The integrator looks these up in its module namespace at every call.
     integrate._accel = _counting("rhs", integrate._accel)  # type: ignore[attr-defined]
     integrate._rk4_from = _counting("rk4", integrate._rk4_from)  # type: ignore[attr-defined]

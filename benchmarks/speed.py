@@ -371,6 +371,36 @@ def kernel_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str
     cases.append(replay_case("RK4 on the env's states, random efforts (Coulomb events)", False))
     cases.append(replay_case("  + end-of-step outputs (N, p, ...)", True))
 
+    # The vectorized block step on the same recorded rows: every lane, valid or not (the rows
+    # with an event inside the period are stepped again by the scalar path, not timed here).
+    L = integrate.LANES
+    filled = []
+    for X, m, U in recorded:
+        blocks = np.zeros((n // L, integrate.B_ROWS * L))
+        for i in range(n):
+            integrate.fill_lane(blocks[i // L], i % L, rec._P[i], rec._C[i], X[i], m[i], *U[i])
+        filled.append(blocks)
+    valid_share = []
+
+    def block_run(k: int) -> None:
+        for j in range(k):
+            blocks = filled[j % len(filled)].copy()
+            for b in range(blocks.shape[0]):
+                integrate.speculate_block(blocks[b], task.DT, 1)
+            if len(valid_share) < len(filled):
+                valid_share.append(
+                    blocks[:, integrate.B_VALID * L : (integrate.B_VALID + 1) * L].mean()
+                )
+
+    cases.append(
+        Case(
+            "vectorized block step, same rows (every lane: first stage, break-away, RK4, outputs)",
+            block_run,
+            n,
+            budget,
+        )
+    )
+
     # The task's fused step (kernel + outputs + observation + reward + metrics), same rows as
     # the env: the env at N = 4096 under random efforts, resets included, minus its Python.
     venv = make_vec(ARM, n)
@@ -399,7 +429,7 @@ def kernel_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str
                 venv._P, venv._C, venv._X, venv._S, acts[j % 16], Y.T, obs, venv._cfg,
                 venv._R, venv._how, venv._U, venv._ptr, venv._mode0, venv._pending, same,
                 venv.max_episode_steps, b["term"], b["trunc"], b["reset"], b["fo"], b["fe"],
-                b["mo"], b["ms"], b["mr"], b["ml"],
+                b["mo"], b["ms"], b["mr"], b["ml"], venv._B,
             )  # fmt: skip
 
     cases.append(Case("fused compiled env step (task + kernel + autoreset)", fused, n, budget))
@@ -426,6 +456,18 @@ def kernel_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str
         ns = 1e9 * c.sec_per_step
         rows.append({"section": "kernel", "case": c.name, "ns_per_state_step": ns})
         lines.append(f"| {c.name} | {ns:.0f} |")
+    if valid_share:
+        lines.append(
+            f"| share of those lanes the block step leaves valid (no event inside the period) "
+            f"| {100 * statistics.mean(valid_share):.0f} % |"
+        )
+        rows.append(
+            {
+                "section": "kernel",
+                "case": "block step valid share",
+                "share": statistics.mean(valid_share),
+            }
+        )
     ns_env = 1e9 * whole.sec_per_step
     machine = {c.name: 1e9 * c.sec_per_step for c in cases if c.name.startswith("machine:")}
     flop_ns = machine["machine: independent multiply-adds (per flop)"]

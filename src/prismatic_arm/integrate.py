@@ -19,7 +19,8 @@ The ``paper`` friction model is integrated as printed (``sign(dq3)`` in every st
 it is discontinuous at ``dq3 = 0``, and the fixed-step solution chatters there.
 
 All functions are compiled; the batch step runs every state of a batch in one call, with no
-Python-level work per stage and no allocation in the inner loop.
+Python-level work per stage and no allocation in the inner loop. ``speculate_block`` is the
+vectorized event-free step of a block of rows that the vector env runs first (see there).
 """
 
 from __future__ import annotations

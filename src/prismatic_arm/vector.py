@@ -7,6 +7,13 @@ functions the single env calls with ``n = 1`` (``task.step_row``, ``task.reset_r
 there is no second copy of the physics, the task or the reset draws. Autoresets, step counting
 and truncation run inside the same compiled call, so a step does no per-row Python work.
 
+Rows are stepped in blocks of ``integrate.LANES``: a block's rows first go through
+``integrate.speculate_block``, a loop over lanes that LLVM vectorizes and that runs the same
+kernel functions on the assumption that the control period holds no stick/slip event; the rows
+where that fails (about one in five under uniform random efforts) are stepped by the scalar
+``task.step_row``. Both give the same bits, so the choice never shows in the results. Blocks with
+fewer than ``MIN_BLOCK_ROWS`` stepping rows take the scalar path.
+
 Seeding: ``reset(seed=s)`` seeds sub-env ``i`` with ``s + i`` (as ``SyncVectorEnv`` does), through
 the same ``gymnasium.utils.seeding.np_random`` as the single env. Sub-env ``i`` then draws exactly
 what ``PrismaticArmEnv`` reset with seed ``s + i`` draws, in the same order, so the vector env
