@@ -399,6 +399,16 @@ B_ROWS = B_VALID + 1
 
 
 @_jit_inline
+def _lane_x(B, i):  # type: ignore[no-untyped-def]
+    """Lane i's state (q1, q2, q3, dq1, dq2, dq3)."""
+    L = LANES
+    return (
+        B[B_X * L + i], B[(B_X + 1) * L + i], B[(B_X + 2) * L + i],
+        B[(B_X + 3) * L + i], B[(B_X + 4) * L + i], B[(B_X + 5) * L + i],
+    )  # fmt: skip
+
+
+@_jit_inline
 def _lane_p(B, i):  # type: ignore[no-untyped-def]
     """Lane i's packed parameters, as a tuple (N_PARAMS = 15 entries)."""
     L = LANES
@@ -462,12 +472,7 @@ def speculate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
             u1 = B[B_U * L + i]
             u2 = B[(B_U + 1) * L + i]
             u3 = B[(B_U + 2) * L + i]
-            x0 = B[B_X * L + i]
-            x1 = B[(B_X + 1) * L + i]
-            x2 = B[(B_X + 2) * L + i]
-            x3 = B[(B_X + 3) * L + i]
-            x4 = B[(B_X + 4) * L + i]
-            x5 = B[(B_X + 5) * L + i]
+            x0, x1, x2, x3, x4, x5 = _lane_x(B, i)
             a1, a2, a3, _, F, _, _, _, slack, s1 = _accel(
                 p, c, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3
             )
@@ -506,12 +511,7 @@ def speculate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
         p = _lane_p(B, i)
         c = _lane_c(B, i)
         mode = B[B_MODE * L + i]
-        q1 = B[B_X * L + i]
-        q2 = B[(B_X + 1) * L + i]
-        q3 = B[(B_X + 2) * L + i]
-        v1 = B[(B_X + 3) * L + i]
-        v2 = B[(B_X + 4) * L + i]
-        v3 = B[(B_X + 5) * L + i]
+        q1, q2, q3, v1, v2, v3 = _lane_x(B, i)
         a1, a2, a3, N, F, e1, e2, e3, slack, st = _accel(
             p, c, q1, q2, q3, v1, v2, v3, mode, B[B_U * L + i], B[(B_U + 1) * L + i],
             B[(B_U + 2) * L + i],
