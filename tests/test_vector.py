@@ -456,8 +456,8 @@ def test_two_threads_give_bitwise_the_one_thread_result() -> None:
 def test_threaded_and_serial_steps_are_separate_compiled_functions() -> None:
     # numba keys its on-disk cache by the Python function, not by the options it was compiled
     # with: when both steps were one function compiled twice, the threaded step loaded the serial
-    # code from the cache and ran on one core. The package's decorator now refuses a second
-    # compilation of one function.
+    # code from the cache and ran on one core. The package's decorator now refuses to compile one
+    # function with a second set of options.
     from prismatic_arm import _jit, vector
 
     assert vector._step_parallel.py_func is not vector._step_serial.py_func
@@ -466,7 +466,8 @@ def test_threaded_and_serial_steps_are_separate_compiled_functions() -> None:
         return x
 
     _jit.jit()(f)
-    with pytest.raises(RuntimeError, match="already compiled"):
+    _jit.jit()(f)  # the same options again (a reloaded module) are harmless
+    with pytest.raises(RuntimeError, match="already compiled with other options"):
         _jit.jit(parallel=True)(f)
 
 

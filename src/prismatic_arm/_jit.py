@@ -66,27 +66,29 @@ def _cache_dir() -> str:
 
 CACHE_DIR = _cache_dir()
 
-#: (module, qualified name) of every function compiled through :func:`jit`.
-_COMPILED: set[tuple[str, str]] = set()
+#: (module, qualified name) of every function compiled through :func:`jit`, with its options.
+_COMPILED: dict[tuple[str, str], str] = {}
 
 
 def jit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
     """``numba.njit(cache=True, error_model="numpy", **options)`` caching into ``CACHE_DIR``.
 
-    A Python function may go through it once only: numba keys its cache entries by the Python
-    function and the signature, not by the options, so the same function compiled twice (say
-    with and without ``parallel=True``) shares one entry and one of the two silently runs the
-    other's code.
+    A Python function may go through it with one set of options only: numba keys its cache
+    entries by the Python function and the signature, not by the options, so the same function
+    compiled with and without ``parallel=True`` shares one entry and one of the two silently
+    runs the other's code.
     """
 
     def decorate(fn: Callable[..., Any]) -> Any:
         key = (fn.__module__, fn.__qualname__)
-        if key in _COMPILED:
+        opts = repr(sorted(options.items()))
+        if _COMPILED.setdefault(key, opts) != opts:
+            # The same options again (a module reloaded) share the entry harmlessly.
             raise RuntimeError(
-                f"{fn.__module__}.{fn.__qualname__} is already compiled: numba's cache would "
-                "share one entry between its two compiled versions; write a second function"
+                f"{fn.__module__}.{fn.__qualname__} is already compiled with other options: "
+                "numba's cache would share one entry between its two compiled versions; write "
+                "a second function"
             )
-        _COMPILED.add(key)
         # numba picks a function's cache location when it is decorated, from config.CACHE_DIR.
         config: Any = _config  # numba's config module sets its attributes at run time
         previous = config.CACHE_DIR
