@@ -141,11 +141,22 @@ class PDBaseline:
         # env.py and task.py import this module: import them here, not at the top.
         from prismatic_arm.env import PrismaticArmEnv
         from prismatic_arm.task import OBS_DIM
+        from prismatic_arm.vector import PrismaticArmVectorEnv
 
         arm = getattr(env, "unwrapped", env)
-        if not isinstance(arm, PrismaticArmEnv):
+        if isinstance(arm, PrismaticArmVectorEnv):
+            # The continuous-time law runs in every sub-env's integrator: the policy only needs
+            # the settings, which the sub-envs share.
+            if sampled:
+                raise ValueError(
+                    "a sampled PDBaseline reads one env's parameters: use it on a single env "
+                    "(the vector env takes the continuous-time one, sampled=False)"
+                )
+            arm = arm.settings
+        elif not isinstance(arm, PrismaticArmEnv):
             raise TypeError(
-                f"PDBaseline needs a PrismaticArmEnv (or a wrapper of one), got {env!r}"
+                "PDBaseline needs a PrismaticArmEnv (or a wrapper of one) or, continuous-time, "
+                f"a PrismaticArmVectorEnv; got {env!r}"
             )
         if law not in ("paper", "exact"):
             raise ValueError(f"law must be 'paper' or 'exact', got {law!r}")

@@ -1,4 +1,4 @@
-"""A bang-bang bound on the settling time of the paper's manoeuvre under the actuator limits.
+"""A bang-bang bound on the settling time of a rest-to-rest manoeuvre under the actuator limits.
 
 For each coordinate i alone (the other two held), the fastest rest-to-rest move over the
 displacement ``d_i = |q_if - q_i(0)|`` under a constant inertia ``J_i`` and a constant net effort
@@ -22,7 +22,9 @@ the move's end to inside the band, so it is an optimistic (low) reference for an
 of the decoupled joints, not a proof about the coupled arm; it is the yardstick the issue asks
 every settling time to be reported against.
 
-Run ``python agents/lower_bound.py`` for the table of every registered fixed variant.
+The evaluation protocol (:mod:`prismatic_arm.protocol`) computes it for every episode's own start,
+target and I_C3. ``python -m prismatic_arm.bounds`` prints the table of the paper's manoeuvre for
+every fixed I_C3 of Table 1.
 """
 
 from __future__ import annotations
@@ -63,7 +65,8 @@ def bang_bang_bound(
     effort_limits: tuple[float, float, float] = task.DEFAULT_EFFORT_LIMITS,
     grid: int = 21,
 ) -> BangBangBound:
-    """The bound for slider inertia ``I_C3`` [kg·m²] on the default (chain/Coulomb) model.
+    """The bound from ``start`` to ``target`` for slider inertia ``I_C3`` [kg·m²] on the default
+    (chain/Coulomb) model.
 
     ``start``, ``target``: (q1, q2, q3) in rad, rad, m; ``effort_limits`` in N·m, N·m, N;
     ``grid``: samples per coordinate of the configuration box (the maxima are taken over it).

@@ -1,0 +1,180 @@
+"""The evaluation protocol: disjoint seed splits, identical episodes for every policy, the
+per-episode measurements against their definitions, and the target's criteria."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from prismatic_arm import protocol, task
+from prismatic_arm.bounds import bang_bang_bound
+from prismatic_arm.controllers import PDBaseline
+from prismatic_arm.evaluation import evaluate
+
+ID = "PrismaticArm-IC3-0.15-v0"
+
+
+class ConstantResidual:
+    """A stand-in policy: the same residual action in every row."""
+
+    def __init__(self, action: tuple[float, float, float]) -> None:
+        self.action = np.asarray(action, dtype=np.float32)
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):  # type: ignore[no-untyped-def]
+        return np.tile(self.action, (np.asarray(obs).shape[0], 1)), state
+
+
+def test_seed_splits_are_disjoint_from_each_other_and_from_training() -> None:
+    ranges = [protocol.TRAINING_SEEDS, *protocol.SPLITS.values()]
+    for i, (a0, a1) in enumerate(ranges):
+        assert a1 - a0 >= protocol.N_EPISODES
+        for b0, b1 in ranges[i + 1 :]:
+            assert a1 <= b0 or b1 <= a0
+    val = set(protocol.split_seeds("validation", 1000))
+    test = set(protocol.split_seeds("test", 1000))
+    assert not val & test and len(val) == len(test) == 1000
+    assert protocol.split_seeds("test", 3) == [2_000_000, 2_000_001, 2_000_002]
+    with pytest.raises(ValueError, match="split"):
+        protocol.split_seeds("train")
+    with pytest.raises(ValueError, match="n_episodes"):
+        protocol.split_seeds("test", 1001)
+
+
+def test_training_seeds_that_reach_a_held_out_split_are_refused() -> None:
+    protocol.check_training_seeds(0, 16)
+    protocol.check_training_seeds(999_984, 16)
+    with pytest.raises(ValueError, match="training range"):
+        protocol.check_training_seeds(999_990, 16)  # env 10 would reset with 1_000_000
+    with pytest.raises(ValueError, match="training range"):
+        protocol.check_training_seeds(2_000_000, 1)
+    with pytest.raises(ValueError, match="training range"):
+        protocol.check_training_seeds(-1, 1)
+
+
+def test_the_episodes_are_drawn_and_differ_within_a_split() -> None:
+    res = protocol.run_baseline(ID, "validation", 8, max_episode_steps=5, bounds=False)
+    starts = {e.start for e in res.episodes}
+    targets = {e.target for e in res.episodes}
+    assert len(starts) == len(targets) == 8
+    for e in res.episodes:
+        for q, (lo, hi) in zip(e.start, task.START_RANGE, strict=True):
+            assert lo <= q <= hi
+        for q, (lo, hi) in zip(e.target, task.TARGET_RANGE, strict=True):
+            assert lo <= q <= hi
+
+
+def test_baseline_and_a_policy_see_identical_episodes() -> None:
+    base = protocol.run_baseline(ID, "test", 6, max_episode_steps=50, bounds=False)
+    other = protocol.run_split(
+        ConstantResidual((0.3, -0.2, 0.1)),
+        ID,
+        "test",
+        6,
+        env_kwargs={"action_mode": "residual", "residual_scale": 0.4},
+        max_episode_steps=50,
+        bounds=False,
+    )
+    protocol.check_same_episodes(other, base)
+    for a, b in zip(other.episodes, base.episodes, strict=True):
+        assert (a.seed, a.start, a.target, a.I_C3) == (b.seed, b.start, b.target, b.I_C3)
+        assert a.settling_time != b.settling_time or a.overshoot != b.overshoot
+    # Another split, or one start changed, is refused.
+    val = protocol.run_baseline(ID, "validation", 6, max_episode_steps=50, bounds=False)
+    with pytest.raises(ValueError, match="different episodes"):
+        protocol.check_same_episodes(val, base)
+    moved = dataclasses.replace(base.episodes[2], start=(0.0, 0.0, 0.05))
+    tampered = dataclasses.replace(base, episodes=[*base.episodes[:2], moved, *base.episodes[3:]])
+    with pytest.raises(ValueError, match="starts differently"):
+        protocol.check_same_episodes(tampered, base)
+
+
+def test_vector_episodes_equal_the_single_env_episodes_with_the_same_seeds() -> None:
+    n, steps = 3, 400
+    res = protocol.run_baseline(ID, "validation", n, max_episode_steps=steps, bounds=False)
+    single = evaluate(
+        lambda env: PDBaseline(env, "exact"),
+        ID,
+        n_episodes=n,
+        seed=protocol.SPLITS["validation"][0],
+        env_kwargs=dict(protocol.BASELINE_ENV_KWARGS),
+        max_episode_steps=steps,
+    )
+    for e, r in zip(res.episodes, single.episodes, strict=True):
+        assert e.seed == r.seed
+        assert e.start == tuple(r.q[0]) and e.I_C3 == r.I_C3
+        assert e.settling_time == tuple(r.settling_time)
+        assert e.overshoot == tuple(r.overshoot)
+        assert e.return_ == r.return_ and e.length == r.length == steps
+        # Final error: mean |e_i| over the last second (the last 100 outputs after a step).
+        window = np.abs(r.errors[-100:]).mean(axis=0)
+        np.testing.assert_allclose(e.final_error, window, rtol=1e-15, atol=0)
+        expected_effort = np.abs(r.efforts).max(axis=0) / np.asarray(task.DEFAULT_EFFORT_LIMITS)
+        np.testing.assert_allclose(e.max_effort, expected_effort, rtol=1e-15, atol=0)
+
+
+def test_each_episode_carries_the_bang_bang_bound_of_its_own_start_and_target() -> None:
+    res = protocol.run_baseline(ID, "test", 3, max_episode_steps=10)
+    for e in res.episodes:
+        b = bang_bang_bound(e.I_C3, e.start, e.target, grid=protocol.BOUND_GRID)
+        assert e.t_bb == b.t_bb > 0.0
+    assert len({e.t_bb for e in res.episodes}) == 3
+
+
+def test_a_terminated_episode_has_no_final_error_and_does_not_succeed() -> None:
+    # Full effort on the slider pushes it out of its travel within the first second.
+    res = protocol.run_split(
+        ConstantResidual((0.0, 0.0, 1.0)),
+        ID,
+        "validation",
+        2,
+        env_kwargs={"action_mode": "effort"},
+        bounds=False,
+    )
+    for e in res.episodes:
+        assert e.terminated and e.status == "out_of_travel" and e.length < 100
+        assert not e.success and e.final_error == (math.inf,) * 3
+
+
+def _outcome(**kw: object) -> protocol.Outcome:
+    base = dict(
+        env_id=ID,
+        seed=0,
+        I_C3=0.15,
+        start=(0.0, 0.0, 0.05),
+        target=(0.5, 0.5, 0.05),
+        settling_time=(1.0, 2.0, 0.5),
+        overshoot=(0.0, 0.0, 0.0),
+        final_error=(1e-5, 1e-5, 1e-5),
+        terminated=False,
+        status="ok",
+        return_=0.0,
+        length=3000,
+        max_effort=(0.5, 0.5, 0.5),
+        t_bb=0.5,
+    )
+    base.update(kw)
+    return protocol.Outcome(**base)  # type: ignore[arg-type]
+
+
+def test_the_target_criteria_on_hand_made_episodes() -> None:
+    baseline = _outcome(settling_time=(10.0, 12.0, 3.0), overshoot=(0.01, 2e-4, 0.0))
+    fast = protocol.Paired(_outcome(), baseline, 30.0)
+    assert fast.ratio == 2.0 / 12.0 and fast.fast and fast.overshoot_ok and fast.meets
+    assert fast.on_target and fast.target and fast.policy.bb_multiple == 4.0
+    # Exactly a quarter of the baseline's time still meets it; just above does not.
+    assert protocol.Paired(_outcome(settling_time=(3.0, 3.0, 3.0)), baseline, 30.0).fast
+    assert not protocol.Paired(_outcome(settling_time=(3.01, 0, 0)), baseline, 30.0).fast
+    # Overshoot: up to the baseline's, or half a band where the baseline's is smaller.
+    ok = _outcome(overshoot=(0.01, 5e-4, 5e-4))
+    assert protocol.Paired(ok, baseline, 30.0).overshoot_ok
+    for over in ((0.0101, 0, 0), (0, 5.01e-4, 0), (0, 0, 5.01e-4)):
+        assert not protocol.Paired(_outcome(overshoot=over), baseline, 30.0).overshoot_ok
+    # At rest on target: a quarter band; an unsettled episode is censored at the horizon.
+    assert not protocol.Paired(_outcome(final_error=(0, 2.6e-4, 0)), baseline, 30.0).on_target
+    unsettled = protocol.Paired(_outcome(settling_time=(math.inf, 1, 1)), baseline, 30.0)
+    assert unsettled.ratio == 30.0 / 12.0 and not unsettled.fast and not unsettled.target
+    s = protocol.summarize([fast, unsettled])
+    assert s["success"] == 0.5 and s["target"] == 0.5 and s["median_ratio"] == (2 / 12 + 2.5) / 2
