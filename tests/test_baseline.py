@@ -13,6 +13,7 @@ from prismatic_arm import dynamics
 from prismatic_arm.controllers import PAPER_START, PAPER_TARGET, PDBaseline, PDGains, pack_law
 from prismatic_arm.env import PrismaticArmEnv
 from prismatic_arm.evaluation import evaluate
+from prismatic_arm.variants import PAPER_MANOEUVRE
 
 ZERO = np.zeros(3, dtype=np.float32)
 
@@ -97,7 +98,8 @@ def test_sampled_efforts_are_the_kernels_at_the_true_state(law: str, vid: str) -
     env = gym.make(vid, action_mode="effort")
     pol = PDBaseline(env, law, sampled=True)  # type: ignore[arg-type]
     arm = env.unwrapped
-    obs, _ = env.reset(seed=3)
+    obs, _ = env.reset(seed=3)  # a drawn start and target (and I_C3 for RandomIC3)
+    ends = 0
     for k in range(120):
         x = arm.state
         mode = 0 if x[5] == 0.0 else int(np.sign(x[5]))
@@ -109,12 +111,19 @@ def test_sampled_efforts_are_the_kernels_at_the_true_state(law: str, vid: str) -
         expected = np.clip(d.efforts / arm.effort_limits, -1, 1)
         action, _ = pol.predict(obs)
         np.testing.assert_allclose(action, expected, rtol=1e-5, atol=1e-6)
-        obs, _, terminated, _, _ = env.step(action)
-        assert not terminated, k
+        obs, _, terminated, _, info = env.step(action)
+        if terminated:
+            # Only the printed law fails: in the chain reading it lets link 1 sag, and from some
+            # drawn starts the slider then slides off its rod. Go on in the next drawn episode.
+            assert law == "paper" and info["termination"] == "out_of_travel", k
+            ends += 1
+            obs, _ = env.reset()
+    assert ends <= 2
 
 
 def test_sampled_law_includes_the_break_away_term_while_stuck() -> None:
-    env = gym.make("PrismaticArm-v0", action_mode="effort")
+    # At the paper's start, short of its target.
+    env = gym.make("PrismaticArm-v0", action_mode="effort", **PAPER_MANOEUVRE)
     obs, _ = env.reset(seed=0)
     p = env.unwrapped.params
     d = dynamics.forward_dynamics(p, PAPER_START, (0, 0, 0), mode=0, control=pack_law("exact"))
@@ -159,7 +168,12 @@ def test_exact_law_keeps_link_1_up_in_the_chain_reading_and_the_printed_law_sags
         res = evaluate(
             lambda env: PDBaseline(env, law),  # type: ignore[arg-type]
             "PrismaticArm-IC3-0.05-v0",
-            env_kwargs={"kinematics": "chain", "action_mode": "residual", "controller": law},
+            env_kwargs={
+                "kinematics": "chain",
+                "action_mode": "residual",
+                "controller": law,
+                **PAPER_MANOEUVRE,
+            },
         )
         return res.episodes[0].q
 
@@ -178,7 +192,7 @@ def test_under_coulomb_break_away_starts_the_slider_and_the_printed_law_leaves_i
 ) -> None:
     # Paper reading: its printed gravity terms are exact, so friction is the only difference.
     def q3(law: str) -> np.ndarray:
-        kw: dict = {"kinematics": "paper", "friction": "coulomb"}
+        kw: dict = {"kinematics": "paper", "friction": "coulomb", **PAPER_MANOEUVRE}
         kw.update(
             {"action_mode": "effort"} if sampled else {"action_mode": "residual", "controller": law}
         )
@@ -203,7 +217,12 @@ def test_break_away_dead_band_ends_stick_slip_chatter_at_the_target() -> None:
     """Without the dead band the slider, stuck next to its target, was kicked free forever and
     the chain model with I_C3 = 0.15 hit the event limit at 47.3 s. With it, a 200 s run of the
     exact law ends in stiction inside the dead band, every step OK."""
-    env = gym.make("PrismaticArm-IC3-0.15-v0", action_mode="residual", max_episode_steps=20000)
+    env = gym.make(
+        "PrismaticArm-IC3-0.15-v0",
+        action_mode="residual",
+        max_episode_steps=20000,
+        **PAPER_MANOEUVRE,
+    )
     env.reset(seed=0)
     zero = np.zeros(3, dtype=np.float32)
     for _ in range(20000):

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from prismatic_arm import benchmark as bm
+from prismatic_arm import protocol
 from prismatic_arm.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -53,8 +54,14 @@ def test_benchmark_writes_every_table_and_figure_with_progress(quick_out: tuple)
     variants = list(csv.DictReader((out / "baseline_variants.csv").open(encoding="utf-8")))
     ids = {r["env_id"] for r in variants}
     assert ids == set(bm.VARIANT_IDS)
-    assert sum(r["env_id"] == "PrismaticArm-RandomIC3-v0" for r in variants) == 2 * 5
+    # Every id on the protocol's test episodes: 100 continuous and 10 sampled, all settled.
+    n = protocol.N_EPISODES + bm.N_SAMPLED_EPISODES
+    assert sum(r["env_id"] == "PrismaticArm-RandomIC3-v0" for r in variants) == n
     assert all(r["success"] == "True" for r in variants)
+    seeds = [int(r["seed"]) for r in variants if r["env_id"] == "PrismaticArm-v0"]
+    assert seeds == protocol.split_seeds("test", protocol.N_EPISODES) + protocol.split_seeds(
+        "test", bm.N_SAMPLED_EPISODES
+    )
     sweep = list(csv.DictReader((out / "speed_sweep.csv").open(encoding="utf-8")))
     assert len(sweep) == len(bm.QUICK_SPEEDS) * 4
 
@@ -75,7 +82,8 @@ def test_readme_shows_the_generated_tables(quick_out: tuple) -> None:
     out, _ = quick_out
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     section = readme.split("## Baseline and the paper's results", 1)[1].split("\n## ", 1)[0]
-    for name, n in (("table1.md", 2), ("application_point.md", 1), ("speed_sweep.md", 1)):
+    pairs = (("table1.md", 2), ("application_point.md", 1), ("speed_sweep.md", 1))
+    for name, n in (*pairs, ("baseline_variants.md", 1)):
         generated = (out / name).read_text(encoding="utf-8")
         tables = [b for b in generated.split("\n\n") if b.startswith("| ")]
         if name == "speed_sweep.md":  # its summary, not every run (--quick has fewer runs)
@@ -128,8 +136,19 @@ def test_help_and_module_entry_point() -> None:
 
 
 def test_evaluate_command_prints_the_summary(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["evaluate", "PrismaticArm-IC3-0.05-v0", "--max-episode-steps", "1000"]) == 0
+    argv = ["evaluate", "PrismaticArm-IC3-0.05-v0", "--max-episode-steps", "1000", "--paper"]
+    assert main(argv) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["n_episodes"] == 1 and summary["success_rate"] == 1.0
     assert summary["settling_time_q2"] == pytest.approx(8.19, abs=1e-9)
-    assert summary["env_kwargs"] == {"action_mode": "residual", "controller": "exact"}
+    assert summary["env_kwargs"] == {
+        "action_mode": "residual",
+        "controller": "exact",
+        "start": "paper",
+        "target": "paper",
+    }
+    # Without --paper: drawn starts and targets, episode k seeded k.
+    assert main(["evaluate", "PrismaticArm-IC3-0.05-v0", "--episodes", "2"]) == 0
+    drawn = json.loads(capsys.readouterr().out)
+    assert drawn["n_episodes"] == 2 and drawn["success_rate"] == 1.0
+    assert drawn["settling_time_q2"] != summary["settling_time_q2"]

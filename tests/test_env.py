@@ -6,6 +6,7 @@ Every conformance property is checked over every registered id (``VARIANT_IDS``)
 from __future__ import annotations
 
 import copy
+import inspect
 import math
 import pickle
 import re
@@ -18,6 +19,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium.utils import seeding
 from gymnasium.utils.env_checker import check_env, data_equivalence
 from gymnasium.utils.passive_env_checker import env_render_passive_checker
 from hypothesis import HealthCheck, given, settings
@@ -26,10 +28,16 @@ from hypothesis import strategies as st
 import prismatic_arm
 from prismatic_arm import dynamics, integrate, metrics, task
 from prismatic_arm.controllers import PAPER_START, PAPER_TARGET, pack_law
-from prismatic_arm.env import EpisodeMetrics, PrismaticArmEnv
+from prismatic_arm.env import EnvSettings, EpisodeMetrics, PrismaticArmEnv
 from prismatic_arm.params import ArmParams
 from prismatic_arm.render import display_available
-from prismatic_arm.variants import MAX_EPISODE_STEPS, PAPER_I_C3, RANDOM_I_C3_RANGE, VARIANTS
+from prismatic_arm.variants import (
+    MAX_EPISODE_STEPS,
+    PAPER_I_C3,
+    PAPER_MANOEUVRE,
+    RANDOM_I_C3_RANGE,
+    VARIANTS,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 IDS = prismatic_arm.VARIANT_IDS
@@ -118,6 +126,13 @@ def test_docstring_states_the_coded_defaults() -> None:
     for lim in task.DEFAULT_EFFORT_LIMITS:
         assert f"±{lim:.1f}" in doc
     assert f"{MAX_EPISODE_STEPS} steps" in doc
+    # Start and target: the coded defaults (the env's and the vector env's, one validation).
+    env_sig = inspect.signature(PrismaticArmEnv).parameters
+    settings_sig = inspect.signature(EnvSettings.from_kwargs).parameters
+    for name in ("start", "target"):
+        default = env_sig[name].default
+        assert settings_sig[name].default == default == "random"
+        assert f'`{name}="{default}"` (default)' in doc
     assert f"{task.EFFORT_WEIGHT}" in doc
     for v in task.VELOCITY_BOUNDS:
         assert f"| {-v:g}" in doc and f"| {v:g}" in doc
@@ -159,7 +174,7 @@ def test_sb3_check_env_without_warnings(vid: str) -> None:
 def test_same_seed_gives_bit_identical_rollouts(vid: str) -> None:
     for seed in (0, 1, 2):
         actions = _actions(200, seed)
-        kw = {"start": "random", "target": "random"} if seed == 2 else {}
+        kw = dict(PAPER_MANOEUVRE) if seed == 2 else {}  # drawn by default; seed 2: the paper's
         a = _rollout(gym.make(vid, **kw), seed, 200, actions)
         b = _rollout(gym.make(vid, **kw), seed, 200, actions)
         assert data_equivalence(a, b, exact=True)
@@ -171,8 +186,11 @@ def test_reset_with_seed_restores_everything(vid: str) -> None:
     actions = _actions(60, 5, scale=0.3)
     first = _rollout(env, 7, 60, actions)
     # Leave the env mid-episode (slider state, friction mode, metrics all changed), then repeat.
+    # A drawn episode may leave the travel: go on in the next one (unseeded, so the generator
+    # moves on too, and the seeded reset must restore it).
     for k in range(37):
-        env.step(actions[k])
+        if any(env.step(actions[k])[2:4]):
+            env.reset()
     again = _rollout(env, 7, 60, actions)
     assert data_equivalence(first, again, exact=True)
 
@@ -242,7 +260,7 @@ def test_reward_terms_follow_the_documented_formula() -> None:
     assert info["reward_terms"]["alive"] == (0.0 if terminated else 3.0)
     # Held on target by the built-in law, the band term pays 1 and the error term is near 0.
     env = gym.make("PrismaticArm-v0", action_mode="residual")
-    env.reset(options={"state": np.r_[PAPER_TARGET, 0.0, 0.0, 0.0]})
+    env.reset(options={"state": np.r_[PAPER_TARGET, 0.0, 0.0, 0.0], "target": PAPER_TARGET})
     _, reward, _, _, info = env.step(ZERO)
     assert info["reward_terms"]["band"] == 1.0
     assert -0.1 < info["reward_terms"]["error"] <= 0.0
@@ -356,14 +374,19 @@ def test_step_before_reset_and_after_termination_raise() -> None:
 
 def test_forced_blow_up_ends_visibly_and_reset_recovers() -> None:
     env = gym.make("PrismaticArm-v0", effort_limits=(1e12, 1e12, 1e12), n_substeps=1)
-    env.reset(seed=0)
+    obs0, _ = env.reset(seed=0)
+    x0, target0 = env.unwrapped.state, env.unwrapped.target
+    np.testing.assert_array_equal(x0[3:], 0.0)
     _, reward, terminated, _, info = env.step(np.ones(3, dtype=np.float32))
     assert terminated and info["termination"] in dynamics.STATUS_NAMES.values()
     assert info["termination"] != "ok"
     assert math.isfinite(reward)
     obs, _ = env.reset(seed=0)
     assert np.all(np.isfinite(obs))
-    np.testing.assert_array_equal(env.unwrapped.state, np.r_[PAPER_START, 0.0, 0.0, 0.0])
+    # The same drawn start (at rest) and target as before the blow-up.
+    np.testing.assert_array_equal(obs, obs0)
+    np.testing.assert_array_equal(env.unwrapped.state, x0)
+    np.testing.assert_array_equal(env.unwrapped.target, target0)
 
 
 @pytest.mark.parametrize(
@@ -421,14 +444,99 @@ def test_invalid_reset_options_raise_and_change_nothing() -> None:
 # ---- Task semantics ----
 
 
+def _draws_i_c3(vid: str) -> bool:
+    """Whether ``vid`` draws I_C3 at every reset (a (low, high) range: RandomIC3)."""
+    return isinstance(gym.spec(vid).kwargs["I_C3"], tuple)
+
+
+def _draws(vid: str) -> int:
+    """Uniforms one default reset of ``vid`` draws: I_C3 (if drawn), start (3), target (3)."""
+    return int(_draws_i_c3(vid)) + 3 + 3
+
+
 @pytest.mark.parametrize("vid", IDS)
-def test_paper_scenario_is_the_default_start_and_target(vid: str) -> None:
+def test_start_and_target_are_drawn_by_default_and_paper_manoeuvre_is_the_papers(
+    vid: str,
+) -> None:
     env = gym.make(vid)
+    starts, targets = set(), set()
+    for seed in range(20):
+        obs, info = env.reset(seed=seed)
+        x, tgt = env.unwrapped.state, env.unwrapped.target
+        # Start (at rest) and target are the documented uniforms, drawn after I_C3 (if drawn).
+        u = seeding.np_random(seed)[0].random(_draws(vid))[int(_draws_i_c3(vid)) :]
+        lo, hi = np.array(task.START_RANGE).T
+        np.testing.assert_array_equal(x[:3], lo + (hi - lo) * u[:3])
+        lo, hi = np.array(task.TARGET_RANGE).T
+        np.testing.assert_array_equal(tgt, lo + (hi - lo) * u[3:])
+        for i, (lo_i, hi_i) in enumerate(task.START_RANGE):
+            assert lo_i <= x[i] <= hi_i
+        for i, (lo_i, hi_i) in enumerate(task.TARGET_RANGE):
+            assert lo_i <= tgt[i] <= hi_i
+        np.testing.assert_array_equal(x[3:], 0.0)
+        np.testing.assert_array_equal(info["target"], tgt)
+        np.testing.assert_array_equal(info["errors"], x[:3] - tgt)
+        assert obs[4] == np.float32(x[2])
+        starts.add(tuple(x[:3]))
+        targets.add(tuple(tgt))
+    assert len(starts) == len(targets) == 20  # different seeds, different starts and targets
+    # The same seed gives the same start and target, whatever came before.
+    first = env.reset(seed=7)
+    state, target = env.unwrapped.state, env.unwrapped.target
+    env.reset(seed=8)
+    env.reset()
+    assert data_equivalence(env.reset(seed=7), first, exact=True)
+    np.testing.assert_array_equal(env.unwrapped.state, state)
+    np.testing.assert_array_equal(env.unwrapped.target, target)
+    # PAPER_MANOEUVRE: the paper's start and target, exactly.
+    env = gym.make(vid, **PAPER_MANOEUVRE)
     obs, info = env.reset(seed=123)
     np.testing.assert_array_equal(env.unwrapped.state, np.r_[PAPER_START, 0.0, 0.0, 0.0])
     np.testing.assert_array_equal(env.unwrapped.target, PAPER_TARGET)
+    np.testing.assert_array_equal(info["target"], PAPER_TARGET)
     np.testing.assert_array_equal(info["errors"], np.subtract(PAPER_START, PAPER_TARGET))
     assert obs[4] == np.float32(PAPER_START[2])
+
+
+@pytest.mark.parametrize("vid", IDS)
+def test_registered_ids_draw_by_default_and_paper_manoeuvre_consumes_no_randomness(
+    vid: str,
+) -> None:
+    random_ic3 = _draws_i_c3(vid)
+    # The ids register no start or target: the env's defaults, which draw both.
+    spec = gym.spec(vid)
+    assert "start" not in spec.kwargs and "target" not in spec.kwargs
+    env = gym.make(vid)
+    assert env.unwrapped.start == "random" and env.unwrapped.target_mode == "random"
+    for seed in (0, 1, 2_000_000):
+        env.reset(seed=seed)
+        ref = seeding.np_random(seed)[0]
+        ref.random(_draws(vid))
+        assert env.unwrapped.np_random.bit_generator.state == ref.bit_generator.state
+    # With PAPER_MANOEUVRE: the same reset whatever the seed, and the generator untouched
+    # (RandomIC3 draws its I_C3 only).
+    env = gym.make(vid, **PAPER_MANOEUVRE)
+    assert env.unwrapped.start == "paper" and env.unwrapped.target_mode == "paper"
+    obs0, info0 = env.reset(seed=0)
+    ic3s = set()
+    for reset_seed in (0, 1, 2_000_000, None):
+        obs, info = env.reset(seed=reset_seed)
+        np.testing.assert_array_equal(obs, obs0)
+        np.testing.assert_array_equal(info["errors"], info0["errors"])
+        np.testing.assert_array_equal(info["target"], PAPER_TARGET)
+        np.testing.assert_array_equal(env.unwrapped.state, np.r_[PAPER_START, 0.0, 0.0, 0.0])
+        np.testing.assert_array_equal(env.unwrapped.target, PAPER_TARGET)
+        ic3s.add(info["I_C3"])
+        if reset_seed is not None:
+            ref = seeding.np_random(reset_seed)[0]
+            if random_ic3:
+                ref.random(1)
+            assert env.unwrapped.np_random.bit_generator.state == ref.bit_generator.state
+    assert len(ic3s) == (4 if random_ic3 else 1)
+    if not random_ic3:  # nor does an unseeded reset move it
+        before = copy.deepcopy(env.unwrapped.np_random.bit_generator.state)
+        assert data_equivalence(env.reset(), (obs0, info0), exact=True)
+        assert env.unwrapped.np_random.bit_generator.state == before
 
 
 def test_random_start_target_and_i_c3_stay_in_their_ranges() -> None:
@@ -469,21 +577,33 @@ def test_effort_mode_applies_clipped_action_times_limits() -> None:
     np.testing.assert_array_equal(info["efforts"], [1.0, -1.0, 0.75])
 
 
-def _baseline_loop(params: ArmParams, law: str, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """States and end-of-step efforts of the continuous-time baseline, straight on the kernel."""
+def _baseline_loop(
+    params: ArmParams,
+    law: str,
+    n: int,
+    start: Any = PAPER_START,
+    target: Any = PAPER_TARGET,
+    until_failure: bool = False,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """States and end-of-step efforts of the continuous-time baseline from ``start`` (at rest)
+    to ``target`` (default: the paper's manoeuvre), straight on the kernel, and the last step's
+    status. Every step must be OK, unless ``until_failure``: then the loop ends with the first
+    step that is not."""
     P = params.packed()
-    C = pack_law(law)  # type: ignore[arg-type]  # law is "paper" or "exact"
-    x = np.array([*PAPER_START, 0.0, 0.0, 0.0])
+    C = pack_law(law, target=np.asarray(target, dtype=np.float64))  # type: ignore[arg-type]
+    x = np.array([*start, 0.0, 0.0, 0.0])
     mode = float(dynamics.initial_mode(params, 0.0))
     out = np.zeros(integrate.N_OUT)
     xs = np.empty((n, 6))
     efforts = np.empty((n, 3))
     for k in range(n):
         mode, status = integrate.step(P, C, x, mode, np.zeros(3), 0.01, 1, out)
-        assert status == dynamics.STATUS_OK
         xs[k] = x
         efforts[k] = out[integrate.O_M01 : integrate.O_F23 + 1]
-    return xs, efforts
+        if status != dynamics.STATUS_OK:
+            assert until_failure, dynamics.STATUS_NAMES[status]
+            return xs[: k + 1], efforts[: k + 1], status
+    return xs, efforts, dynamics.STATUS_OK
 
 
 @pytest.mark.parametrize("controller", ["exact", "paper"])
@@ -493,12 +613,21 @@ def test_zero_residual_reproduces_the_continuous_baseline_bitwise(
 ) -> None:
     n = 600
     env = gym.make(vid, action_mode="residual", controller=controller)
-    env.reset(seed=0)
-    xs, efforts = _baseline_loop(env.unwrapped.params, controller, n)
-    for k in range(n):
-        _, _, _, _, info = env.step(ZERO)
-        np.testing.assert_array_equal(env.unwrapped.state, xs[k])
+    env.reset(seed=0)  # a drawn start (at rest) and target
+    arm = env.unwrapped
+    xs, efforts, status = _baseline_loop(
+        arm.params, controller, n, arm.state[:3], arm.target, until_failure=True
+    )
+    # (The printed law sags in the chain reading; from some starts its slider then chatters past
+    # the event limit: the env must end the episode on the same step, with the same status.)
+    for k in range(len(xs)):
+        _, _, terminated, _, info = env.step(ZERO)
+        np.testing.assert_array_equal(arm.state, xs[k])
         np.testing.assert_array_equal(info["efforts"], efforts[k])
+        assert terminated == (status != dynamics.STATUS_OK and k == len(xs) - 1), k
+    if status != dynamics.STATUS_OK:
+        assert controller == "paper"
+        assert info["termination"] == dynamics.STATUS_NAMES[status]
 
 
 def test_table1_cross_check_through_episode_metrics() -> None:
@@ -509,6 +638,7 @@ def test_table1_cross_check_through_episode_metrics() -> None:
         friction="paper",
         controller="paper",
         action_mode="residual",
+        **PAPER_MANOEUVRE,
     )
     env.reset(seed=0)
     truncated = False
@@ -535,7 +665,7 @@ def test_default_effort_limits_contain_every_baseline() -> None:
                 d0 = dynamics.forward_dynamics(
                     p, PAPER_START, (0.0, 0.0, 0.0), mode=0, control=pack_law(law)
                 )
-                _, efforts = _baseline_loop(p, law, MAX_EPISODE_STEPS)
+                _, efforts, _ = _baseline_loop(p, law, MAX_EPISODE_STEPS)
                 worst = np.maximum(worst, np.abs(np.vstack([efforts, d0.efforts])).max(axis=0))
     assert np.all(worst <= limits), worst
     # The documented margin: the limits are about twice the worst baseline effort.
@@ -583,7 +713,7 @@ def test_batch_rows_equal_single_rows() -> None:
 def test_random_actions_never_give_non_finite_observations(
     vid: str, action_mode: str, randomize: bool, seed: int, actions: list[list[float]]
 ) -> None:
-    kw = {"start": "random", "target": "random"} if randomize else {}
+    kw = {} if randomize else dict(PAPER_MANOEUVRE)  # drawn by default
     env = gym.make(vid, action_mode=action_mode, **kw)
     obs, _ = env.reset(seed=seed)
     space = env.observation_space

@@ -12,7 +12,7 @@ import pytest
 
 import prismatic_arm  # noqa: F401  (registers the ids)
 from prismatic_arm import metrics
-from prismatic_arm.controllers import PAPER_TARGET, PDBaseline
+from prismatic_arm.controllers import PDBaseline
 from prismatic_arm.evaluation import EpisodeRecord, EvaluationResult, evaluate
 
 DT = 0.01
@@ -87,11 +87,18 @@ def test_record_has_the_documented_shapes_and_is_consistent() -> None:
         assert arr.shape == (T,)
     assert ep.efforts.shape == (T, 3)
     np.testing.assert_allclose(ep.t, np.arange(T + 1) * DT, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(ep.errors, ep.q - np.array(PAPER_TARGET), atol=1e-15)
+    # The episode's start and target: the ones the id draws with the episode's reset seed.
+    ref = gym.make("PrismaticArm-IC3-0.05-v0")
+    _, info = ref.reset(seed=ep.seed)
+    np.testing.assert_array_equal(ep.q[0], ref.unwrapped.state[:3])
+    np.testing.assert_array_equal(ep.v[0], 0.0)
+    np.testing.assert_allclose(ep.errors, ep.q - info["target"], atol=1e-15)
     assert ep.return_ == sum(ep.rewards.tolist())  # the env's sequential float64 sum
     assert ep.I_C3 == 0.05
-    # 4 s is too short for q1 and q2 to settle: not a success.
+    # 4 s is too short for this drawn episode to settle (over the whole horizon q1, q2, q3
+    # settle at 10.51, 8.50, 4.28 s): not a success.
     assert not ep.success and math.isinf(ep.max_settling_time)
+    assert np.all(np.isinf(ep.settling_time))
 
 
 def test_metrics_are_the_envs_and_equal_metrics_py_offline() -> None:

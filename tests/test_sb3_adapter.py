@@ -18,6 +18,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecMonitor, Ve
 
 from prismatic_arm.env import EpisodeMetrics
 from prismatic_arm.sb3 import NativeVecEnv
+from prismatic_arm.variants import MAX_EPISODE_STEPS
 from prismatic_arm.vector import PrismaticArmVectorEnv
 
 
@@ -93,7 +94,7 @@ def test_reset_infos_seeds_and_options() -> None:
 
 def test_get_set_attr_env_method_and_wrapped() -> None:
     env = NativeVecEnv("PrismaticArm-v0", num_envs=3)
-    assert env.get_attr("max_episode_steps") == [2500] * 3
+    assert env.get_attr("max_episode_steps") == [MAX_EPISODE_STEPS] * 3
     assert env.get_attr("dt", indices=[1]) == [0.01]
     env.set_attr("max_episode_steps", 7)
     assert env.venv.max_episode_steps == 7  # type: ignore[attr-defined]

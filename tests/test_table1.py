@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from prismatic_arm import benchmark as bm
+from prismatic_arm.controllers import PAPER_START, PAPER_TARGET
 from prismatic_arm.variants import PAPER_I_C3
 
 PAPER_H = bm.PAPER_HORIZON_S
@@ -27,6 +29,9 @@ def _get(cells: list[bm.Table1Cell], horizon: float, ic3: float) -> bm.Table1Cel
 def test_every_cell_is_within_the_printed_digits(paper_cells: list, k: int) -> None:
     c = _get(paper_cells, PAPER_H, PAPER_I_C3[k])
     assert not c.episode.terminated
+    # The paper's manoeuvre (the ids draw start and target unless given PAPER_MANOEUVRE).
+    np.testing.assert_array_equal(c.episode.q[0], PAPER_START)
+    np.testing.assert_array_equal(c.episode.errors[0], np.subtract(PAPER_START, PAPER_TARGET))
     # Printed with d decimals means: truncated to d decimals it is the printed number.
     assert bm.matches_printed(c.e2max, bm.PAPER_E2MAX[k]), c.e2max
     assert bm.matches_printed(c.ts2, bm.PAPER_TS2[k]), c.ts2

@@ -24,7 +24,8 @@ import prismatic_arm
 from prismatic_arm import dynamics, task
 from prismatic_arm.controllers import PAPER_START, PAPER_TARGET
 from prismatic_arm.env import EpisodeMetrics, PrismaticArmEnv
-from prismatic_arm.vector import STATUS_CODES, PrismaticArmVectorEnv, make_vec
+from prismatic_arm.variants import MAX_EPISODE_STEPS, PAPER_MANOEUVRE
+from prismatic_arm.vector import DRAW_BLOCK, STATUS_CODES, PrismaticArmVectorEnv, make_vec
 
 IDS = prismatic_arm.VARIANT_IDS
 STEP_KEYS = ("N", "p", "p_defined", "friction_force", "stuck", "efforts", "errors")
@@ -123,10 +124,11 @@ def _identical(a: Any, b: Any) -> bool:
 
 @pytest.mark.parametrize("mode", ["next_step", "same_step"])
 def test_n1_equals_the_single_env_over_a_full_episode_and_its_reset(mode: str) -> None:
-    # The residual baseline runs the whole horizon (2500 steps) and is truncated, then resets.
+    # The residual baseline runs the whole horizon (MAX_EPISODE_STEPS) from a drawn start to a
+    # drawn target and is truncated, then resets (drawing the next start and target).
     zero = np.zeros((1, 1, 3), dtype=np.float32)
     ends = _compare_with_sync(
-        "PrismaticArm-IC3-0.15-v0", 1, mode, 2510, 0, zero, action_mode="residual"
+        "PrismaticArm-IC3-0.15-v0", 1, mode, MAX_EPISODE_STEPS + 10, 0, zero, action_mode="residual"
     )
     assert ends == 1
 
@@ -147,8 +149,8 @@ def test_every_sub_env_equals_the_single_env_seeded_seed_plus_i(vid: str, mode: 
 @pytest.mark.parametrize(
     ("vid", "kwargs", "scale"),
     [
-        ("PrismaticArm-v0", {}, 1.0),
-        ("PrismaticArm-RandomIC3-v0", {"start": "random", "target": "random"}, 0.1),
+        ("PrismaticArm-v0", dict(PAPER_MANOEUVRE), 1.0),  # no draws: an empty block of uniforms
+        ("PrismaticArm-RandomIC3-v0", {}, 0.1),
         ("PrismaticArm-IC3-0.15-v0", {"action_mode": "residual", "n_substeps": 3}, 0.3),
         ("PrismaticArm-IC3-0.05-v0", {"kinematics": "paper", "friction": "paper"}, 1.0),
     ],
@@ -230,9 +232,20 @@ def test_seed_list_and_invalid_seeds() -> None:
 # ---- Autoreset, step counting, truncation ----
 
 
+def _next_reset_obs(n: int, seed: int, **kwargs: Any) -> np.ndarray:
+    """The observations of the second reset of single envs first reset with seed + i."""
+    singles = [PrismaticArmEnv(**kwargs) for _ in range(n)]
+    for i, s in enumerate(singles):
+        s.reset(seed=seed + i)
+    return np.stack([s.reset()[0] for s in singles])
+
+
 def test_next_step_autoreset_returns_the_reset_step_after_the_end() -> None:
     venv = PrismaticArmVectorEnv(2, max_episode_steps=3, action_mode="residual")
     obs0, _ = venv.reset(seed=0)
+    # The autoreset draws the next start and target from each sub-env's generator.
+    obs1 = _next_reset_obs(2, 0, action_mode="residual")
+    assert not np.array_equal(obs1, obs0)
     zero = np.zeros((2, 3))
     for k in range(1, 4):
         obs, reward, term, trunc, info = venv.step(zero)
@@ -241,7 +254,7 @@ def test_next_step_autoreset_returns_the_reset_step_after_the_end() -> None:
     np.testing.assert_array_equal(info["episode_metrics"]["length"], [3, 3])
     assert info["_episode_metrics"].all()
     obs, reward, term, trunc, info = venv.step(np.full((2, 3), math.nan))  # actions ignored
-    np.testing.assert_array_equal(obs, obs0)
+    np.testing.assert_array_equal(obs, obs1)
     np.testing.assert_array_equal(reward, [0.0, 0.0])
     assert not term.any() and not trunc.any()
     assert not info["_N"].any() and info["_I_C3"].all() and "episode_metrics" not in info
@@ -256,13 +269,16 @@ def test_same_step_autoreset_returns_the_reset_observation_and_the_final_one() -
     assert same.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
     obs0, _ = same.reset(seed=0)
     nxt.reset(seed=0)
+    # The autoreset draws the next start and target from each sub-env's generator.
+    obs1 = _next_reset_obs(2, 0, action_mode="residual")
+    assert not np.array_equal(obs1, obs0)
     zero = np.zeros((2, 3))
     for _ in range(3):
         obs_s, r_s, term_s, trunc_s, info_s = same.step(zero)
         obs_n, r_n, term_n, trunc_n, info_n = nxt.step(zero)
         np.testing.assert_array_equal(r_s, r_n)
     assert trunc_s.all() and trunc_n.all()
-    np.testing.assert_array_equal(obs_s, obs0)
+    np.testing.assert_array_equal(obs_s, obs1)
     np.testing.assert_array_equal(info_s["final_obs"], obs_n)
     assert info_s["_final_obs"].all() and not info_s["_N"].any() and info_s["_I_C3"].all()
     final = info_s["final_info"]
@@ -497,10 +513,15 @@ def test_make_vec_uses_the_registered_kwargs_and_horizon(vid: str) -> None:
     venv = make_vec(vid, 2, max_episode_steps=4, action_mode="residual")
     spec = gym.spec(vid)
     assert venv.spec is not None and venv.spec.id == vid
-    assert venv.max_episode_steps == 4 and make_vec(vid, 1).max_episode_steps == 2500
+    assert spec.max_episode_steps == MAX_EPISODE_STEPS
+    assert venv.max_episode_steps == 4 and make_vec(vid, 1).max_episode_steps == MAX_EPISODE_STEPS
     assert venv.settings.I_C3_range == (
         tuple(spec.kwargs["I_C3"]) if isinstance(spec.kwargs["I_C3"], tuple) else None
     )
+    # The ids draw start and target at every reset unless given the paper's manoeuvre.
+    assert venv.settings.start == venv.settings.target == "random"
+    paper = make_vec(vid, 1, **PAPER_MANOEUVRE).settings
+    assert paper.start == paper.target == "paper"
     venv.reset(seed=0)
     for _ in range(4):
         *_, trunc, _ = venv.step(np.zeros((2, 3)))
@@ -513,19 +534,27 @@ def test_make_vec_uses_the_registered_kwargs_and_horizon(vid: str) -> None:
 def test_memory_accounting() -> None:
     from prismatic_arm import integrate
 
-    venv = PrismaticArmVectorEnv(100)
-    kept = venv.nbytes()["kept"]
+    paper = PrismaticArmVectorEnv(100, **PAPER_MANOEUVRE)  # draws nothing
+    kept = paper.nbytes()["kept"]
     scratch = 8 * integrate.B_ROWS * integrate.LANES  # one block of the vectorized step
     assert 8 * (15 + 10 + 6 + task.N_MEM) * 100 + scratch <= kept <= 8 * 50 * 100 + scratch
-    random = PrismaticArmVectorEnv(100, start="random", target="random")
-    assert random.nbytes()["kept"] > kept  # the blocks of pre-drawn uniforms
+    # The default draws start and target (3 + 3 uniforms a reset; RandomIC3 one more for I_C3):
+    # each sub-env keeps a block of DRAW_BLOCK resets' worth of pre-drawn float64 uniforms.
+    for kwargs, draws in (({}, 6), ({"I_C3": (0.0, 0.15)}, 7)):
+        drawn = PrismaticArmVectorEnv(100, **kwargs).nbytes()["kept"]  # type: ignore[arg-type]
+        assert drawn == kept + 8 * DRAW_BLOCK * draws * 100
+    # README: 1139-1164 bytes per env with random starts and targets (N = 16384 and 1024).
+    for n in (1024, 16384):
+        per_env = PrismaticArmVectorEnv(n).nbytes()["kept"] / n
+        assert 1139 <= round(per_env) <= 1164, (n, per_env)
 
 
 def test_initial_observation_is_the_papers() -> None:
-    obs, info = PrismaticArmVectorEnv(2).reset(seed=0)
-    o, _ = PrismaticArmEnv().reset(seed=0)
+    obs, info = PrismaticArmVectorEnv(2, **PAPER_MANOEUVRE).reset(seed=0)
+    o, _ = PrismaticArmEnv(**PAPER_MANOEUVRE).reset(seed=0)
     np.testing.assert_array_equal(obs, np.stack([o, o]))
     np.testing.assert_array_equal(info["target"], np.stack([PAPER_TARGET] * 2))
+    assert o[4] == np.float32(PAPER_START[2])
     assert dynamics.STATUS_NAMES is STATUS_CODES
 
 

@@ -19,9 +19,10 @@ I_C3 of the paper (ids ``PrismaticArm-IC3-*-v0`` with ``make`` kwargs) and two h
 as ``metrics.py`` defines them and the env reports them.
 
 **Variants** (:func:`run_variants`): the ``exact`` baseline on every id of
-``variants.VARIANT_IDS`` in its default model (chain kinematics, Coulomb friction), continuous
-(residual mode, zero residual) and sampled (effort mode), on the default horizon; the RandomIC3
-variant over ``N_RANDOM_EPISODES`` seeded episodes (seeds 0, 1, ...).
+``variants.VARIANT_IDS`` in its default model (chain kinematics, Coulomb friction) and task
+(start and target drawn at every reset), continuous (residual mode, zero residual) and sampled
+(effort mode), on the default horizon, on the test episodes of :mod:`prismatic_arm.protocol`
+(the episodes the trained agents are measured on).
 
 **Speed sweep** (:func:`run_speed_sweep`): the default model with the continuous ``exact`` law and
 gains scaled by a speed factor s, ``c_p -> s² c_p`` and ``c_d -> s c_d`` (:func:`speed_gains`).
@@ -50,10 +51,13 @@ from typing import Any
 
 import numpy as np
 
+from prismatic_arm import protocol
 from prismatic_arm.controllers import Law, PDBaseline, PDGains
-from prismatic_arm.evaluation import COORDS, EpisodeRecord, EvaluationResult, evaluate
+from prismatic_arm.evaluation import COORDS, EpisodeRecord, evaluate
 from prismatic_arm.params import ArmParams
-from prismatic_arm.variants import MAX_EPISODE_STEPS, PAPER_I_C3, VARIANT_IDS
+from prismatic_arm.protocol import Outcome
+from prismatic_arm.task import DEFAULT_EFFORT_LIMITS
+from prismatic_arm.variants import MAX_EPISODE_STEPS, PAPER_I_C3, PAPER_MANOEUVRE, VARIANT_IDS
 
 Progress = Callable[[str], None]
 
@@ -66,7 +70,8 @@ DT = 0.01
 PAPER_E2MAX: tuple[str, ...] = ("≈0", "0.02", "0.049", "0.068")
 PAPER_TS2: tuple[str, ...] = ("4.83", "7.42", "12.66", "15.34")
 #: Episodes of the RandomIC3 variant in the variants table (seeds 0 .. N - 1).
-N_RANDOM_EPISODES = 5
+#: Test episodes of the sampled baseline per id (stepped in Python: slower than the vector env).
+N_SAMPLED_EPISODES = 10
 #: Speed factors of the sweep (log-spaced, 0.25 .. 8) and of its ``--quick`` version.
 SPEEDS: tuple[float, ...] = tuple(2.0 ** (k / 2.0) for k in range(-4, 7))
 QUICK_SPEEDS: tuple[float, ...] = (0.25, 1.0, 4.0, 8.0)
@@ -99,6 +104,7 @@ class Setting:
 
     def env_kwargs(self) -> dict[str, Any]:
         kw: dict[str, Any] = {"kinematics": self.kinematics, "friction": self.friction}
+        kw.update(PAPER_MANOEUVRE)
         if self.sampled:
             kw["action_mode"] = "effort"
         else:
@@ -479,52 +485,78 @@ def application_point_markdown(cells: Sequence[Table1Cell]) -> str:
 
 @dataclass
 class VariantResult:
-    """The exact baseline on one registered id, continuous or sampled."""
+    """The exact baseline on the test episodes of one registered id, continuous or sampled."""
 
     env_id: str
     control: str
-    result: EvaluationResult
+    episodes: list[Outcome]
 
 
 def run_variants(
     ids: Sequence[str] = VARIANT_IDS,
-    n_random_episodes: int = N_RANDOM_EPISODES,
+    n_episodes: int = protocol.N_EPISODES,
+    n_sampled: int = N_SAMPLED_EPISODES,
     progress: Progress | None = None,
 ) -> list[VariantResult]:
-    """The ``exact`` baseline on every id in its default model and horizon, continuous and
-    sampled; ids with a random I_C3 run ``n_random_episodes`` episodes (seeds 0, 1, ...)."""
+    """The ``exact`` baseline on every id, on the first ``n_episodes`` episodes of the
+    protocol's test split in continuous time (``protocol.run_baseline``), and on the first
+    ``n_sampled`` of them sampled (efforts held over each step, through :func:`evaluate` on the
+    same reset seeds)."""
     out = []
     for env_id in ids:
-        n = n_random_episodes if "Random" in env_id else 1
-        for sampled in (False, True):
-            kw = {"action_mode": "effort"} if sampled else {"action_mode": "residual"}
-            res = evaluate(
-                functools.partial(PDBaseline, law="exact", sampled=sampled),
-                env_id,
-                n_episodes=n,
-                seed=0,
-                env_kwargs=kw,
-                record=False,
-            )
-            vr = VariantResult(env_id, "sampled" if sampled else "continuous", res)
-            out.append(vr)
-            if progress:
-                s = res.summary()
+        cont = protocol.run_baseline(env_id, "test", n_episodes)
+        out.append(VariantResult(env_id, "continuous", cont.episodes))
+        seeds = protocol.split_seeds("test", n_sampled)
+        res = evaluate(
+            functools.partial(PDBaseline, law="exact", sampled=True),
+            env_id,
+            n_episodes=n_sampled,
+            seed=seeds[0],
+            env_kwargs={"action_mode": "effort"},
+        )
+        out.append(VariantResult(env_id, "sampled", [_outcome(env_id, e) for e in res.episodes]))
+        if progress:
+            for vr in out[-2:]:
+                ts = [e.max_settling_time for e in vr.episodes]
                 progress(
-                    f"variant {env_id:<27} {vr.control:<10} episodes={n}  "
-                    f"max ts={_fmt_time(s['max_settling_time'])} s  "
-                    f"return={s['return_mean']:.1f}  success={s['success_rate']:.0%}"
+                    f"variant {env_id:<27} {vr.control:<10} episodes={len(ts)}  "
+                    f"settled={np.mean([e.success for e in vr.episodes]):.0%}  "
+                    f"max ts={_fmt_time(max(ts))} s"
                 )
     return out
 
 
+def _outcome(env_id: str, e: EpisodeRecord) -> Outcome:
+    """An :class:`EpisodeRecord` of :func:`evaluate` as a protocol :class:`Outcome` (no
+    bang-bang bound; the final error from the recorded errors)."""
+    window = int(round(protocol.FINAL_WINDOW_S / DT))
+    final = (
+        tuple(float(x) for x in np.abs(e.errors[-window:]).mean(axis=0))
+        if not e.terminated and e.length >= window
+        else (math.inf,) * 3
+    )
+    effort = np.abs(e.efforts).max(axis=0) / np.asarray(DEFAULT_EFFORT_LIMITS)
+    return Outcome(
+        env_id=env_id,
+        seed=e.seed,
+        I_C3=e.I_C3,
+        start=tuple(float(x) for x in e.q[0]),  # type: ignore[arg-type]
+        target=tuple(float(x) for x in e.q[0] - e.errors[0]),  # type: ignore[arg-type]
+        settling_time=tuple(float(x) for x in e.settling_time),  # type: ignore[arg-type]
+        overshoot=tuple(float(x) for x in e.overshoot),  # type: ignore[arg-type]
+        final_error=final,  # type: ignore[arg-type]
+        terminated=e.terminated,
+        status=e.termination or "ok",
+        return_=e.return_,
+        length=e.length,
+        max_effort=tuple(float(x) for x in effort),  # type: ignore[arg-type]
+        t_bb=math.nan,
+    )
+
+
 def variants_rows(results: Sequence[VariantResult]) -> list[dict[str, Any]]:
     """Per-episode rows for ``baseline_variants.csv``."""
-    rows = []
-    for vr in results:
-        for row in vr.result.to_rows():
-            rows.append({"control": vr.control, **row})
-    return rows
+    return [{"control": vr.control, **e.row()} for vr in results for e in vr.episodes]
 
 
 def variants_markdown(results: Sequence[VariantResult]) -> str:
@@ -535,32 +567,35 @@ def variants_markdown(results: Sequence[VariantResult]) -> str:
         "Generated by `prismatic-arm benchmark`. The `exact` law (PD of eq. 19 on q_i − q_if, "
         "exact gravity, Coulomb friction compensated with |N|, break-away under stiction) on "
         "every id of `prismatic_arm.VARIANT_IDS` in its default model (chain kinematics, Coulomb "
-        f"friction) and horizon ({MAX_EPISODE_STEPS} steps = {MAX_EPISODE_STEPS * DT:g} s). "
-        "`continuous`: the law in the loop (residual mode, zero residual); `sampled`: its efforts "
-        "held over each 0.01 s step (effort mode, the actions an agent would send). "
-        f"`PrismaticArm-RandomIC3-v0`: {N_RANDOM_EPISODES} episodes, reset seeds 0 .. "
-        f"{N_RANDOM_EPISODES - 1}; the other ids: one episode (seed 0; the paper's start and "
-        "target draw nothing). Overshoot in rad, rad, m; settling times (band 1e-3) in s; means "
-        "over episodes.",
+        f"friction), horizon ({MAX_EPISODE_STEPS} steps = {MAX_EPISODE_STEPS * DT:g} s) and "
+        "task: start and target drawn at every reset. Episodes: the test split of "
+        f"`prismatic_arm.protocol` (reset seeds {protocol.SPLITS['test'][0]:,} + k), the same "
+        "episodes the trained agents are measured on. `continuous`: the law in the loop "
+        "(residual mode, zero residual), the first "
+        f"{protocol.N_EPISODES} episodes; `sampled`: its efforts held over each 0.01 s step "
+        f"(effort mode, the actions an agent would send), the first {N_SAMPLED_EPISODES}. "
+        "Settling times (band 1e-3) in s, over the largest of q1, q2, q3; overshoot in rad, "
+        "rad, m; final error: mean |e_i| over the last second, in bands; × t_bb: settling time "
+        "over the episode's own bang-bang bound (`prismatic_arm.bounds`).",
         "",
-        "| id | control | episodes | I_C3 [kg·m²] | overshoot q1, q2, q3 | settling q1, q2, q3 [s] "
-        "| max settling [s] | return | success |",
+        "| id | control | episodes | I_C3 [kg·m²] | settled | settling time: median, max [s] "
+        "| median overshoot q1, q2, q3 | largest final error [bands] | median × t_bb |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for vr in results:
-        s = vr.result.summary()
-        ic3 = [e.I_C3 for e in vr.result.episodes]
-        ic3_txt = (
-            f"{ic3[0]:.2f}"
-            if len(ic3) == 1
-            else f"{np.mean(ic3):.3f} (from {min(ic3):.3f} to {max(ic3):.3f})"
-        )
-        over = ", ".join(f"{s[f'overshoot_{c}']:.4f}" for c in COORDS)
-        ts = ", ".join(_fmt_time(s[f"settling_time_{c}"]) for c in COORDS)
+        eps = vr.episodes
+        ic3 = [e.I_C3 for e in eps]
+        ic3_txt = f"{ic3[0]:.2f}" if min(ic3) == max(ic3) else f"{min(ic3):.3f} to {max(ic3):.3f}"
+        ts = [e.max_settling_time for e in eps]
+        over = np.median([e.overshoot for e in eps], axis=0)
+        final = max(max(e.final_error_bands) for e in eps)
+        bb = np.median([e.bb_multiple for e in eps])
         lines.append(
-            f"| `{vr.env_id}` | {vr.control} | {s['n_episodes']} | {ic3_txt} | {over} | {ts} | "
-            f"{_fmt_time(s['max_settling_time'])} | {s['return_mean']:.1f} | "
-            f"{s['success_rate']:.0%} |"
+            f"| `{vr.env_id}` | {vr.control} | {len(eps)} | {ic3_txt} | "
+            f"{np.mean([e.success for e in eps]):.0%} | {_fmt_time(float(np.median(ts)))}, "
+            f"{_fmt_time(max(ts))} | {', '.join(f'{x:.2g}' for x in over)} | {final:.2f} | "
+            + ("—" if math.isnan(bb) else f"{bb:.1f}")
+            + " |"
         )
     lines.append("")
     return "\n".join(lines)
@@ -617,7 +652,12 @@ def run_speed_sweep(
             res = evaluate(
                 lambda env: PDBaseline(env, "exact"),
                 "PrismaticArm-v0",
-                env_kwargs={"action_mode": "residual", "gains": gains, "I_C3": ic3},
+                env_kwargs={
+                    "action_mode": "residual",
+                    "gains": gains,
+                    "I_C3": ic3,
+                    **PAPER_MANOEUVRE,
+                },
                 max_episode_steps=int(math.ceil(SWEEP_HORIZON_S / s / DT)),
             )
             ep = res.episodes[0]

@@ -5,8 +5,9 @@
   (Markdown and CSV) and the figures (PNG) to ``DIR`` (default ``results/``), with one progress
   line per run on stderr.
 * ``prismatic-arm evaluate ID [--law exact|paper] [--sampled] [--episodes N] [--seed S]
-  [--max-episode-steps T] [--kinematics K] [--friction F]``: the baseline on one id, its summary
-  as JSON on stdout.
+  [--max-episode-steps T] [--paper] [--kinematics K] [--friction F]``: the baseline on one id
+  (drawn starts and targets, or with ``--paper`` the paper's manoeuvre), its summary as JSON on
+  stdout.
 """
 
 from __future__ import annotations
@@ -47,6 +48,7 @@ def _json_safe(x: Any) -> Any:
 def _evaluate(args: argparse.Namespace) -> int:
     from prismatic_arm.controllers import PDBaseline
     from prismatic_arm.evaluation import evaluate
+    from prismatic_arm.variants import PAPER_MANOEUVRE
 
     kw: dict[str, Any] = {"action_mode": "effort" if args.sampled else "residual"}
     if not args.sampled:
@@ -55,6 +57,8 @@ def _evaluate(args: argparse.Namespace) -> int:
         kw["kinematics"] = args.kinematics
     if args.friction:
         kw["friction"] = args.friction
+    if args.paper:
+        kw.update(PAPER_MANOEUVRE)
     res = evaluate(
         lambda env: PDBaseline(env, args.law, sampled=args.sampled),
         args.env_id,
@@ -105,6 +109,11 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--episodes", type=int, default=1, help="number of episodes (default 1)")
     e.add_argument("--seed", type=int, default=0, help="seed of the first episode (default 0)")
     e.add_argument("--max-episode-steps", type=int, default=None, help="horizon in steps")
+    e.add_argument(
+        "--paper",
+        action="store_true",
+        help="the paper's manoeuvre (start and target fixed) instead of drawn ones",
+    )
     e.add_argument("--kinematics", choices=("chain", "paper"), default=None)
     e.add_argument("--friction", choices=("coulomb", "paper", "none"), default=None)
     e.set_defaults(func=_evaluate)

@@ -150,8 +150,8 @@ class EnvSettings:
         effort_limits: tuple[float, float, float] = task.DEFAULT_EFFORT_LIMITS,
         residual_scale: float = 1.0,
         n_substeps: int = 1,
-        start: str = "paper",
-        target: str = "paper",
+        start: str = "random",
+        target: str = "random",
         alive_bonus: float = task.ALIVE_BONUS,
     ) -> EnvSettings:
         """Validate the env's keyword arguments (see :class:`PrismaticArmEnv`)."""
@@ -253,9 +253,11 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     about the joint A at the tip of link 1 (absolute angle `q2`), and a slider (link 3, mass
     0.2 kg, central inertia `I_C3`) moves along link 2 (`q3 = |A C3|`). Link 2 presses on the
     slider with the normal force `N` applied at the point `p = q3 + I_C3 q̈2 / N` along link 2
-    (eq. 20), and friction at the prismatic joint depends on `N`. The task is the paper's: from
-    `q(0) = (π/6, π/4, 0.01 m)` at rest, settle at the target `(π/3, π/3, 0.1 m)` within the
-    band `|e_i| < 1e-3` (rad, rad, m), `e = q − q_f`, and stay there.
+    (eq. 20), and friction at the prismatic joint depends on `N`. The task: from a start at rest,
+    settle at a target within the band `|e_i| < 1e-3` (rad, rad, m), `e = q − q_f`, and stay
+    there. Start and target are drawn at every reset (as Reacher-v5 draws its target); the
+    paper's manoeuvre, from `q(0) = (π/6, π/4, 0.01 m)` to `(π/3, π/3, 0.1 m)`, is
+    `start="paper", target="paper"`.
 
     The physics (mass matrix, normal force, Coulomb friction with located stick/slip events,
     RK4) is the compiled kernel of `prismatic_arm.dynamics` / `prismatic_arm.integrate`; the
@@ -323,12 +325,14 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
 
     ## Starting State
 
-    `start="paper"` (default): the paper's `q(0) = (π/6, π/4, 0.01 m)` at rest;
-    `start="random"`: `q1, q2 ~ U[0, π/2]`, `q3 ~ U[0.01, 0.1] m`, at rest.
-    `target="paper"` (default): `(π/3, π/3, 0.1 m)`; `target="random"`:
-    `q1f, q2f ~ U[π/6, π/2]`, `q3f ~ U[0.02, 0.1] m`. Draws come from the env's `np_random`,
-    seeded through `reset(seed=...)`, in the order I_C3 (if random), start, target; only what is
-    random is drawn. `reset(options=...)` can set exactly `"state"` (6 values: rad, rad, m, rad/s,
+    `start="random"` (default): `q1, q2 ~ U[0, π/2]`, `q3 ~ U[0.01, 0.1] m`, at rest;
+    `start="paper"`: the paper's `q(0) = (π/6, π/4, 0.01 m)` at rest.
+    `target="random"` (default): `q1f, q2f ~ U[π/6, π/2]`, `q3f ~ U[0.02, 0.1] m`;
+    `target="paper"`: `(π/3, π/3, 0.1 m)` (`task.START_RANGE`, `task.TARGET_RANGE`; the
+    continuous exact baseline settles in every drawn test episode of every id:
+    `results/baseline_variants.md`). Draws come from the env's `np_random`, seeded through
+    `reset(seed=...)`, in the order I_C3 (if random), start, target; only what is random is
+    drawn. `reset(options=...)` can set exactly `"state"` (6 values: rad, rad, m, rad/s,
     rad/s, m/s; q3 inside the travel), `"target"` (3 values; q3f inside the travel) and `"I_C3"`
     (kg·m²); what an option sets is not drawn. At rest the slider starts stuck (Coulomb).
 
@@ -340,8 +344,9 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
       of the friction/normal-force system (`"painleve_none"`, `"painleve_two"`), a singular
       system (`"singular"`), a non-finite state (`"nonfinite"`; the state is restored), or
       stick/slip chatter beyond the event limit (`"event_limit"`).
-    * Truncation: `max_episode_steps` (default 2500 steps = 25 s; the slowest baseline, I_C3 =
-      0.15 kg·m², settles at about 19.4 s), through Gymnasium's `TimeLimit`.
+    * Truncation: `max_episode_steps` (default 3000 steps = 30 s; the slowest baseline, I_C3 =
+      0.15 kg·m², settles within about 24 s from drawn starts and targets, 19.4 s on the
+      paper's manoeuvre), through Gymnasium's `TimeLimit`.
     * After termination, `step` raises `RuntimeError` until `reset`; so does `step` before the
       first `reset`.
 
@@ -384,15 +389,20 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     * `n_substeps`: RK4 physics steps per control step (default 1: the baseline is accurate to
       6e-9 rad over the paper's 20 s scenario against DOP853; under random residual efforts,
       1 and 32 substeps agree to 1e-7 rad over 3 s).
-    * `start`, `target`: `"paper"` (default) or `"random"` (ranges above).
+    * `start`, `target`: `"random"` (default; ranges above) or `"paper"`.
     * `alive_bonus`: reward of every step that does not end the episode (default 1.1, >= 0).
     * `render_mode`: `"rgb_array"` (500×500 uint8, pure NumPy, headless) or `"human"`
       (matplotlib window; needs a display, else `RuntimeError`).
-    * `max_episode_steps` (of `gymnasium.make`): the horizon, default 2500.
+    * `max_episode_steps` (of `gymnasium.make`): the horizon, default 3000.
 
     ## Version History
 
-    * v0: Initial release.
+    * v0 (this release): start and target are drawn at every reset by default
+      (`start="random"`, `target="random"`; before, the paper's manoeuvre was the default and the
+      only task of the registered ids), and the horizon is 3000 steps (was 2500). The paper's
+      manoeuvre is `start="paper", target="paper"`, which Table 1, Fig. 3 and every paper figure
+      pass explicitly.
+    * v0 (initial release): the paper's manoeuvre by default, 2500 steps.
     """
 
     metadata: dict[str, Any] = {
@@ -411,8 +421,8 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         effort_limits: tuple[float, float, float] = task.DEFAULT_EFFORT_LIMITS,
         residual_scale: float = 1.0,
         n_substeps: int = 1,
-        start: str = "paper",
-        target: str = "paper",
+        start: str = "random",
+        target: str = "random",
         alive_bonus: float = task.ALIVE_BONUS,
         render_mode: str | None = None,
     ) -> None:

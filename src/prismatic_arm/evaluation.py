@@ -8,18 +8,22 @@ settling time, the first output time from which ``|e_i|`` stays below ``e_i0 = 1
 of the run), so that the metrics are defined once.
 
 Seeds: episode ``k`` (0-based) resets with ``seed=seed + k``, so a result is reproduced by its
-``(env_id, env_kwargs, max_episode_steps, seed, n_episodes)`` and the policy. The paper's start
-and target draw nothing from the generator; the seed matters for the randomized variants.
+``(env_id, env_kwargs, max_episode_steps, seed, n_episodes)`` and the policy. Every id draws its
+start and target (RandomIC3 also its I_C3) at every reset, so the seed selects the episode; with
+``variants.PAPER_MANOEUVRE`` a fixed-I_C3 id draws nothing. The held-out episodes on which
+trained agents are compared with the baseline are :mod:`prismatic_arm.protocol`'s (vectorized;
+the same episodes as this function's with the same reset seeds).
 
 Example::
 
     from prismatic_arm.controllers import PDBaseline
     from prismatic_arm.evaluation import evaluate
+    from prismatic_arm.variants import PAPER_MANOEUVRE
 
     res = evaluate(
         lambda env: PDBaseline(env, "exact"),
         "PrismaticArm-IC3-0.15-v0",
-        env_kwargs={"action_mode": "residual"},
+        env_kwargs={"action_mode": "residual", **PAPER_MANOEUVRE},
     )
     print(res.summary())
 """
@@ -174,7 +178,7 @@ def evaluate(
       ``env -> policy`` called once on the env made here (so a :class:`PDBaseline` can read it).
     * ``env_id``: a registered id (``prismatic_arm.VARIANT_IDS``); ``env_kwargs``: extra
       ``gymnasium.make`` kwargs (``action_mode``, ``kinematics``, ...); ``max_episode_steps``:
-      the horizon in steps of 0.01 s (default: the id's, 2500).
+      the horizon in steps of 0.01 s (default: the id's, ``MAX_EPISODE_STEPS`` = 3000).
     * ``seed``: episode ``k`` resets with ``seed + k``.
     * ``deterministic``: passed to ``predict``.
     * ``record``: keep the per-step trajectory in each :class:`EpisodeRecord` (metrics are kept

@@ -456,7 +456,8 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
       `"same_step"` (the ending step already returns the reset observation; the final one is in
       `infos["final_obs"]`, the final step's infos in `infos["final_info"]`). An
       `AutoresetMode` is accepted too; `metadata["autoreset_mode"]` says which.
-    * `max_episode_steps`: horizon (default 2500); `truncated` is true on the step that reaches
+    * `max_episode_steps`: horizon (default `MAX_EPISODE_STEPS`, 3000); `truncated` is true on
+      the step that reaches
       it (also when that step terminates, as Gymnasium's `TimeLimit` does).
     * `num_threads`: numba threads that step the rows (default 1; at most
       `numba.config.NUMBA_NUM_THREADS`).
@@ -493,8 +494,8 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
     ## Seeding
 
     `reset(seed=s)` seeds sub-env `i` with `s + i` (a list of N seeds or None is accepted too);
-    sub-env `i` then draws exactly what the single env reset with seed `s + i` draws. The
-    default ids draw nothing (the paper's start and target).
+    sub-env `i` then draws exactly what the single env reset with seed `s + i` draws (start and
+    target by default; `start="paper", target="paper"` draws nothing).
 
     ## Reset options
 
@@ -513,7 +514,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         num_envs: int,
         *,
         autoreset_mode: str | AutoresetMode = "next_step",
-        max_episode_steps: int = 2500,
+        max_episode_steps: int = MAX_EPISODE_STEPS,
         num_threads: int = 1,
         render_mode: str | None = None,
         **env_kwargs: Any,
