@@ -22,14 +22,21 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import VecNormalize
 
 from agents.common import ALGOS, evaluation_env_kwargs, load_config, wrapper_specs
-from agents.wrappers import error_features
+from agents.wrappers import error_features, gain_residual
+from prismatic_arm import task
 
 #: Observation transforms of the wrappers that change the observation (name -> function).
 OBSERVATION_WRAPPERS: dict[str, Callable[[NDArray[Any]], NDArray[np.float32]]] = {
     "agents.wrappers.ErrorFeatures": error_features,
 }
 #: Wrappers that leave the observation alone (reward shaping, time limits).
-OTHER_WRAPPERS = ("agents.wrappers.OvershootPenalty", "gymnasium.wrappers.TimeLimit")
+#: Wrappers that turn the network's action into the env's (applied after the network).
+ACTION_WRAPPERS = ("agents.wrappers.GainActions",)
+OTHER_WRAPPERS = (
+    "agents.wrappers.OvershootPenalty",
+    "agents.wrappers.PrecisionBonus",
+    "gymnasium.wrappers.TimeLimit",
+)
 
 
 def observation_pipeline(
@@ -40,7 +47,7 @@ def observation_pipeline(
     for name, kwargs in wrapper_specs(env_wrapper):
         if name in OBSERVATION_WRAPPERS:
             out.append(functools.partial(OBSERVATION_WRAPPERS[name], **kwargs))
-        elif name not in OTHER_WRAPPERS:
+        elif name not in OTHER_WRAPPERS and name not in ACTION_WRAPPERS:
             raise ValueError(f"unknown wrapper {name!r}: is it an observation wrapper?")
     return out
 
@@ -67,6 +74,16 @@ class TrainedPolicy:
         self.vec_normalize = vec_normalize
         self.env_kwargs = dict(env_kwargs or {})
         self.name = name
+        #: Efforts at residual action ±1 when the network outputs gains (GainActions), else None.
+        self.gain_scale: NDArray[np.float64] | None = None
+
+    def use_gain_actions(self) -> None:
+        """The network outputs the 6 gains of ``agents.wrappers.GainActions``; ``predict``
+        turns them into the env's residual action, at the env kwargs' effort scale."""
+        limits = np.asarray(
+            self.env_kwargs.get("effort_limits", task.DEFAULT_EFFORT_LIMITS), dtype=np.float64
+        )
+        self.gain_scale = limits * float(self.env_kwargs.get("residual_scale", 1.0))
 
     def preprocess(self, observation: NDArray[Any]) -> NDArray[np.float32]:
         """The network's input for env observations (11,) or (n, 11)."""
@@ -90,6 +107,8 @@ class TrainedPolicy:
             episode_start=episode_start,
             deterministic=deterministic,
         )
+        if self.gain_scale is not None:
+            action = gain_residual(observation, action, self.gain_scale)
         return np.asarray(action, dtype=np.float32), state
 
 
@@ -106,20 +125,36 @@ def load_vec_normalize(path: str | Path) -> VecNormalize:
     return vec_normalize
 
 
-def load_policy(run_dir: str | Path, model_file: str = "model.zip") -> TrainedPolicy:
+def load_policy(
+    run_dir: str | Path, model_file: str = "model.zip", stats_file: str = "vecnormalize.pkl"
+) -> TrainedPolicy:
     """The policy of a run folder or committed policy folder (``config.yml``, ``model_file``,
-    ``vecnormalize.pkl`` if the run normalized its observations)."""
+    ``stats_file`` if the run normalized its observations)."""
     run = Path(run_dir)
     cfg = load_config(run)
     model = ALGOS[cfg["algo"]].load(run / model_file, device="cpu")
     vec_normalize = None
-    stats = run / cfg.get("vecnormalize", "vecnormalize.pkl")
+    stats = run / stats_file
     if stats.exists():
         vec_normalize = load_vec_normalize(stats)
-    return TrainedPolicy(
+    return make_policy(cfg, model, vec_normalize, name=run.name)
+
+
+def make_policy(
+    cfg: dict[str, Any],
+    model: BaseAlgorithm,
+    vec_normalize: VecNormalize | None,
+    name: str = "policy",
+) -> TrainedPolicy:
+    """The :class:`TrainedPolicy` of a run's config (its wrappers and env kwargs) and model."""
+    wrappers = cfg["hyperparams"].get("env_wrapper")
+    policy = TrainedPolicy(
         model,
-        observation_pipeline(cfg["hyperparams"].get("env_wrapper")),
+        observation_pipeline(wrappers),
         vec_normalize,
         evaluation_env_kwargs(cfg.get("env_kwargs", {})),
-        name=run.name,
+        name=name,
     )
+    if any(n in ACTION_WRAPPERS for n, _ in wrapper_specs(wrappers)):
+        policy.use_gain_actions()
+    return policy

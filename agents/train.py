@@ -7,19 +7,22 @@ From the repository root::
 
 The hyperparameters are ``agents/hyperparams/<algo>.yml`` (rl-baselines3-zoo's format, keyed by
 env id); ``--env-kwargs`` go to ``gymnasium.make`` (``max_episode_steps`` there shortens the
-training episodes only: evaluation always runs the registered 2500-step horizon). The run folder
+training episodes only: evaluation always runs the registered 3000-step horizon). The run folder
 (``--out``, default ``runs/<algo>/<env>_<seed>``) receives:
 
 * ``config.yml``: the resolved configuration (algorithm, env, seed, env kwargs, the
   hyperparameter entry as read, the command line, versions, wall time);
 * ``model.zip`` (final), ``best_model.zip`` (best periodic evaluation), ``vecnormalize.pkl`` /
   ``best_vecnormalize.pkl`` when the entry normalizes, ``checkpoints/``;
-* ``learning_curve.csv`` / ``learning_curve.png``: periodic evaluations through
-  ``prismatic_arm.evaluation.evaluate`` on the full horizon (return, success rate, settling
-  time and overshoot per coordinate) and the training episodes' returns (``monitor.csv``).
+* ``learning_curve.csv`` / ``learning_curve.png``: periodic evaluations on the validation
+  episodes of ``prismatic_arm.protocol`` (every fixed-I_C3 id, paired with the baseline: shares
+  settled, meeting the target, at rest on the target; median ratio to the baseline) and the
+  training episodes' returns (``monitor.csv``); ``best.yml``: the best evaluation's row;
+  ``last/``: the model at the latest evaluation (what a resumed run continues).
 
 Seeds: ``--seed s`` seeds the algorithm (torch, numpy, the action sampling) and the training envs
-(env ``i`` resets first with ``s + i``); periodic evaluations use ``--eval-seed``. Torch runs on
+(env ``i`` resets first with ``s + i``, inside ``prismatic_arm.protocol.TRAINING_SEEDS``); the
+periodic evaluations run the protocol's validation episodes, never its test episodes. Torch runs on
 one CPU thread (``--threads``): on a shared 2-core machine more threads made SB3 much slower.
 """
 
@@ -27,7 +30,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import math
 import platform
 import shlex
 import subprocess
@@ -60,14 +62,23 @@ from agents.common import (  # noqa: E402
     preprocess,
     read_hyperparams,
 )
-from agents.policy import TrainedPolicy, observation_pipeline  # noqa: E402
-from prismatic_arm.evaluation import COORDS, evaluate  # noqa: E402
+from agents.policy import ACTION_WRAPPERS, TrainedPolicy, observation_pipeline  # noqa: E402
+from prismatic_arm import protocol  # noqa: E402
 
-CURVE_FIELDS = (
-    ["timesteps", "time_s", "return_mean", "success_rate", "max_settling_time"]
-    + [f"settling_time_{c}" for c in COORDS]
-    + [f"overshoot_{c}" for c in COORDS]
+#: Pooled over the validation ids (``prismatic_arm.protocol.summarize``), then per id.
+SUMMARY_FIELDS = (
+    "success",
+    "meets",
+    "on_target",
+    "target",
+    "median_ratio",
+    "median_settling_time",
+    "median_bb_multiple",
+    "max_effort",
 )
+CURVE_FIELDS = ["timesteps", "time_s", *SUMMARY_FIELDS] + [
+    f"target_{env_id}" for env_id in protocol.EVAL_IDS
+]
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
@@ -81,13 +92,19 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument(
         "-c",
         "--conf-file",
-        "--hyperparams",
         dest="conf_file",
         default=None,
         help="hyperparameter YAML (default agents/hyperparams/<algo>.yml)",
     )
     p.add_argument(
         "--env-kwargs", nargs="*", default=[], help="gymnasium.make kwargs, key:value (zoo syntax)"
+    )
+    p.add_argument(
+        "-params",
+        "--hyperparams",
+        nargs="*",
+        default=[],
+        help="override entries of the hyperparameter file, key:value (zoo syntax)",
     )
     p.add_argument(
         "-i",
@@ -99,8 +116,19 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument(
         "--eval-freq", type=int, default=25_000, help="evaluate every N env steps (<= 0: never)"
     )
-    p.add_argument("--eval-episodes", type=int, default=3, help="episodes per evaluation")
-    p.add_argument("--eval-seed", type=int, default=10_000, help="seed of the evaluations")
+    p.add_argument(
+        "--eval-episodes",
+        type=int,
+        default=protocol.N_EPISODES,
+        help="validation episodes per id in each evaluation (prismatic_arm.protocol)",
+    )
+    p.add_argument(
+        "--eval-max-episode-steps",
+        type=int,
+        default=None,
+        help="horizon of the validation episodes (default: the registered one; shorter for smoke "
+        "tests only)",
+    )
     p.add_argument(
         "--save-freq", type=int, default=100_000, help="checkpoint every N env steps (<= 0: never)"
     )
@@ -145,35 +173,49 @@ def make_train_env(
 
 
 class PeriodicEvaluation(BaseCallback):
-    """Every ``eval_freq`` env steps, evaluate the current policy through
-    ``prismatic_arm.evaluation.evaluate`` (full horizon, deterministic) and append a row to
-    ``learning_curve.csv``; keep the best model (most successes, then shortest settling time,
-    then highest return) as ``best_model.zip``."""
+    """Every ``eval_freq`` env steps (and at the end), evaluate the current policy on the
+    validation split of every id of ``prismatic_arm.protocol.EVAL_IDS`` (``n_episodes`` each,
+    paired with the baseline on the same episodes), append a row to ``learning_curve.csv`` and
+    keep the best model as ``best_model.zip``: most episodes meeting the whole target, then most
+    settled, then the lowest median ratio to the baseline. The test split is never touched here.
+
+    ``report(row, run)``, if given, is called after each evaluation with the row (a dict of
+    ``CURVE_FIELDS``) and the run folder (``agents/sweep.py`` reports to Ray Tune through it).
+    """
 
     def __init__(
         self,
         run: Path,
-        env_id: str,
         env_kwargs: dict[str, Any],
         transforms: list[Any],
         eval_freq: int,
         n_episodes: int,
-        seed: int,
+        report: Any = None,
+        ids: tuple[str, ...] = protocol.EVAL_IDS,
+        gain_actions: bool = False,
+        max_episode_steps: int | None = None,
     ) -> None:
         super().__init__()
+        self.gain_actions = gain_actions
+        self.max_episode_steps = max_episode_steps
         self.run = run
-        self.env_id = env_id
         self.env_kwargs = env_kwargs
         self.transforms = transforms
         self.eval_freq = eval_freq
         self.n_episodes = n_episodes
-        self.seed = seed
+        self.report = report
+        self.ids = ids
         self.t0 = time.perf_counter()
         self.next_eval = eval_freq
         self.best: tuple[float, float, float] | None = None
+        self.baselines = {
+            env_id: protocol.run_baseline(env_id, "validation", n_episodes, max_episode_steps)
+            for env_id in ids
+        }
         self.curve = run / "learning_curve.csv"
-        with open(self.curve, "w", newline="") as f:
-            csv.writer(f).writerow(CURVE_FIELDS)
+        if not self.curve.exists():
+            with open(self.curve, "w", newline="") as f:
+                csv.writer(f).writerow(CURVE_FIELDS)
 
     def _on_step(self) -> bool:
         if self.eval_freq > 0 and self.num_timesteps >= self.next_eval:
@@ -184,39 +226,57 @@ class PeriodicEvaluation(BaseCallback):
     def _on_training_end(self) -> None:
         self.evaluate_now()
 
-    def evaluate_now(self) -> None:
+    def evaluate_now(self) -> dict[str, Any]:
         vn = self.model.get_vec_normalize_env()
         policy = TrainedPolicy(self.model, self.transforms, vn, self.env_kwargs)
-        s = evaluate(
-            policy,
-            self.env_id,
-            n_episodes=self.n_episodes,
-            seed=self.seed,
-            env_kwargs=self.env_kwargs,
-            record=False,
-        ).summary()
-        row = [self.num_timesteps, round(time.perf_counter() - self.t0, 1)]
-        row += [s[k] for k in CURVE_FIELDS[2:]]
+        if self.gain_actions:
+            policy.use_gain_actions()
+        pairs: list[protocol.Paired] = []
+        per_id: dict[str, float] = {}
+        for env_id in self.ids:
+            res = protocol.run_split(
+                policy,
+                env_id,
+                "validation",
+                self.n_episodes,
+                self.env_kwargs,
+                max_episode_steps=self.max_episode_steps,
+            )
+            these = protocol.compare(res, self.baselines[env_id])
+            per_id[f"target_{env_id}"] = protocol.summarize(these)["target"]
+            pairs += these
+        s = protocol.summarize(pairs)
+        row: dict[str, Any] = {
+            "timesteps": self.num_timesteps,
+            "time_s": round(time.perf_counter() - self.t0, 1),
+        }
+        row.update({k: s[k] for k in SUMMARY_FIELDS})
+        row.update(per_id)
         with open(self.curve, "a", newline="") as f:
-            csv.writer(f).writerow(row)
-        settle = ", ".join(f"{s[f'settling_time_{c}']:.2f}" for c in COORDS)
-        over = ", ".join(f"{s[f'overshoot_{c}']:.2g}" for c in COORDS)
+            csv.writer(f).writerow([row[k] for k in CURVE_FIELDS])
         print(
-            f"[eval] {self.num_timesteps} steps: return {s['return_mean']:.1f}, success "
-            f"{s['success_rate']:.2f}, settling ({settle}) s, overshoot ({over})",
+            f"[validation] {self.num_timesteps} steps: settled {s['success']:.0%}, meets "
+            f"{s['meets']:.0%}, on target {s['on_target']:.0%}, whole target {s['target']:.0%}, "
+            f"median ratio {s['median_ratio']:.3f}, median settling "
+            f"{s['median_settling_time']:.2f} s ({s['median_bb_multiple']:.1f} t_bb)",
             flush=True,
         )
-        score = (s["success_rate"], -s["max_settling_time"], s["return_mean"])
+        score = (s["target"], s["success"], -s["median_ratio"])
         if self.best is None or score > self.best:
             self.best = score
             self.model.save(self.run / "best_model.zip")
             if vn is not None:
                 vn.save(str(self.run / "best_vecnormalize.pkl"))
+            with open(self.run / "best.yml", "w") as f:
+                yaml.safe_dump({k: float(v) for k, v in row.items()}, f, sort_keys=False)
+        if self.report is not None:
+            self.report(row, self.run)
+        return row
 
 
 def plot_learning_curve(run: Path) -> None:
-    """learning_curve.png: training episode returns (the env's reward, from the monitors) and
-    the periodic evaluations' return and settling times."""
+    """learning_curve.png: training episode returns (from the monitors) and the validation
+    shares of each periodic evaluation."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -235,17 +295,20 @@ def plot_learning_curve(run: Path) -> None:
     with open(run / "learning_curve.csv") as f:
         rows = list(csv.DictReader(f))
     t = [float(r["timesteps"]) for r in rows]
-    ax1.plot(t, [float(r["return_mean"]) for r in rows], "o-", label="evaluation (2500 steps)")
     ax1.set_xlabel("env steps")
-    ax1.set_ylabel("return")
+    ax1.set_ylabel("training episode return (shaped)")
     ax1.legend(fontsize=8)
-    for c in COORDS:
-        ts = [float(r[f"settling_time_{c}"]) for r in rows]
-        ax2.plot(t, [x if math.isfinite(x) else 25.0 for x in ts], "o-", ms=3, label=c)
-    ax2.set_yscale("log")
+    for key, label in (
+        ("success", "settled"),
+        ("meets", "settled in <= 1/4 of the baseline's time, no larger overshoot"),
+        ("on_target", "final error <= 1/4 band"),
+        ("target", "all of these"),
+    ):
+        ax2.plot(t, [float(r[key]) for r in rows], "o-", ms=3, label=label)
+    ax2.set_ylim(-0.02, 1.02)
     ax2.set_xlabel("env steps")
-    ax2.set_ylabel("settling time [s] (25: not settled)")
-    ax2.legend(fontsize=8)
+    ax2.set_ylabel("share of validation episodes")
+    ax2.legend(fontsize=7)
     fig.suptitle(run.name, fontsize=9)
     fig.tight_layout()
     fig.savefig(run / "learning_curve.png", dpi=100)
@@ -268,14 +331,23 @@ def _git_commit() -> str:
         return "unknown"
 
 
-def main(argv: list[str] | None = None) -> Path:
+def main(argv: list[str] | None = None, report: Any = None, resume: Path | None = None) -> Path:
+    """Train as the command line ``argv`` says; returns the run folder.
+
+    ``report(row, run)``: called after every validation (see :class:`PeriodicEvaluation`).
+    ``resume``: a run folder to continue (its ``last/`` model, statistics and curve): the run
+    trains the remaining steps of ``n_timesteps`` with the step counter carried on, as Ray Tune
+    does on restoring an interrupted trial.
+    """
     args = parse_args(argv)
     torch.set_num_threads(args.threads)
     conf = Path(args.conf_file) if args.conf_file else HYPERPARAMS_DIR / f"{args.algo}.yml"
     raw = read_hyperparams(conf, args.env)
+    raw.update(parse_env_kwargs(args.hyperparams))
     if args.n_timesteps > 0:
         raw["n_timesteps"] = args.n_timesteps
     hp = preprocess(raw)
+    protocol.check_training_seeds(args.seed, hp.n_envs)
     env_kwargs = parse_env_kwargs(args.env_kwargs)
     run = Path(args.out) if args.out else ROOT / "runs" / args.algo / f"{args.env}_{args.seed}"
     run.mkdir(parents=True, exist_ok=True)
@@ -285,10 +357,14 @@ def main(argv: list[str] | None = None) -> Path:
     venv, kind = make_train_env(
         args.env, hp.n_envs, args.seed, env_kwargs, hp.wrappers, run / "monitor", args.vec_env
     )
-    if args.trained_agent:
+    start = None
+    if resume is not None and (resume / "last" / "model.zip").exists():
+        start = resume / "last" / "model.zip"
+    elif args.trained_agent:
+        start = Path(args.trained_agent)
+    if start is not None:
         # Continue training: the saved model and its normalization statistics, the entry's
         # hyperparameters for everything else (the zoo's --trained-agent).
-        start = Path(args.trained_agent)
         stats = start.with_name("vecnormalize.pkl")
         if hp.normalize_kwargs is not None:
             venv = (
@@ -309,6 +385,7 @@ def main(argv: list[str] | None = None) -> Path:
         model = ALGOS[args.algo](
             env=venv, seed=args.seed, device="cpu", verbose=0, **hp.algo_kwargs
         )
+    done_steps = int(model.num_timesteps) if resume is not None and start is not None else 0
 
     command = " ".join(
         ["python", "agents/train.py"] + [shlex.quote(a) for a in (argv or sys.argv[1:])]
@@ -323,7 +400,13 @@ def main(argv: list[str] | None = None) -> Path:
         "hyperparams": raw,
         "hyperparams_file": _relative(conf),
         "vec_env": kind,
-        "eval": {"freq": args.eval_freq, "episodes": args.eval_episodes, "seed": args.eval_seed},
+        "eval": {
+            "freq": args.eval_freq,
+            "split": "validation",
+            "ids": list(protocol.EVAL_IDS),
+            "episodes_per_id": args.eval_episodes,
+            "max_episode_steps": args.eval_max_episode_steps,
+        },
         "command": command,
         "versions": {
             "python": platform.python_version(),
@@ -339,17 +422,30 @@ def main(argv: list[str] | None = None) -> Path:
 
     eval_kwargs = evaluation_env_kwargs(env_kwargs)
     transforms = observation_pipeline(raw.get("env_wrapper"))
-    callbacks: list[BaseCallback] = [
-        PeriodicEvaluation(
-            run,
-            args.env,
-            eval_kwargs,
-            transforms,
-            args.eval_freq,
-            args.eval_episodes,
-            args.eval_seed,
-        )
-    ]
+
+    def save_last(row: dict[str, Any], run: Path) -> None:
+        # The state a resumed run continues from, written before it is reported.
+        last = run / "last"
+        last.mkdir(exist_ok=True)
+        model.save(last / "model.zip")
+        vn = model.get_vec_normalize_env()
+        if vn is not None:
+            vn.save(str(last / "vecnormalize.pkl"))
+        if report is not None:
+            report(row, run)
+
+    evaluation = PeriodicEvaluation(
+        run,
+        eval_kwargs,
+        transforms,
+        args.eval_freq,
+        args.eval_episodes,
+        save_last,
+        gain_actions=any(name in ACTION_WRAPPERS for name, _ in hp.wrappers),
+        max_episode_steps=args.eval_max_episode_steps,
+    )
+    evaluation.next_eval = done_steps + args.eval_freq
+    callbacks: list[BaseCallback] = [evaluation]
     if args.save_freq > 0:
         callbacks.append(
             CheckpointCallback(
@@ -360,13 +456,19 @@ def main(argv: list[str] | None = None) -> Path:
             )
         )
     t0 = time.perf_counter()
-    model.learn(hp.n_timesteps, callback=callbacks, progress_bar=not args.no_progress)
+    model.learn(
+        max(hp.n_timesteps - done_steps, 0),
+        callback=callbacks,
+        progress_bar=not args.no_progress,
+        reset_num_timesteps=done_steps == 0,
+    )
     wall = time.perf_counter() - t0
     model.save(run / "model.zip")
     if hp.normalize_kwargs is not None:
         venv.save(str(run / "vecnormalize.pkl"))  # type: ignore[attr-defined]
     venv.close()
     config["wall_time_s"] = round(wall, 1)
+    config["steps_per_s"] = round((hp.n_timesteps - done_steps) / wall, 1)
     with open(run / "config.yml", "w") as f:
         yaml.safe_dump(config, f, sort_keys=False)
     plot_learning_curve(run)

@@ -12,10 +12,20 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from gymnasium import spaces
 from numpy.typing import NDArray
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor
 
-from agents.wrappers import ERR, SPEED, VecErrorFeatures, overshoot_penalty, penalty_settings
+from agents.wrappers import (
+    ERR,
+    SPEED,
+    VecErrorFeatures,
+    effort_scale,
+    gain_residual,
+    overshoot_penalty,
+    penalty_settings,
+    precision_bonus,
+)
 
 
 class VecOvershootPenalty(VecEnvWrapper):
@@ -66,8 +76,59 @@ class VecOvershootPenalty(VecEnvWrapper):
         return obs, rewards.astype(np.float32), dones, infos
 
 
+class VecPrecisionBonus(VecEnvWrapper):
+    """:class:`agents.wrappers.PrecisionBonus` for every sub-env of a ``VecEnv`` (errors read
+    from the observation after the step, the terminal one where the episode ended)."""
+
+    def __init__(self, venv: VecEnv, weight: float = 1.0) -> None:
+        super().__init__(venv)
+        if not weight >= 0.0:
+            raise ValueError(f"weight must be >= 0, got {weight!r}")
+        self.weight = float(weight)
+
+    def reset(self) -> NDArray[np.float32]:
+        return self.venv.reset()
+
+    def step_wait(self) -> Any:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        rewards = np.asarray(rewards, dtype=np.float64).copy()
+        for i in range(self.num_envs):
+            last = infos[i]["terminal_observation"] if dones[i] else obs[i]
+            rewards[i] += precision_bonus(np.asarray(last, dtype=np.float64)[ERR], self.weight)
+        return obs, rewards.astype(np.float32), dones, infos
+
+
+class VecGainActions(VecEnvWrapper):
+    """:class:`agents.wrappers.GainActions` for every sub-env of a ``VecEnv`` whose innermost
+    env is the native vector env (its settings give the effort scale)."""
+
+    def __init__(self, venv: VecEnv) -> None:
+        super().__init__(venv, action_space=spaces.Box(-1.0, 1.0, shape=(6,), dtype=np.float32))
+        inner: Any = venv
+        while not hasattr(inner, "settings"):
+            inner = inner.venv
+        self._scale = effort_scale(inner.settings)
+        self._obs: NDArray[np.float32] | None = None
+
+    def reset(self) -> NDArray[np.float32]:
+        obs = self.venv.reset()
+        self._obs = np.asarray(obs, dtype=np.float32)
+        return obs
+
+    def step_async(self, actions: NDArray[Any]) -> None:
+        assert self._obs is not None, "call reset() before step()"
+        self.venv.step_async(gain_residual(self._obs, actions, self._scale))
+
+    def step_wait(self) -> Any:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        self._obs = np.asarray(obs, dtype=np.float32)
+        return obs, rewards, dones, infos
+
+
 VEC_WRAPPERS = {
+    "agents.wrappers.GainActions": VecGainActions,
     "agents.wrappers.OvershootPenalty": VecOvershootPenalty,
+    "agents.wrappers.PrecisionBonus": VecPrecisionBonus,
     "agents.wrappers.ErrorFeatures": VecErrorFeatures,
 }
 

@@ -185,3 +185,100 @@ def overshoot_penalty(
     past = direction * ahead + np.where(direction != 0.0, margin * _BAND, 0.0)
     graded = 1.0 + np.minimum(past / _BAND, cap)
     return float(np.sum(np.where(past > 0.0, weight * graded, 0.0)))
+
+
+class PrecisionBonus(gym.Wrapper):  # type: ignore[type-arg]
+    """Training-time shaping for coming to rest *on* the target, not at the band's edge:
+    ``reward + precision_bonus(e)`` with
+
+        precision_bonus(e) = weight * (1/3) sum_i max(0, 1 - |e_i| / b_i),
+
+    linear inside the settling band ``b_i`` and zero outside it. The env's reward changes by
+    about 0.004 per step between resting 0.3 b_i short of a target and resting on it (its log
+    error term), too little for the policy to learn to cancel its own small bias, which the
+    paper's weak PD gains turn into a resting offset (0.1 N·m/rad: 1.6e-4 N·m of residual holds
+    q1 a band off); with ``weight = 1`` the same difference is worth 0.1 per step per
+    coordinate. The env's own reward is kept in ``info["env_reward"]`` (if not already there).
+    """
+
+    def __init__(self, env: gym.Env, weight: float = 1.0) -> None:  # type: ignore[type-arg]
+        super().__init__(env)
+        if not weight >= 0.0:
+            raise ValueError(f"weight must be >= 0, got {weight!r}")
+        self.weight = float(weight)
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        info.setdefault("env_reward", float(reward))
+        bonus = precision_bonus(np.asarray(info["errors"], dtype=np.float64), self.weight)
+        return obs, float(reward) + bonus, terminated, truncated, info
+
+
+def precision_bonus(errors: NDArray[np.float64], weight: float) -> float:
+    """:class:`PrecisionBonus`'s term for errors ``e`` (3,) in rad, rad, m."""
+    inside = np.maximum(0.0, 1.0 - np.abs(errors) / _BAND)
+    return float(weight * inside.mean())
+
+
+#: Reference gains of :func:`gain_residual` (``KP_REF``: N·m/rad, N·m/rad, N/m; ``KD_REF``:
+#: N·m·s/rad, N·m·s/rad, N·s/m): ``J ω²`` and ``2 J ω`` at ω = 20 rad/s (0.2 rad per control
+#: period of 0.01 s, well inside the stable range of a sampled PD) for the inertias J = 0.0245
+#: kg·m² (q1), 0.05 kg·m² (q2; 0.0145 to 0.1645 over the registered I_C3) and 0.2 kg (q3).
+KP_REF = np.array([10.0, 20.0, 80.0])
+KD_REF = np.array([1.0, 2.0, 8.0])
+#: The network's action u in [-1, 1] scales each gain by 10^(GAIN_DECADES u).
+GAIN_DECADES = 1.5
+
+
+def gain_residual(
+    obs: NDArray[np.floating], u: NDArray[np.floating], effort_scale: NDArray[np.float64]
+) -> NDArray[np.float32]:
+    """The env's residual action for the network's gains ``u`` (..., 6) at observation ``obs``
+    (..., 11): efforts ``-kp e - kd de/dt`` per actuator and coordinate (M_c01 with q1, M_c12
+    with q2, F_c23 with q3, as the paper's eq. 19 pairs them), with ``kp = KP_REF 10^(1.5 u[:3])``
+    and ``kd = KD_REF 10^(1.5 u[3:])``, divided by ``effort_scale`` (the efforts at action ±1:
+    N·m, N·m, N) and clipped to [-1, 1].
+
+    The residual is state feedback with learned, state-dependent gains: it vanishes exactly at
+    the target at rest, so the policy cannot hold the arm off its target with a bias (the PD law
+    with exact gravity compensation has no steady-state error; an additive residual with a bias
+    of 1e-4 of its range holds q1 0.16 band off it under the paper's gains).
+    """
+    o = np.asarray(obs, dtype=np.float64)
+    w = np.clip(np.asarray(u, dtype=np.float64), -1.0, 1.0)
+    kp = KP_REF * 10.0 ** (GAIN_DECADES * w[..., :3])
+    kd = KD_REF * 10.0 ** (GAIN_DECADES * w[..., 3:6])
+    effort = -kp * o[..., ERR] - kd * o[..., SPEED]
+    return np.clip(effort / effort_scale, -1.0, 1.0).astype(np.float32)
+
+
+def effort_scale(settings: Any) -> NDArray[np.float64]:
+    """Efforts at residual action ±1 (N·m, N·m, N) of an env's (or vector env's) settings."""
+    if settings.action_mode != "residual":
+        raise ValueError("gain actions need action_mode='residual'")
+    return np.asarray(settings.effort_limits, dtype=np.float64) * float(settings.residual_scale)
+
+
+class GainActions(gym.Wrapper):  # type: ignore[type-arg]
+    """The policy's action is 6 gains in [-1, 1] (:func:`gain_residual`), turned into the env's
+    residual action from the latest observation. Part of the policy, not of the task:
+    ``agents.policy.TrainedPolicy`` applies the same map at evaluation."""
+
+    def __init__(self, env: gym.Env) -> None:  # type: ignore[type-arg]
+        super().__init__(env)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(6,), dtype=np.float32)
+        self._scale = effort_scale(env.unwrapped)
+        self._obs: NDArray[np.float32] | None = None
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self._obs = np.asarray(obs, dtype=np.float32)
+        return obs, info
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        if self._obs is None:
+            raise RuntimeError("call reset() before step()")
+        a = gain_residual(self._obs, np.asarray(action), self._scale)
+        obs, reward, terminated, truncated, info = self.env.step(a)
+        self._obs = np.asarray(obs, dtype=np.float32)
+        return obs, reward, terminated, truncated, info

@@ -2,7 +2,7 @@
 # Set up .venv and run the test suite. Extra arguments go to pytest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh "test,sb3,plot"
+bash scripts/setup.sh "test,sb3,plot,sweep,stats"
 set +e
 .venv/bin/python -m pytest -q "$@"
 rc=$?

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import json
 import math
 import sys
 from pathlib import Path
@@ -27,9 +26,10 @@ pytest.importorskip("stable_baselines3")
 
 import prismatic_arm  # noqa: E402
 from agents import common, train  # noqa: E402
-from agents.lower_bound import bang_bang_bound  # noqa: E402
 from agents.policy import TrainedPolicy, load_policy  # noqa: E402
 from agents.wrappers import ErrorFeatures, OvershootPenalty, error_features  # noqa: E402
+from prismatic_arm import protocol  # noqa: E402
+from prismatic_arm.bounds import bang_bang_bound  # noqa: E402
 from prismatic_arm.controllers import PDBaseline  # noqa: E402
 from prismatic_arm.evaluation import EpisodeRecord, evaluate  # noqa: E402
 from prismatic_arm.params import ArmParams  # noqa: E402
@@ -37,7 +37,9 @@ from prismatic_arm.params import ArmParams  # noqa: E402
 torch.set_num_threads(1)
 
 POLICIES = sorted(p for p in (ROOT / "agents" / "policies").glob("*") if p.is_dir())
-ENV_KWARGS = ["action_mode:residual", "residual_scale:0.4", "max_episode_steps:100"]
+ENV_KWARGS = ["action_mode:residual", "residual_scale:0.35", "max_episode_steps:100"]
+#: Validation during the smoke runs: one episode per id, 200 steps.
+SMOKE_EVAL = ["--eval-episodes", "1", "--eval-max-episode-steps", "200"]
 #: Keys rl-baselines3-zoo reads itself (the rest go to the algorithm's constructor).
 ZOO_KEYS = {
     "n_timesteps", "policy", "n_envs", "normalize", "env_wrapper", "frame_stack", "callback",
@@ -53,7 +55,7 @@ TINY = {
 # ---- Hyperparameter files ----
 
 
-@pytest.mark.parametrize("name", ["ppo", "ppo_finetune", "sac", "td3"])
+@pytest.mark.parametrize("name", ["ppo", "ppo_effort", "sac", "td3"])
 def test_hyperparameter_files_cover_every_id_with_zoo_keys_only(name: str) -> None:
     with open(common.HYPERPARAMS_DIR / f"{name}.yml") as f:
         table = yaml.safe_load(f)
@@ -120,7 +122,7 @@ def test_overshoot_penalty_is_zero_before_the_target_and_positive_past_it() -> N
 
 
 def test_lower_bound_matches_a_hand_computation() -> None:
-    b = bang_bang_bound(0.15)
+    b = bang_bang_bound(0.15)  # the paper's manoeuvre
     p = ArmParams(I_C3=0.15)
     # q2: J = m2 L2^2/4 + I_C2 + I_C3 + m3 q3^2 at q3 = 0.1 m; holding g2 = b g cos q2 at pi/4.
     J2 = 0.25 * p.m2 * p.L2**2 + p.I_C2 + p.I_C3 + p.m3 * 0.1**2
@@ -142,25 +144,36 @@ def test_training_script_runs_and_writes_its_run_folder(algo: str, tmp_path: Pat
     conf.write_text(yaml.safe_dump({"PrismaticArm-v0": raw}))
     run = tmp_path / "run"
     argv = ["--algo", algo, "--env", "PrismaticArm-v0", "--seed", "3", "-n", "300"]
-    argv += ["--conf-file", str(conf), "--out", str(run), "--eval-freq", "200"]
-    argv += ["--eval-episodes", "1", "--save-freq", "200", "--no-progress", "--vec-env", "dummy"]
+    argv += ["--conf-file", str(conf), "--out", str(run), "--eval-freq", "200", *SMOKE_EVAL]
+    argv += ["--save-freq", "200", "--no-progress", "--vec-env", "dummy"]
     train.main(argv + ["--env-kwargs", *ENV_KWARGS])
-    for name in ("config.yml", "model.zip", "vecnormalize.pkl", "learning_curve.png"):
+    for name in ("config.yml", "model.zip", "vecnormalize.pkl", "learning_curve.png", "best.yml"):
         assert (run / name).is_file(), name
     assert list((run / "checkpoints").glob("*.zip"))
     cfg = common.load_config(run)
     assert cfg["seed"] == 3 and cfg["env_kwargs"]["action_mode"] == "residual"
+    assert cfg["eval"]["split"] == "validation" and cfg["steps_per_s"] > 0
     with open(run / "learning_curve.csv") as f:
         rows = list(csv.DictReader(f))
-    assert len(rows) >= 2 and all(math.isfinite(float(r["return_mean"])) for r in rows)
+    assert len(rows) >= 2 and rows[0].keys() == set(train.CURVE_FIELDS)
+    assert all(0.0 <= float(r["success"]) <= 1.0 for r in rows)
+    assert all(math.isfinite(float(r["median_ratio"])) for r in rows)
     # The run folder is a policy: it loads and goes through the shared evaluation path.
     policy = load_policy(run)
-    assert policy.env_kwargs == {"action_mode": "residual", "residual_scale": 0.4}
+    assert policy.env_kwargs == {"action_mode": "residual", "residual_scale": 0.35}
+    assert policy.gain_scale is not None  # the network outputs gains (GainActions)
     res = evaluate(policy, "PrismaticArm-v0", env_kwargs=policy.env_kwargs, max_episode_steps=50)
     assert 0 < res.episodes[0].length <= 50
 
 
-def test_ppo_trains_on_the_native_vector_env(tmp_path: Path) -> None:
+def test_training_refuses_seeds_of_the_held_out_episodes(tmp_path: Path) -> None:
+    argv = ["--algo", "ppo", "--env", "PrismaticArm-v0", "--seed", str(999_990)]
+    argv += ["--out", str(tmp_path / "run"), "--no-progress"]
+    with pytest.raises(ValueError, match="training range"):
+        train.main(argv + ["--env-kwargs", *ENV_KWARGS])
+
+
+def test_ppo_trains_on_the_native_vector_env_and_resumes(tmp_path: Path) -> None:
     pytest.importorskip("prismatic_arm.sb3")
     raw = common.read_hyperparams(common.HYPERPARAMS_DIR / "ppo.yml", "PrismaticArm-v0")
     raw.update(TINY["ppo"])
@@ -168,19 +181,32 @@ def test_ppo_trains_on_the_native_vector_env(tmp_path: Path) -> None:
     conf.write_text(yaml.safe_dump({"PrismaticArm-v0": raw}))
     run = tmp_path / "run"
     argv = ["--algo", "ppo", "--env", "PrismaticArm-v0", "-n", "256", "--conf-file", str(conf)]
-    argv += ["--out", str(run), "--eval-freq", "0", "--save-freq", "0", "--no-progress"]
-    train.main(argv + ["--vec-env", "native", "--env-kwargs", *ENV_KWARGS])
+    argv += ["--out", str(run), "--eval-freq", "128", *SMOKE_EVAL, "--save-freq", "0"]
+    argv += ["--no-progress", "--vec-env", "native", "--env-kwargs", *ENV_KWARGS]
+    reported: list[dict] = []
+    train.main(argv, report=lambda row, _run: reported.append(row))
     assert common.load_config(run)["vec_env"] == "native"
     assert (run / "model.zip").is_file() and (run / "vecnormalize.pkl").is_file()
     assert list((run / "monitor").glob("*.monitor.csv"))
+    assert [r["timesteps"] for r in reported] == [128, 256, 256]
+    assert (run / "last" / "model.zip").is_file()
+    # Resuming with a larger budget continues the step counter from the last evaluation.
+    argv[argv.index("-n") + 1] = "512"
+    train.main(argv, report=lambda row, _run: reported.append(row), resume=run)
+    assert [r["timesteps"] for r in reported[3:]] == [384, 512, 512]
+    with open(run / "learning_curve.csv") as f:
+        assert [int(r["timesteps"]) for r in csv.DictReader(f)] == [128, 256, 256, 384, 512, 512]
 
 
 # ---- Committed policies through the shared evaluation path ----
 
 
-def test_there_are_committed_policies_for_both_variants() -> None:
-    ids = {common.load_config(p)["env_id"] for p in POLICIES}
-    assert {"PrismaticArm-v0", "PrismaticArm-RandomIC3-v0"} <= ids
+def test_there_are_committed_policies_with_test_evaluations() -> None:
+    assert POLICIES, "no committed policies"
+    for p in POLICIES:
+        cfg = common.load_config(p)
+        assert cfg["env_id"] == "PrismaticArm-RandomIC3-v0", p
+        assert (p / "eval_test.csv").is_file() and (p / "eval_test.json").is_file(), p
 
 
 @pytest.mark.parametrize("path", POLICIES, ids=[p.name for p in POLICIES])
@@ -215,20 +241,26 @@ def test_baseline_and_policy_evaluations_give_the_same_fields() -> None:
 
 
 @pytest.mark.parametrize("path", POLICIES, ids=[p.name for p in POLICIES])
-def test_saved_policy_reproduces_its_recorded_evaluation(path: Path) -> None:
-    record = json.loads((path / "eval.json").read_text())
+def test_committed_policy_reproduces_its_recorded_test_evaluation(path: Path) -> None:
+    from agents.evaluate import evaluate_policy
+
+    with open(path / "eval_test.csv") as f:
+        recorded = list(csv.DictReader(f))
     policy = load_policy(path)
-    assert policy.env_kwargs == record["env_kwargs"]
-    for env_id in ("PrismaticArm-v0", "PrismaticArm-RandomIC3-v0"):
-        got = evaluate(
-            policy,
-            env_id,
-            n_episodes=record["n_episodes"],
-            seed=record["seed"],
-            env_kwargs=policy.env_kwargs,
-            record=False,
-        ).summary()
-        assert got == record["summaries"][env_id], env_id
+    n = 3
+    rows, _ = evaluate_policy(policy, "test", n)
+    first = {
+        env_id: [r for r in recorded if r["env_id"] == env_id][:n] for env_id in protocol.EVAL_IDS
+    }
+    expected = [r for env_id in protocol.EVAL_IDS for r in first[env_id]]
+    assert len(rows) == len(expected) == n * len(protocol.EVAL_IDS)
+    for got, want in zip(rows, expected, strict=True):
+        assert (got["env_id"], got["seed"]) == (want["env_id"], int(want["seed"]))
+        assert str(got["success"]) == want["success"] and str(got["target"]) == want["target"]
+        # The network runs on a batch of 3 rows here and of 100 there: its float32 products
+        # may round differently in the last bit, which moves a settling time by at most a step.
+        for key in ("settling_time_q1", "settling_time_q2", "settling_time_q3", "ratio"):
+            assert float(got[key]) == pytest.approx(float(want[key]), rel=0.02, abs=0.011), key
 
 
 def test_trained_policy_applies_the_saved_statistics() -> None:

@@ -1,18 +1,20 @@
-# PPO on the PrismaticArm ids, in rl-baselines3-zoo's format (keys: env ids); stage 1 of 2
-# (stage 2, the fine-tuning against overshoot: ppo_finetune.yml). Env kwargs are given on the
-# command line (--env-kwargs), as in the zoo; the committed policies used
-# action_mode:residual residual_scale:0.4 max_episode_steps:500 (see agents/README.md).
-# env_wrapper: the training env's wrappers, innermost first. ErrorFeatures changes the
-# observation (agents.policy.TrainedPolicy applies it at evaluation); OvershootPenalty shapes
-# the training reward only.
+# PPO on the PrismaticArm ids, in rl-baselines3-zoo's format (keys: env ids), residual mode.
+# Env kwargs are given on the command line (--env-kwargs), as in the zoo; the committed policies
+# used action_mode:residual residual_scale:0.35 max_episode_steps:500 (agents/README.md).
+# env_wrapper: the training env's wrappers, innermost first. GainActions makes the network's
+# action 6 feedback gains (the residual -kp e - kd de/dt vanishes on the target at rest);
+# ErrorFeatures adds log-scaled errors to the observation (agents.policy.TrainedPolicy applies
+# both at evaluation); OvershootPenalty shapes the training reward only.
 PrismaticArm-v0: &ppo
-  n_timesteps: !!float 3e5
+  n_timesteps: !!float 1e6
   policy: 'MlpPolicy'
   n_envs: 16
   normalize: "dict(norm_obs=True, norm_reward=True)"
   env_wrapper:
+    - agents.wrappers.GainActions
     - agents.wrappers.OvershootPenalty:
-        weight: [0.0, 0.0, 0.05]
+        weight: [0.2, 0.2, 0.5]
+        horizon: 0.05
     - agents.wrappers.ErrorFeatures:
         horizon: 0.05
   n_steps: 256
@@ -29,6 +31,4 @@ PrismaticArm-IC3-0.00-v0: *ppo
 PrismaticArm-IC3-0.05-v0: *ppo
 PrismaticArm-IC3-0.10-v0: *ppo
 PrismaticArm-IC3-0.15-v0: *ppo
-PrismaticArm-RandomIC3-v0:
-  <<: *ppo
-  n_timesteps: !!float 6e5
+PrismaticArm-RandomIC3-v0: *ppo

@@ -1,13 +1,16 @@
 # TD3 on the PrismaticArm ids, in rl-baselines3-zoo's format (keys: env ids).
 # Env kwargs are given on the command line (--env-kwargs), as in the zoo; the committed policies
-# used: action_mode:residual residual_scale:0.4 max_episode_steps:500 (agents/README.md).
+# used: action_mode:residual residual_scale:0.35 max_episode_steps:500 (agents/README.md);
+# the wrappers are ppo.yml's (gain actions).
 PrismaticArm-v0: &td3
-  n_timesteps: !!float 1.5e5
+  n_timesteps: !!float 1e5
   policy: 'MlpPolicy'
   normalize: "dict(norm_obs=True, norm_reward=False)"
   env_wrapper:
+    - agents.wrappers.GainActions
     - agents.wrappers.OvershootPenalty:
-        weight: [0.0, 0.0, 0.05]
+        weight: [0.2, 0.2, 0.5]
+        horizon: 0.05
     - agents.wrappers.ErrorFeatures:
         horizon: 0.05
   noise_type: 'normal'

@@ -1,0 +1,321 @@
+"""The agents' results across seeds: interquartile means with stratified bootstrap confidence
+intervals, performance profiles and learning curves, with ``rliable``.
+
+From the repository root, with the ``sb3``, ``plot`` and ``stats`` extras::
+
+    # 1. copy what the report needs from the run folders of one configuration (one label),
+    #    and its best seed's policy (chosen on the validation split) to agents/policies/<label>/
+    python agents/report.py collect ppo-residual runs/sweeps/ppo-residual/runs/*/stage1
+    # 2. the tables and figures, from agents/results/ alone
+    python agents/report.py
+
+``collect`` needs each run folder to hold ``eval_test.csv`` (``agents/evaluate.py --split test
+--write``) and ``best.yml`` / ``learning_curve.csv`` (``agents/train.py``); the folders of the
+earlier stages of a run (``stage0`` beside ``stage1``) give the rest of its learning curve.
+
+The report reads ``agents/results/<label>/seed<k>/eval_test.csv`` (one row per test episode and
+id, paired with the baseline's episode) and writes ``agents/results/results.md`` (and
+``results.csv``): per label and id, the interquartile mean (IQM) of the ratio of the settling
+time to the baseline's on the same episode and of the multiple of the episode's bang-bang bound,
+and the means of the shares of episodes that settle, meet the target (fast and no larger
+overshoot), come to rest on the target and do all of it, each with a 95 % stratified bootstrap
+confidence interval over seeds (``rliable.library.get_interval_estimates``; the strata are the
+test episodes, the runs are the seeds). Settling times are censored at the horizon (an episode
+that does not settle counts as settling at 30 s). ``performance_profile.png``: the share of
+test episodes whose settling time is at most x times the baseline's, per label (rliable's
+``create_performance_profile``, with its bootstrap band); the baseline is the step at x = 1.
+``learning_curves.png``: the validation share of episodes meeting the whole target against env
+steps, per label, median and range over seeds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import shutil
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+import numpy as np  # noqa: E402
+import yaml  # noqa: E402
+from numpy.typing import NDArray  # noqa: E402
+
+RESULTS = ROOT / "agents" / "results"
+POLICIES = ROOT / "agents" / "policies"
+#: The horizon at which unsettled episodes are censored, s.
+HORIZON_S = 30.0
+#: Metrics of the report: name -> (per-episode column, aggregate, lower is better).
+METRICS: dict[str, tuple[str, str, bool]] = {
+    "ratio": ("ratio", "iqm", True),
+    "bb_multiple": ("bb_multiple_censored", "iqm", True),
+    "success": ("success", "mean", False),
+    "meets": ("meets", "mean", False),
+    "on_target": ("on_target", "mean", False),
+    "target": ("target", "mean", False),
+}
+BOOTSTRAP_REPS = 5000
+COPIED = ("eval_test.csv", "eval_test.json", "best.yml", "config.yml", "learning_curve.csv")
+
+
+def read_rows(path: Path) -> list[dict[str, Any]]:
+    """The rows of an ``eval_<split>.csv``, numbers and booleans parsed, with
+    ``bb_multiple_censored`` added (settling time censored at the horizon over ``t_bb``)."""
+    rows = []
+    with open(path) as f:
+        for raw in csv.DictReader(f):
+            row: dict[str, Any] = {}
+            for k, v in raw.items():
+                if v in ("True", "False"):
+                    row[k] = v == "True"
+                else:
+                    try:
+                        row[k] = float(v)
+                    except ValueError:
+                        row[k] = v
+            ts = min(float(row["max_settling_time"]), HORIZON_S)
+            row["bb_multiple_censored"] = ts / float(row["t_bb"])
+            rows.append(row)
+    return rows
+
+
+def score_matrix(runs: Sequence[list[dict[str, Any]]], column: str) -> NDArray[np.float64]:
+    """(n_runs, n_episodes) of ``column``; every run must hold the same (id, seed) episodes in
+    the same order (the protocol's)."""
+    keys = [(r["env_id"], r["seed"]) for r in runs[0]]
+    for rows in runs[1:]:
+        if [(r["env_id"], r["seed"]) for r in rows] != keys:
+            raise ValueError("runs of one label must be evaluated on the same episodes")
+    return np.array([[float(r[column]) for r in rows] for rows in runs])
+
+
+def aggregate(kind: str) -> Callable[[NDArray[np.float64]], NDArray[np.float64]]:
+    """rliable's aggregate for ``kind`` ("iqm" or "mean"), as a function of a score matrix."""
+    from rliable import metrics
+
+    if kind == "iqm":
+        return lambda x: np.array([metrics.aggregate_iqm(x)])
+    return lambda x: np.array([metrics.aggregate_mean(x)])
+
+
+def interval(
+    matrices: dict[str, NDArray[np.float64]], kind: str, reps: int = BOOTSTRAP_REPS, seed: int = 0
+) -> dict[str, tuple[float, float, float]]:
+    """label -> (point, low, high): the aggregate and its 95 % stratified bootstrap interval
+    (resampling runs within each episode) of rliable."""
+    from rliable import library as rly
+
+    points, cis = rly.get_interval_estimates(
+        matrices, aggregate(kind), reps=reps, random_state=np.random.RandomState(seed)
+    )
+    return {k: (float(points[k][0]), float(cis[k][0, 0]), float(cis[k][1, 0])) for k in matrices}
+
+
+def load_results(results: Path = RESULTS) -> dict[str, list[list[dict[str, Any]]]]:
+    """label -> one list of test rows per seed, from ``results/<label>/seed*/eval_test.csv``."""
+    out: dict[str, list[list[dict[str, Any]]]] = {}
+    for label_dir in sorted(p for p in results.iterdir() if p.is_dir()):
+        seeds = sorted(label_dir.glob("seed*/eval_test.csv"))
+        if seeds:
+            out[label_dir.name] = [read_rows(p) for p in seeds]
+    return out
+
+
+def report_rows(
+    data: dict[str, list[list[dict[str, Any]]]], reps: int = BOOTSTRAP_REPS
+) -> list[dict[str, Any]]:
+    """One row per label and id (and ``all``): seeds, episodes and every metric's point and
+    interval."""
+    ids = sorted({r["env_id"] for runs in data.values() for r in runs[0]})
+    out = []
+    for env_id in [*ids, "all"]:
+        for label, runs in data.items():
+            sub = [[r for r in rows if env_id in ("all", r["env_id"])] for rows in runs]
+            row: dict[str, Any] = {
+                "label": label,
+                "env_id": env_id,
+                "seeds": len(runs),
+                "episodes": len(sub[0]),
+            }
+            for name, (column, kind, _) in METRICS.items():
+                m = score_matrix(sub, column)
+                point, lo, hi = interval({label: m}, kind, reps)[label]
+                row.update({name: point, f"{name}_low": lo, f"{name}_high": hi})
+            out.append(row)
+    return out
+
+
+def markdown(rows: list[dict[str, Any]]) -> str:
+    head = [
+        "# Trained agents against the baseline on the test episodes",
+        "",
+        "Generated by `python agents/report.py` from `agents/results/`. Test split of "
+        "`prismatic_arm.protocol` (reset seeds 2,000,000 + k), every fixed-I_C3 id; every seed's "
+        "policy chosen on the validation split only. Point [95 % stratified bootstrap CI over "
+        "seeds]. ratio: IQM of the largest settling time over the baseline's on the same episode "
+        "(censored at 30 s); × t_bb: IQM of the largest settling time over the episode's "
+        "bang-bang bound; shares of episodes (means): settled; meets (settled in at most a "
+        "quarter of the baseline's time, overshoot at most the baseline's or half a band); on "
+        "target (final error at most a quarter band); all (meets and on target).",
+        "",
+        "| id | agent | seeds × episodes | ratio | × t_bb | settled | meets | on target | all |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    lines = list(head)
+    for r in rows:
+        cells = [f"`{r['env_id']}`" if r["env_id"] != "all" else "**all four**", r["label"]]
+        cells.append(f"{r['seeds']} × {r['episodes']}")
+        for name in METRICS:
+            d = 3 if name == "ratio" else 2
+            lo, hi = r[name + "_low"], r[name + "_high"]
+            cells.append(f"{r[name]:.{d}f} [{lo:.{d}f}, {hi:.{d}f}]")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def performance_profile(
+    data: dict[str, list[list[dict[str, Any]]]], path: Path, reps: int = 2000
+) -> None:
+    """Share of test episodes whose settling time is at most x times the baseline's."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from rliable import library as rly
+
+    xs = np.logspace(-2, 0.5, 120)
+    # rliable's profile is P(score > tau): with score = -ratio and tau = -x it is P(ratio < x).
+    scores = {k: -score_matrix(runs, "ratio") for k, runs in data.items()}
+    profiles, cis = rly.create_performance_profile(scores, -xs, reps=reps)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for label in data:
+        ax.plot(xs, profiles[label], label=label)
+        ax.fill_between(xs, cis[label][0], cis[label][1], alpha=0.2)
+    ax.step([xs[0], 1.0, 1.0, xs[-1]], [0, 0, 1, 1], "k--", where="post", label="baseline")
+    ax.set_xscale("log")
+    ax.set_xlabel("x: settling time / baseline's on the same episode")
+    ax.set_ylabel("share of test episodes with ratio < x")
+    ax.axvline(0.25, color="grey", lw=0.8, ls=":")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def learning_curves(results: Path, path: Path) -> None:
+    """Validation share meeting the whole target against env steps: median and range over
+    seeds, per label (every stage of a run, steps accumulated)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for label_dir in sorted(p for p in results.iterdir() if p.is_dir()):
+        curves = []
+        for seed_dir in sorted(label_dir.glob("seed*")):
+            steps: list[float] = []
+            target: list[float] = []
+            ratio: list[float] = []
+            offset = 0.0
+            for f in sorted(seed_dir.glob("*learning_curve.csv")):
+                with open(f) as fh:
+                    rows = list(csv.DictReader(fh))
+                for r in rows:
+                    steps.append(offset + float(r["timesteps"]))
+                    target.append(float(r["target"]))
+                    ratio.append(float(r["median_ratio"]))
+                if rows:
+                    offset = steps[-1]
+            if steps:
+                curves.append((np.array(steps), np.array(target), np.array(ratio)))
+        if not curves:
+            continue
+        grid = np.linspace(0.0, min(c[0][-1] for c in curves), 60)
+        for ax, j in ((axes[0], 1), (axes[1], 2)):
+            ys = np.array([np.interp(grid, c[0], c[j]) for c in curves])
+            (line,) = ax.plot(grid, np.median(ys, axis=0), label=f"{label_dir.name} ({len(ys)})")
+            ax.fill_between(grid, ys.min(axis=0), ys.max(axis=0), alpha=0.2, color=line.get_color())
+    axes[0].set_ylabel("validation share meeting the whole target")
+    axes[1].set_ylabel("validation median ratio to the baseline")
+    axes[1].set_yscale("log")
+    for ax in axes:
+        ax.set_xlabel("env steps (all stages)")
+        ax.legend(fontsize=7)
+    fig.suptitle("median and range over seeds", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def collect(label: str, runs: Sequence[Path], results: Path = RESULTS) -> Path:
+    """Copy each run's report files to ``results/<label>/seed<k>/`` (with the learning curves
+    of its earlier stages) and the best seed's policy, chosen on the validation split
+    (``best.yml``: share meeting the whole target, then settled, then lowest median ratio),
+    to ``agents/policies/<label>/``. Returns the chosen run."""
+    if not runs:
+        raise ValueError("no run folders given")
+    dest = results / label
+    if dest.exists():
+        shutil.rmtree(dest)
+    scored = []
+    for run in runs:
+        cfg = yaml.safe_load((run / "config.yml").read_text())
+        seed_dir = dest / f"seed{cfg['seed']}"
+        seed_dir.mkdir(parents=True)
+        for name in COPIED:
+            if (run / name).exists():
+                shutil.copy2(run / name, seed_dir / name)
+        for k, earlier in enumerate(sorted(run.parent.glob("stage*"))):
+            if earlier.resolve() != run.resolve() and (earlier / "learning_curve.csv").exists():
+                shutil.copy2(earlier / "learning_curve.csv", seed_dir / f"{k}-learning_curve.csv")
+        best = yaml.safe_load((run / "best.yml").read_text())
+        scored.append(((best["target"], best["success"], -best["median_ratio"]), run))
+    chosen = max(scored, key=lambda s: s[0])[1]
+    policy = POLICIES / label
+    if policy.exists():
+        shutil.rmtree(policy)
+    policy.mkdir(parents=True)
+    shutil.copy2(chosen / "best_model.zip", policy / "model.zip")
+    if (chosen / "best_vecnormalize.pkl").exists():
+        shutil.copy2(chosen / "best_vecnormalize.pkl", policy / "vecnormalize.pkl")
+    for name in COPIED:
+        if (chosen / name).exists():
+            shutil.copy2(chosen / name, policy / name)
+    return chosen
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    sub = p.add_subparsers(dest="command")
+    c = sub.add_parser("collect", help="copy one label's run folders into agents/results/")
+    c.add_argument("label")
+    c.add_argument("runs", nargs="+", type=Path)
+    p.add_argument("--reps", type=int, default=BOOTSTRAP_REPS, help="bootstrap repetitions")
+    args = p.parse_args(argv)
+    if args.command == "collect":
+        chosen = collect(args.label, args.runs)
+        print(f"{args.label}: {len(args.runs)} runs collected; policy from {chosen}")
+        return
+    data = load_results()
+    rows = report_rows(data, args.reps)
+    with open(RESULTS / "results.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    (RESULTS / "results.md").write_text(markdown(rows))
+    performance_profile(data, RESULTS / "performance_profile.png")
+    learning_curves(RESULTS, RESULTS / "learning_curves.png")
+    print(markdown(rows))
+    if any(not math.isfinite(r["ratio"]) for r in rows):
+        raise SystemExit("a ratio is not finite")
+
+
+if __name__ == "__main__":
+    main()

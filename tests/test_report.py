@@ -1,0 +1,96 @@
+"""agents/report.py: the rliable aggregation against hand computations on synthetic scores."""
+
+from __future__ import annotations
+
+import csv
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import stats
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+pytest.importorskip("rliable")
+
+from agents import report  # noqa: E402
+
+
+def test_iqm_is_the_quartile_trimmed_mean_over_runs_and_episodes() -> None:
+    # 2 runs x 4 episodes: sorted values 1..8; the IQM drops the lowest and highest two.
+    m = np.array([[1.0, 8.0, 3.0, 6.0], [5.0, 2.0, 7.0, 4.0]])
+    point, lo, hi = report.interval({"a": m}, "iqm", reps=200)["a"]
+    assert point == pytest.approx((3 + 4 + 5 + 6) / 4, abs=1e-12)
+    assert point == pytest.approx(stats.trim_mean(m, 0.25, axis=None), abs=1e-12)
+    assert lo <= point <= hi
+    mean = report.interval({"a": m}, "mean", reps=200)["a"][0]
+    assert mean == pytest.approx(4.5, abs=1e-12)
+
+
+def test_identical_runs_give_a_degenerate_interval() -> None:
+    # Resampling runs within an episode cannot change anything when every run scores the same.
+    row = np.array([0.1, 0.2, 0.4, 0.3, 0.9, 0.05])
+    m = np.vstack([row, row, row])
+    point, lo, hi = report.interval({"a": m}, "iqm", reps=300)["a"]
+    assert lo == pytest.approx(point, abs=1e-12) and hi == pytest.approx(point, abs=1e-12)
+
+
+def test_interval_is_the_stratified_bootstrap_over_runs_within_episodes() -> None:
+    # A hand-written stratified percentile bootstrap (resample the 5 runs, with replacement,
+    # independently in each of the 8 episodes) gives the same 95 % interval of the mean to
+    # Monte-Carlo precision.
+    rng = np.random.default_rng(0)
+    m = rng.normal(size=(5, 8)) + np.arange(8)
+    point, lo, hi = report.interval({"a": m}, "mean", reps=20000, seed=1)["a"]
+    reps = 20000
+    idx = rng.integers(0, 5, size=(reps, 5, 8))
+    boot = np.take_along_axis(np.broadcast_to(m, (reps, 5, 8)), idx, axis=1).mean(axis=(1, 2))
+    h_lo, h_hi = np.percentile(boot, [2.5, 97.5])
+    assert point == pytest.approx(m.mean(), abs=1e-12)
+    assert lo == pytest.approx(h_lo, abs=0.02) and hi == pytest.approx(h_hi, abs=0.02)
+
+
+def _eval_csv(path: Path, ratios: list[float], seeds: list[int]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fields = ["env_id", "seed", "ratio", "max_settling_time", "t_bb", "success", "meets"]
+    fields += ["on_target", "target"]
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=fields)
+        w.writeheader()
+        for s, r in zip(seeds, ratios, strict=True):
+            w.writerow(
+                {
+                    "env_id": "PrismaticArm-IC3-0.00-v0",
+                    "seed": s,
+                    "ratio": r,
+                    "max_settling_time": 10 * r if r < 3 else float("inf"),
+                    "t_bb": 0.5,
+                    "success": r < 3,
+                    "meets": r <= 0.25,
+                    "on_target": True,
+                    "target": r <= 0.25,
+                }
+            )
+
+
+def test_report_reads_every_seed_and_censors_unsettled_episodes(tmp_path: Path) -> None:
+    _eval_csv(tmp_path / "x" / "seed0" / "eval_test.csv", [0.1, 0.2, 3.0, 0.3], [7, 8, 9, 10])
+    _eval_csv(tmp_path / "x" / "seed1" / "eval_test.csv", [0.1, 0.1, 0.2, 0.2], [7, 8, 9, 10])
+    data = report.load_results(tmp_path)
+    assert list(data) == ["x"] and len(data["x"]) == 2
+    # The unsettled episode's multiple is the horizon over t_bb, not inf.
+    assert data["x"][0][2]["bb_multiple_censored"] == pytest.approx(30.0 / 0.5)
+    rows = report.report_rows(data, reps=200)
+    pooled = [r for r in rows if r["env_id"] == "all"][0]
+    assert pooled["seeds"] == 2 and pooled["episodes"] == 4
+    assert pooled["success"] == pytest.approx(7 / 8)
+    assert pooled["ratio"] == pytest.approx(
+        stats.trim_mean([0.1, 0.2, 3.0, 0.3, 0.1, 0.1, 0.2, 0.2], 0.25)
+    )
+    # Runs evaluated on other episodes are refused.
+    _eval_csv(tmp_path / "x" / "seed2" / "eval_test.csv", [0.1] * 4, [1, 2, 3, 4])
+    with pytest.raises(ValueError, match="same episodes"):
+        report.report_rows(report.load_results(tmp_path), reps=10)

@@ -1,0 +1,87 @@
+"""agents/sweep.py: a two-trial grid of a few hundred steps per trial on a local Ray, its results
+table, and a resume that continues rather than restarts."""
+
+from __future__ import annotations
+
+import csv
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("ray.tune")
+
+from agents import sweep  # noqa: E402
+
+SMOKE = ROOT / "agents" / "sweeps" / "smoke.yml"
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "agents" / "sweeps").glob("*.yml")))
+def test_committed_sweep_files_are_valid(path: Path) -> None:
+    spec = sweep.load_sweep(path)
+    for algo in spec["grid"]["algo"]:
+        for stage in spec["stages"]:
+            assert (
+                Path(str(stage["conf"]).format(algo=algo)).exists()
+                or (ROOT / str(stage["conf"]).format(algo=algo)).exists()
+            )
+
+
+def test_bad_sweep_files_are_refused(tmp_path: Path) -> None:
+    spec = yaml.safe_load(SMOKE.read_text())
+    for broken in ({**spec, "grid": {"algo": ["ppo"]}}, {**spec, "stages": []}, {**spec, "x": 1}):
+        path = tmp_path / "bad.yml"
+        path.write_text(yaml.safe_dump(broken))
+        with pytest.raises(ValueError):
+            sweep.load_sweep(path)
+
+
+def test_a_two_trial_sweep_runs_writes_its_table_and_resumes(tmp_path: Path) -> None:
+    spec = yaml.safe_load(SMOKE.read_text())
+    spec["storage"] = str(tmp_path / "sweeps")
+    path = tmp_path / "smoke.yml"
+    path.write_text(yaml.safe_dump(spec))
+    experiment = sweep.main([str(path), "--num-cpus", "2"])
+    with open(experiment / "results.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [(r["seed"], r["status"]) for r in rows] == [("0", "done"), ("1", "done")]
+    for r in rows:
+        assert 0.0 <= float(r["success"]) <= 1.0 and float(r["timesteps"]) == 256
+        run = Path(r["run"])
+        assert run.name == "stage1" and (run / "model.zip").is_file()
+        assert (run.parent / "stage0" / "model.zip").is_file()
+    assert "| ppo |" in (experiment / "results.md").read_text()
+    # Resuming a finished sweep reruns nothing: the trials keep their results.
+    before = {p: p.stat().st_mtime_ns for p in experiment.glob("runs/*/stage1/model.zip")}
+    sweep.main([str(path), "--num-cpus", "2", "--resume"])
+    after = {p: p.stat().st_mtime_ns for p in experiment.glob("runs/*/stage1/model.zip")}
+    assert before == after
+
+
+def test_an_interrupted_sweep_resumes_from_its_checkpoints(tmp_path: Path) -> None:
+    # Stage 1's hyperparameter file is missing: both trials stop with an error after stage 0.
+    spec = yaml.safe_load(SMOKE.read_text())
+    spec["storage"] = str(tmp_path / "sweeps")
+    spec["name"] = "interrupted"
+    conf = tmp_path / "stage1.yml"
+    spec["stages"][1]["conf"] = str(conf)
+    path = tmp_path / "interrupted.yml"
+    path.write_text(yaml.safe_dump(spec))
+    with pytest.raises(SystemExit, match="errored"):
+        sweep.main([str(path), "--num-cpus", "2"])
+    experiment = tmp_path / "sweeps" / "interrupted"
+    stage0 = sorted(experiment.glob("runs/*/stage0/model.zip"))
+    assert len(stage0) == 2 and not list(experiment.glob("runs/*/stage1/model.zip"))
+    before = [p.stat().st_mtime_ns for p in stage0]
+    # With the file in place, --resume continues each trial at stage 1, not from scratch.
+    conf.write_text((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())
+    sweep.main([str(path), "--num-cpus", "2", "--resume"])
+    assert [p.stat().st_mtime_ns for p in stage0] == before
+    with open(experiment / "results.csv") as f:
+        assert [r["status"] for r in csv.DictReader(f)] == ["done", "done"]
