@@ -1,23 +1,42 @@
-"""One numba decorator for all the compiled code of the package, with a cache that cannot go stale.
+"""One numba decorator for all the compiled code of the package, with a cache that cannot go
+stale, cannot lock anyone out and cannot fail.
 
-numba keys its on-disk cache by the source file of each function alone. The kernel inlines
-functions across files (the task's step inlines the integrator, which inlines the dynamics), so an
-edit to ``dynamics.py`` would leave the compiled task of ``task.py`` silently running the old
-equations. Here the cache directory is named after a hash of all the package's compiled sources:
-any edit to any of them starts a fresh cache.
+Stale: numba keys its on-disk cache by the source file of each function alone, and the kernel
+calls functions across files (the task's step calls the integrator, which calls the dynamics), so
+an edit to ``dynamics.py`` would leave the compiled task of ``task.py`` running the old equations.
+Here the cache folder is named after a hash of all the package's compiled sources, and that hash
+is every entry's source stamp: any edit to any of them starts a fresh cache.
+
+Locked out: the cache goes to the first writable folder of ``$NUMBA_CACHE_DIR``, the package's
+``__pycache__``, ``~/.cache/numba`` and a folder of this user's own in the temporary directory
+(created private, used only while it is this user's and writable by nobody else). A cache in the
+package that this user cannot write (a system-wide install) is still read. With no writable
+folder at all the code is compiled in memory, with a warning.
+
+Fail: an entry that cannot be read (truncated, corrupted, of another build) is compiled again
+with a :class:`CacheWarning`, and rewritten; a cache that cannot be written warns the same way.
+Entries are written to a temporary file and renamed into place (numba's own writer), data before
+index, each under a name derived from its key, so that processes that start cold at once
+(``SubprocVecEnv`` or Ray workers) never read a half-written entry nor one another's.
+
+Compiling on first use is not silent: the first compilation in a process says on stderr what is
+compiled, why, about how long it takes, and where it is cached.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import stat
+import sys
 import tempfile
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numba
-from numba.core import config as _config
+from numba.core import caching
 
 _PACKAGE = Path(__file__).resolve().parent
 #: The modules holding compiled code; their text names the cache.
@@ -31,6 +50,13 @@ _COMPILED_SOURCES = (
     "task.py",
     "vector.py",
 )
+#: About how long the first use compiles, measured on the 2-core machine of the README's figures
+#: (``benchmarks/compile_time.py``): the single env's step, then the vector env's step.
+COMPILE_SECONDS = {"kernel": 5, "vector": 6}
+
+
+class CacheWarning(RuntimeWarning):
+    """The compiled-code cache could not be read or written: the code was compiled again."""
 
 
 def _source_hash() -> str:
@@ -43,6 +69,10 @@ def _source_hash() -> str:
     return h.hexdigest()[:16]
 
 
+SOURCE_HASH = _source_hash()
+_NAME = f"prismatic_arm-{SOURCE_HASH}"
+
+
 def _writable(path: Path) -> bool:
     try:
         path.mkdir(parents=True, exist_ok=True)
@@ -53,25 +83,184 @@ def _writable(path: Path) -> bool:
         return False
 
 
-def _cache_dir() -> str:
-    name = f"prismatic_arm-{_source_hash()}"
+def _private_temp_dir() -> Path | None:
+    """This user's folder in the temporary directory: created with mode 0700; refused (None) if
+    it belongs to another user or others may write to it (its entries would be loaded as code)."""
+    uid = os.getuid() if hasattr(os, "getuid") else None
+    root = Path(tempfile.gettempdir()) / f"prismatic_arm-numba-{uid if uid is not None else 'user'}"
+    try:
+        root.mkdir(mode=0o700, exist_ok=True)
+        st = root.lstat()
+    except OSError:
+        return None
+    if not stat.S_ISDIR(st.st_mode):
+        return None
+    if uid is not None and (st.st_uid != uid or st.st_mode & (stat.S_IWGRP | stat.S_IWOTH)):
+        return None
+    return root
+
+
+def cache_dirs() -> tuple[Path | None, tuple[Path, ...]]:
+    """(the folder the cache is written to, or None; folders only read from, in order)."""
     user = os.environ.get("NUMBA_CACHE_DIR")
-    candidates = [Path(user) / name] if user else []
-    candidates += [_PACKAGE / "__pycache__" / name, Path.home() / ".cache" / "numba" / name]
+    package = _PACKAGE / "__pycache__" / _NAME
+    candidates = [Path(user) / _NAME] if user else []
+    candidates.append(package)
+    try:
+        candidates.append(Path.home() / ".cache" / "numba" / _NAME)
+    except RuntimeError:  # no home directory
+        pass
     for path in candidates:
         if _writable(path):
-            return str(path)
-    return str(Path(tempfile.gettempdir()) / name)
+            break
+    else:
+        temp = _private_temp_dir()
+        path = temp / _NAME if temp is not None and _writable(temp / _NAME) else None
+    readonly = (package,) if path != package and package.is_dir() else ()
+    return path, readonly
 
 
-CACHE_DIR = _cache_dir()
+CACHE_DIR, READONLY_CACHE_DIRS = cache_dirs()
+
+#: Labels whose compilation has been announced on stderr in this process.
+_ANNOUNCED: set[str] = set()
+_WARNED: set[str] = set()
+
+
+def _warn(key: str, message: str) -> None:
+    if key not in _WARNED:
+        _WARNED.add(key)
+        warnings.warn(message, CacheWarning, stacklevel=4)
+
+
+def _announce(label: str, qualname: str) -> None:
+    if label in _ANNOUNCED:
+        return
+    _ANNOUNCED.add(label)
+    what = "the vector env's step" if label == "vector" else "the physics kernel and the task"
+    where = (
+        f"cached in {CACHE_DIR}, so later processes load it in well under a second"
+        if CACHE_DIR is not None
+        else "not cached: no writable cache folder (set NUMBA_CACHE_DIR)"
+    )
+    print(
+        f"prismatic_arm: numba is compiling {what} ({qualname}) on its first use with this "
+        f"source: about {COMPILE_SECONDS[label]} s on a 2-core machine; {where}.",
+        file=sys.stderr,
+        flush=True,
+    )
+
+
+class _Locator(caching._CacheLocator):
+    """The folder chosen by :func:`cache_dirs` for every function, with the sources' hash as
+    the source stamp (an entry is valid for exactly the sources it was compiled from)."""
+
+    def __init__(self, py_func: Any, py_file: str) -> None:
+        self._py_file = py_file
+        self._lineno = py_func.__code__.co_firstlineno
+
+    def ensure_cache_path(self) -> None:
+        if CACHE_DIR is None:
+            raise OSError("no writable cache folder")
+        super().ensure_cache_path()
+
+    def get_cache_path(self) -> str:
+        return str(CACHE_DIR if CACHE_DIR is not None else _PACKAGE / "__pycache__" / _NAME)
+
+    def get_source_stamp(self) -> str:
+        return SOURCE_HASH
+
+    def get_disambiguator(self) -> str:
+        return str(self._lineno)
+
+    @classmethod
+    def from_function(cls, py_func: Any, py_file: str) -> _Locator:
+        return cls(py_func, py_file)
+
+
+class _Impl(caching.CompileResultCacheImpl):
+    _locator_classes = [_Locator]
+
+
+class _CacheFile(caching.IndexDataCacheFile):
+    """numba's index-and-data files, with the data file named by a hash of its key and written
+    before the index, so that concurrent writers of different signatures never share a data
+    file and an index never names a file not yet complete; an unreadable index is replaced."""
+
+    def save(self, key: Any, data: Any) -> None:
+        digest = hashlib.sha256(repr(key).encode()).hexdigest()[:16]
+        name = f"{self._index_name[: -len('.nbi')]}.{digest}.nbc"
+        self._save_data(name, data)
+        try:
+            overloads = self._load_index()
+        except Exception:
+            overloads = {}
+        overloads[key] = name
+        self._save_index(overloads)
+
+
+class KernelCache(caching.Cache):
+    """The cache of one compiled function: written to ``CACHE_DIR``, read from it and then from
+    ``READONLY_CACHE_DIRS``; never raises (a miss is compiled, with a warning if the cache was
+    at fault); announces the first compilation of its label in the process."""
+
+    _impl_class = _Impl
+
+    def __init__(self, py_func: Any, label: str) -> None:
+        self._name = repr(py_func)
+        self._py_func = py_func
+        self._label = label
+        self._impl = _Impl(py_func)
+        base = self._impl.filename_base
+        dirs = ([CACHE_DIR] if CACHE_DIR is not None else []) + list(READONLY_CACHE_DIRS)
+        self._files = [_CacheFile(str(d), base, SOURCE_HASH) for d in dirs]
+        self._cache_path = self._impl.locator.get_cache_path()
+        self._cache_file = self._files[0] if CACHE_DIR is not None else None
+        self.enable()
+
+    def flush(self) -> None:
+        if self._cache_file is not None:
+            self._cache_file.flush()
+
+    def load_overload(self, sig: Any, target_context: Any) -> Any:
+        target_context.refresh()
+        if self._enabled:
+            key = self._index_key(sig, target_context.codegen())
+            for f in self._files:
+                try:
+                    data = f.load(key)
+                    if data is not None:
+                        return self._impl.rebuild(target_context, data)
+                except Exception as exc:
+                    _warn(
+                        f"read {f._index_path}",
+                        f"prismatic_arm: unreadable cache entry {f._index_path} "
+                        f"({type(exc).__name__}: {exc}); compiling it again",
+                    )
+        _announce(self._label, self._py_func.__qualname__)
+        return None
+
+    def save_overload(self, sig: Any, data: Any) -> None:
+        if not self._enabled or self._cache_file is None:
+            if CACHE_DIR is None:
+                _warn("nowhere", "prismatic_arm: no writable cache folder; compiled in memory only")
+            return
+        try:
+            self._save_overload(sig, data)
+        except Exception as exc:
+            _warn(
+                f"write {CACHE_DIR}",
+                f"prismatic_arm: could not write the cache in {CACHE_DIR} "
+                f"({type(exc).__name__}: {exc}); the next process compiles again",
+            )
+
 
 #: (module, qualified name) of every function compiled through :func:`jit`, with its options.
 _COMPILED: dict[tuple[str, str], str] = {}
 
 
 def jit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
-    """``numba.njit(cache=True, error_model="numpy", **options)`` caching into ``CACHE_DIR``.
+    """``numba.njit(error_model="numpy", **options)`` with a :class:`KernelCache`.
 
     A Python function may go through it with one set of options only: numba keys its cache
     entries by the Python function and the signature, not by the options, so the same function
@@ -89,13 +278,9 @@ def jit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
                 "numba's cache would share one entry between its two compiled versions; write "
                 "a second function"
             )
-        # numba picks a function's cache location when it is decorated, from config.CACHE_DIR.
-        config: Any = _config  # numba's config module sets its attributes at run time
-        previous = config.CACHE_DIR
-        config.CACHE_DIR = CACHE_DIR
-        try:
-            return numba.njit(cache=True, error_model="numpy", **options)(fn)
-        finally:
-            config.CACHE_DIR = previous
+        dispatcher = numba.njit(error_model="numpy", **options)(fn)
+        label = "vector" if fn.__module__.endswith(".vector") else "kernel"
+        dispatcher._cache = KernelCache(fn, label)
+        return dispatcher
 
     return decorate

@@ -109,7 +109,7 @@ N_EPS = 1e-12
 
 # Typed as Any: the compiled functions take scalars numba infers, not what mypy could check.
 _jit: Any = jit(fastmath=False)
-_jit_inline: Any = jit(fastmath=False, inline="always")
+_jit_inline: Any = jit(fastmath=False, forceinline=True)
 
 
 @_jit_inline

@@ -49,7 +49,7 @@ from prismatic_arm.params import FRIC_COULOMB, N_PARAMS, P_FRIC, P_IC3, P_Q3MAX,
 # No reference counting (_nrt=False): nothing here allocates, and the refcount traffic of passing
 # arrays between compiled functions cost as much as the arithmetic. Typed as Any for mypy.
 _jit: Any = jit(fastmath=False, _nrt=False)
-_jit_inline: Any = jit(fastmath=False, _nrt=False, inline="always")
+_jit_inline: Any = jit(fastmath=False, _nrt=False, forceinline=True)
 
 # Event location: stop when the bracket is below this fraction of the physics step.
 EVENT_TOL = 1e-12
