@@ -116,7 +116,9 @@ def cache_dirs() -> tuple[Path | None, tuple[Path, ...]]:
     else:
         temp = _private_temp_dir()
         path = temp / _NAME if temp is not None and _writable(temp / _NAME) else None
-    readonly = (package,) if path != package and package.is_dir() else ()
+    # A package cache that this user cannot write (a system-wide install) is read, not ignored.
+    shared = path != package and package.is_dir() and not os.access(package, os.W_OK)
+    readonly = (package,) if shared else ()
     return path, readonly
 
 
@@ -233,9 +235,10 @@ class KernelCache(caching.Cache):
                         return self._impl.rebuild(target_context, data)
                 except Exception as exc:
                     _warn(
-                        f"read {f._index_path}",
+                        "read",
                         f"prismatic_arm: unreadable cache entry {f._index_path} "
-                        f"({type(exc).__name__}: {exc}); compiling it again",
+                        f"({type(exc).__name__}: {exc}); compiling it (and any other "
+                        "unreadable entry) again, and rewriting it",
                     )
         _announce(self._label, self._py_func.__qualname__)
         return None

@@ -48,8 +48,16 @@ from prismatic_arm.params import FRIC_COULOMB, N_PARAMS, P_FRIC, P_IC3, P_Q3MAX,
 
 # No reference counting (_nrt=False): nothing here allocates, and the refcount traffic of passing
 # arrays between compiled functions cost as much as the arithmetic. Typed as Any for mypy.
+#
+# Compile time: numba optimizes and generates machine code for each compiled function together
+# with everything it calls, so every layer of calls above the kernel pays for the whole kernel
+# again. Small functions of the right-hand side are inlined by LLVM (_jit_inline: forceinline,
+# LLVM's alwaysinline; numba's own inline="always" re-typed every inlined copy, and made the first
+# step take minutes); thin layers with one or two callers are inlined by numba before typing
+# (_jit_layer: inline="always"), so that they are no layer of their own.
 _jit: Any = jit(fastmath=False, _nrt=False)
 _jit_inline: Any = jit(fastmath=False, _nrt=False, forceinline=True)
+_jit_layer: Any = jit(fastmath=False, _nrt=False, inline="always")
 
 # Event location: stop when the bracket is below this fraction of the physics step.
 EVENT_TOL = 1e-12
@@ -173,16 +181,12 @@ def _holds(g, mode):  # type: ignore[no-untyped-def]
 
 @_jit
 def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
-    """Advance x (in place, shape (6,)) by h. Returns (mode, status)."""
+    """Advance x (in place, shape (6,)) by h. Returns (mode, status).
+
+    Without Coulomb friction this is one RK4 step (:func:`_rk4`): the first pass of the loop,
+    which accepts its end without looking for events.
+    """
     coulomb = P[P_FRIC] == FRIC_COULOMB
-    if not coulomb:
-        n0, n1, n2, n3, n4, n5, st = _rk4(
-            P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode, u1, u2, u3, h
-        )
-        if st >= STATUS_PAINLEVE_NONE:
-            return mode, st
-        x[0], x[1], x[2], x[3], x[4], x[5] = n0, n1, n2, n3, n4, n5
-        return mode, STATUS_OK
     remaining = h
     for _ in range(MAX_EVENTS):
         x0, x1, x2, x3, x4, x5 = x[0], x[1], x[2], x[3], x[4], x[5]
@@ -190,7 +194,7 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
         a1, a2, a3, _, F, _, _, _, slack, s1 = _accel(
             P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3
         )
-        if mode == 0:
+        if coulomb and mode == 0:
             if s1 >= STATUS_PAINLEVE_NONE:
                 return mode, s1
             if slack < 0.0:
@@ -204,6 +208,9 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
         )
         if st >= STATUS_PAINLEVE_NONE:
             return mode, st
+        if not coulomb:
+            x[0], x[1], x[2], x[3], x[4], x[5] = n0, n1, n2, n3, n4, n5
+            return mode, STATUS_OK
         g_end = _event(P, C, n0, n1, n2, n3, n4, n5, mode, u1, u2, u3)
         if _holds(g_end, mode) or remaining == 0.0:
             x[0], x[1], x[2], x[3], x[4], x[5] = n0, n1, n2, n3, n4, n5
@@ -320,7 +327,7 @@ def control_step(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: ignore[no
     return r[0], r[1]
 
 
-@_jit
+@_jit_layer
 def control_step_trig(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: ignore[no-untyped-def]
     """:func:`control_step`, also returning (cos q1, sin q1, cos q2, sin q2) of the final state
     (where ``want_out``; NaN otherwise): the end-of-step outputs evaluate them anyway, and the

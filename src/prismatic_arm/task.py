@@ -163,6 +163,9 @@ _TWO_PI = 2.0 * math.pi
 # arithmetic. Functions that allocate use _jit_alloc. Typed as Any for mypy.
 _jit: Any = jit(fastmath=False, _nrt=False)
 _jit_alloc: Any = jit(fastmath=False)
+# Thin layers over the kernel, inlined by numba into their callers (see integrate.py: each
+# compiled layer would optimize and generate the whole kernel again).
+_jit_layer: Any = jit(fastmath=False, _nrt=False, inline="always")
 
 
 # ---- Python-level constructors ----
@@ -403,7 +406,7 @@ def terminal(status):  # type: ignore[no-untyped-def]
     return status != STATUS_OK
 
 
-@_jit
+@_jit_layer
 def step_row(p, c, x, s, a, y, ob, cfg):  # type: ignore[no-untyped-def]
     """One control period of one row (the transition of :func:`step_batch`); a (3,) finite."""
     a1, a2, a3, u1, u2, u3 = efforts_row(a, cfg)
@@ -433,7 +436,7 @@ def fill_block_row(B, lane, p, c, x, s, a, cfg):  # type: ignore[no-untyped-def]
     fill_lane(B, lane, p, c, x, s[S_MODE], u1, u2, u3)
 
 
-@_jit
+@_jit_layer
 def step_row_from_block(c, x, s, a, y, ob, cfg, B, lane):  # type: ignore[no-untyped-def]
     """:func:`step_row` for a row whose control period the vectorized block pass
     (``integrate.speculate_block``) has stepped: lane ``lane`` of B is valid."""

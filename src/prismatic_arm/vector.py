@@ -81,6 +81,9 @@ MIN_BLOCK_ROWS = 16
 
 # No reference counting (as in integrate.py and task.py): nothing compiled here allocates.
 _jit: Any = jit(fastmath=False, _nrt=False)
+# The per-row step, inlined by numba into _rows: a compiled layer of its own would optimize and
+# generate the whole kernel once more (see integrate.py).
+_jit_layer: Any = jit(fastmath=False, _nrt=False, inline="always")
 
 
 # ---- Compiled batch functions ----
@@ -104,7 +107,7 @@ def _reset_rows(rows, P, C, X, S, Y, obs, cfg, R, how, U, ptr, modes):  # type: 
         )
 
 
-@_jit
+@_jit_layer
 def _row(
     i,
     P,
