@@ -114,18 +114,27 @@ def main() -> None:
         return f"{med(label, key, 0):.2f} s (CPU {med(label, key, 1):.2f} s)"
 
     print(f"medians of {rounds} round(s), wall clock (CPU of the process):")
-    for label, name in (("cold", "PrismaticArm, empty numba cache"), ("warm", "PrismaticArm, cache")):
+    names = {"cold": "PrismaticArm, empty numba cache", "warm": "PrismaticArm, cache filled"}
+    for label, name in names.items():
         print(
             f"{name}: import {fig(label, 'import')}, first single-env step {fig(label, 'single')},"
             f" first vector-env step {fig(label, 'vector')} more"
         )
+
+    def total(label: str, i: int) -> float:
+        return statistics.median(r["import"][i] + r["single"][i] for r in runs[label])
+
     cold = med("cold", "single", 0)
+    print(
+        f"PrismaticArm, empty cache, from the start of the process to its first step: "
+        f"{total('cold', 0):.2f} s (CPU {total('cold', 1):.2f} s)"
+    )
     for peer in peers:
-        ratio = cold / med(peer, "single", 0)
-        cpu_ratio = med("cold", "single", 1) / med(peer, "single", 1)
         print(
-            f"{peer}: import {fig(peer, 'import')}, first step {fig(peer, 'single')}; "
-            f"PrismaticArm's cold first step is {ratio:.1f}x it ({cpu_ratio:.1f}x in CPU)"
+            f"{peer}: import {fig(peer, 'import')}, first step {fig(peer, 'single')}, in all "
+            f"{total(peer, 0):.2f} s; PrismaticArm's cold start (import and first step) is "
+            f"{total('cold', 0) / total(peer, 0):.1f}x it ({total('cold', 1) / total(peer, 1):.1f}x"
+            " in CPU)"
         )
     failed = []
     if args.max_single is not None and cold > args.max_single:

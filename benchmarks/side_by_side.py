@@ -92,8 +92,9 @@ print(json.dumps({"file": prismatic_arm.__file__, "rates": {k: max(v) for k, v i
 
 def _run(src: Path) -> dict[str, float]:
     env = dict(os.environ, PYTHONPATH=str(src), NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    cwd = tempfile.gettempdir()
     out = subprocess.run(
-        [sys.executable, "-c", CHILD], env=env, capture_output=True, text=True, cwd=tempfile.gettempdir()
+        [sys.executable, "-c", CHILD], env=env, capture_output=True, text=True, cwd=cwd
     )
     if out.returncode != 0:
         raise SystemExit(f"measurement failed for {src}:\n{out.stderr}")

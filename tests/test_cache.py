@@ -162,9 +162,7 @@ def test_no_writable_cache_folder_still_gives_a_working_env(tmp_path: Path, expe
     assert list(shared.iterdir()) == []
 
 
-def test_cache_folders_are_chosen_safely(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
+def test_cache_folders_are_chosen_safely(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     pkg = tmp_path / "pkg"
     (pkg / "__pycache__" / _jit._NAME).mkdir(parents=True)
     monkeypatch.setattr(_jit, "_PACKAGE", pkg)
@@ -175,7 +173,8 @@ def test_cache_folders_are_chosen_safely(
     assert _jit.cache_dirs() == (tmp_path / "user" / _jit._NAME, ())
     # A package cache this user cannot write (a system-wide install) is read.
     monkeypatch.setattr(_jit.os, "access", lambda path, mode: False)
-    assert _jit.cache_dirs() == (tmp_path / "user" / _jit._NAME, (pkg / "__pycache__" / _jit._NAME,))
+    shared = pkg / "__pycache__" / _jit._NAME
+    assert _jit.cache_dirs() == (tmp_path / "user" / _jit._NAME, (shared,))
     # The temporary-directory fallback is this user's own, private folder.
     monkeypatch.setattr(_jit.tempfile, "gettempdir", lambda: str(tmp_path))
     private = _jit._private_temp_dir()

@@ -110,16 +110,14 @@ def cache_dirs() -> tuple[Path | None, tuple[Path, ...]]:
         candidates.append(Path.home() / ".cache" / "numba" / _NAME)
     except RuntimeError:  # no home directory
         pass
-    for path in candidates:
-        if _writable(path):
-            break
-    else:
+    chosen = next((path for path in candidates if _writable(path)), None)
+    if chosen is None:
         temp = _private_temp_dir()
-        path = temp / _NAME if temp is not None and _writable(temp / _NAME) else None
+        if temp is not None and _writable(temp / _NAME):
+            chosen = temp / _NAME
     # A package cache that this user cannot write (a system-wide install) is read, not ignored.
-    shared = path != package and package.is_dir() and not os.access(package, os.W_OK)
-    readonly = (package,) if shared else ()
-    return path, readonly
+    shared = chosen != package and package.is_dir() and not os.access(package, os.W_OK)
+    return chosen, (package,) if shared else ()
 
 
 CACHE_DIR, READONLY_CACHE_DIRS = cache_dirs()
@@ -206,7 +204,7 @@ class KernelCache(caching.Cache):
     ``READONLY_CACHE_DIRS``; never raises (a miss is compiled, with a warning if the cache was
     at fault); announces the first compilation of its label in the process."""
 
-    _impl_class = _Impl
+    _impl_class: Any = _Impl
 
     def __init__(self, py_func: Any, label: str) -> None:
         self._name = repr(py_func)
