@@ -37,6 +37,7 @@ from typing import Any
 
 import numba
 from numba.core import caching
+from numba.core.dispatcher import Dispatcher
 
 _PACKAGE = Path(__file__).resolve().parent
 #: The modules holding compiled code; their text names the cache.
@@ -280,8 +281,9 @@ def jit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
                 "a second function"
             )
         dispatcher = numba.njit(error_model="numpy", **options)(fn)
-        label = "vector" if fn.__module__.endswith(".vector") else "kernel"
-        dispatcher._cache = KernelCache(fn, label)
+        if isinstance(dispatcher, Dispatcher):  # not with NUMBA_DISABLE_JIT=1
+            label = "vector" if fn.__module__.endswith(".vector") else "kernel"
+            dispatcher._cache = KernelCache(fn, label)
         return dispatcher
 
     return decorate

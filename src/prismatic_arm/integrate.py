@@ -162,11 +162,18 @@ def _dense_root(g0, g1, k1, k2, k3, k4, sh):  # type: ignore[no-untyped-def]
 
 
 @_jit
+def _accel_at(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3):  # type: ignore[no-untyped-def]
+    """``dynamics._accel`` as a call, for the event location's occasional right-hand sides: each
+    inlined copy costs compile time in every function above it (see the note on _jit_layer)."""
+    return _accel(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3)
+
+
+@_jit
 def _event(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3):  # type: ignore[no-untyped-def]
     """Event function: positive while the current friction mode holds."""
     if mode != 0:
         return mode * x5
-    return _accel(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3)[8]
+    return _accel_at(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3)[8]
 
 
 @_jit_inline
@@ -200,7 +207,7 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
             if slack < 0.0:
                 # Break-away, opposite to the friction that could no longer hold the slider.
                 mode = -1.0 if F > 0.0 else 1.0
-                a1, a2, a3, _, _, _, _, _, slack, s1 = _accel(
+                a1, a2, a3, _, _, _, _, _, slack, s1 = _accel_at(
                     P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3
                 )
         n0, n1, n2, n3, n4, n5, st, k2, k3, k4 = _rk4_from(
@@ -258,7 +265,7 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
                     hi = t
                     g_hi = gt
                     n0, n1, n2, n3, n4, n5 = p0, p1, p2, p3, p4, p5
-                dg = mode * _accel(P, C, p0, p1, p2, p3, p4, p5, mode, u1, u2, u3)[2]
+                dg = mode * _accel_at(P, C, p0, p1, p2, p3, p4, p5, mode, u1, u2, u3)[2]
                 if not dg < 0.0:
                     break  # not a simple crossing here: leave it to the bracketing method
                 correction = -gt / dg
@@ -300,7 +307,7 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
             x[5] = 0.0  # the slider has come to rest; the stiction test runs next
             mode = 0.0
         else:
-            acc = _accel(P, C, x[0], x[1], x[2], x[3], x[4], x[5], 0.0, u1, u2, u3)
+            acc = _accel_at(P, C, x[0], x[1], x[2], x[3], x[4], x[5], 0.0, u1, u2, u3)
             mode = -1.0 if acc[4] > 0.0 else 1.0
     return mode, STATUS_EVENT_LIMIT
 
