@@ -280,8 +280,9 @@ def jit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
                 "numba's cache would share one entry between its two compiled versions; write "
                 "a second function"
             )
-        dispatcher = numba.njit(error_model="numpy", **options)(fn)
-        if isinstance(dispatcher, Dispatcher):  # not with NUMBA_DISABLE_JIT=1
+        dispatcher: Any = numba.njit(error_model="numpy", **options)(fn)
+        compiled = isinstance(dispatcher, Dispatcher)  # not with NUMBA_DISABLE_JIT=1
+        if compiled:
             label = "vector" if fn.__module__.endswith(".vector") else "kernel"
             dispatcher._cache = KernelCache(fn, label)
         return dispatcher
