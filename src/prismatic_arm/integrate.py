@@ -48,8 +48,16 @@ from prismatic_arm.params import FRIC_COULOMB, N_PARAMS, P_FRIC, P_IC3, P_Q3MAX,
 
 # No reference counting (_nrt=False): nothing here allocates, and the refcount traffic of passing
 # arrays between compiled functions cost as much as the arithmetic. Typed as Any for mypy.
+#
+# Compile time: numba optimizes and generates machine code for each compiled function together
+# with everything it calls, so every layer of calls above the kernel pays for the whole kernel
+# again. Small functions of the right-hand side are inlined by LLVM (_jit_inline: forceinline,
+# LLVM's alwaysinline; numba's own inline="always" re-typed every inlined copy, and made the first
+# step take minutes); thin layers with one or two callers are inlined by numba before typing
+# (_jit_layer: inline="always"), so that they are no layer of their own.
 _jit: Any = jit(fastmath=False, _nrt=False)
-_jit_inline: Any = jit(fastmath=False, _nrt=False, inline="always")
+_jit_inline: Any = jit(fastmath=False, _nrt=False, forceinline=True)
+_jit_layer: Any = jit(fastmath=False, _nrt=False, inline="always")
 
 # Event location: stop when the bracket is below this fraction of the physics step.
 EVENT_TOL = 1e-12
@@ -154,11 +162,18 @@ def _dense_root(g0, g1, k1, k2, k3, k4, sh):  # type: ignore[no-untyped-def]
 
 
 @_jit
+def _accel_at(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3):  # type: ignore[no-untyped-def]
+    """``dynamics._accel`` as a call, for the event location's occasional right-hand sides: each
+    inlined copy costs compile time in every function above it (see the note on _jit_layer)."""
+    return _accel(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3)
+
+
+@_jit
 def _event(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3):  # type: ignore[no-untyped-def]
     """Event function: positive while the current friction mode holds."""
     if mode != 0:
         return mode * x5
-    return _accel(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3)[8]
+    return _accel_at(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3)[8]
 
 
 @_jit_inline
@@ -173,16 +188,12 @@ def _holds(g, mode):  # type: ignore[no-untyped-def]
 
 @_jit
 def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
-    """Advance x (in place, shape (6,)) by h. Returns (mode, status)."""
+    """Advance x (in place, shape (6,)) by h. Returns (mode, status).
+
+    Without Coulomb friction this is one RK4 step (:func:`_rk4`): the first pass of the loop,
+    which accepts its end without looking for events.
+    """
     coulomb = P[P_FRIC] == FRIC_COULOMB
-    if not coulomb:
-        n0, n1, n2, n3, n4, n5, st = _rk4(
-            P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode, u1, u2, u3, h
-        )
-        if st >= STATUS_PAINLEVE_NONE:
-            return mode, st
-        x[0], x[1], x[2], x[3], x[4], x[5] = n0, n1, n2, n3, n4, n5
-        return mode, STATUS_OK
     remaining = h
     for _ in range(MAX_EVENTS):
         x0, x1, x2, x3, x4, x5 = x[0], x[1], x[2], x[3], x[4], x[5]
@@ -190,13 +201,13 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
         a1, a2, a3, _, F, _, _, _, slack, s1 = _accel(
             P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3
         )
-        if mode == 0:
+        if coulomb and mode == 0:
             if s1 >= STATUS_PAINLEVE_NONE:
                 return mode, s1
             if slack < 0.0:
                 # Break-away, opposite to the friction that could no longer hold the slider.
                 mode = -1.0 if F > 0.0 else 1.0
-                a1, a2, a3, _, _, _, _, _, slack, s1 = _accel(
+                a1, a2, a3, _, _, _, _, _, slack, s1 = _accel_at(
                     P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3
                 )
         n0, n1, n2, n3, n4, n5, st, k2, k3, k4 = _rk4_from(
@@ -204,6 +215,9 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
         )
         if st >= STATUS_PAINLEVE_NONE:
             return mode, st
+        if not coulomb:
+            x[0], x[1], x[2], x[3], x[4], x[5] = n0, n1, n2, n3, n4, n5
+            return mode, STATUS_OK
         g_end = _event(P, C, n0, n1, n2, n3, n4, n5, mode, u1, u2, u3)
         if _holds(g_end, mode) or remaining == 0.0:
             x[0], x[1], x[2], x[3], x[4], x[5] = n0, n1, n2, n3, n4, n5
@@ -251,7 +265,7 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
                     hi = t
                     g_hi = gt
                     n0, n1, n2, n3, n4, n5 = p0, p1, p2, p3, p4, p5
-                dg = mode * _accel(P, C, p0, p1, p2, p3, p4, p5, mode, u1, u2, u3)[2]
+                dg = mode * _accel_at(P, C, p0, p1, p2, p3, p4, p5, mode, u1, u2, u3)[2]
                 if not dg < 0.0:
                     break  # not a simple crossing here: leave it to the bracketing method
                 correction = -gt / dg
@@ -293,7 +307,7 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
             x[5] = 0.0  # the slider has come to rest; the stiction test runs next
             mode = 0.0
         else:
-            acc = _accel(P, C, x[0], x[1], x[2], x[3], x[4], x[5], 0.0, u1, u2, u3)
+            acc = _accel_at(P, C, x[0], x[1], x[2], x[3], x[4], x[5], 0.0, u1, u2, u3)
             mode = -1.0 if acc[4] > 0.0 else 1.0
     return mode, STATUS_EVENT_LIMIT
 
@@ -320,7 +334,7 @@ def control_step(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: ignore[no
     return r[0], r[1]
 
 
-@_jit
+@_jit_layer
 def control_step_trig(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: ignore[no-untyped-def]
     """:func:`control_step`, also returning (cos q1, sin q1, cos q2, sin q2) of the final state
     (where ``want_out``; NaN otherwise): the end-of-step outputs evaluate them anyway, and the
