@@ -114,7 +114,10 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     )
     p.add_argument("--out", default=None, help="run folder (default runs/<algo>/<env>_<seed>)")
     p.add_argument(
-        "--eval-freq", type=int, default=25_000, help="evaluate every N env steps (<= 0: never)"
+        "--eval-freq",
+        type=int,
+        default=100_000,
+        help="validate every N env steps and at the end (<= 0: never)",
     )
     p.add_argument(
         "--eval-episodes",
@@ -208,10 +211,7 @@ class PeriodicEvaluation(BaseCallback):
         self.t0 = time.perf_counter()
         self.next_eval = eval_freq
         self.best: tuple[float, float, float] | None = None
-        self.baselines = {
-            env_id: protocol.run_baseline(env_id, "validation", n_episodes, max_episode_steps)
-            for env_id in ids
-        }
+        self._baselines: dict[str, protocol.SplitResult] = {}
         self.curve = run / "learning_curve.csv"
         if not self.curve.exists():
             with open(self.curve, "w", newline="") as f:
@@ -224,7 +224,8 @@ class PeriodicEvaluation(BaseCallback):
         return True
 
     def _on_training_end(self) -> None:
-        self.evaluate_now()
+        if self.eval_freq > 0:
+            self.evaluate_now()
 
     def evaluate_now(self) -> dict[str, Any]:
         vn = self.model.get_vec_normalize_env()
@@ -242,7 +243,11 @@ class PeriodicEvaluation(BaseCallback):
                 self.env_kwargs,
                 max_episode_steps=self.max_episode_steps,
             )
-            these = protocol.compare(res, self.baselines[env_id])
+            if env_id not in self._baselines:  # the same episodes every time: run once
+                self._baselines[env_id] = protocol.run_baseline(
+                    env_id, "validation", self.n_episodes, self.max_episode_steps
+                )
+            these = protocol.compare(res, self._baselines[env_id])
             per_id[f"target_{env_id}"] = protocol.summarize(these)["target"]
             pairs += these
         s = protocol.summarize(pairs)

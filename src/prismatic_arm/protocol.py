@@ -267,9 +267,8 @@ def run_split(
     result = SplitResult(name, env_id, split, kw, horizon)
     for i in range(n):
         length = int(metrics["length"][i])
-        if terminated[i] or length < band_window:
-            final = (math.inf, math.inf, math.inf)
-        else:
+        final: tuple[float, ...] = (math.inf, math.inf, math.inf)
+        if not terminated[i] and length >= band_window:
             window = np.abs(errors[length - band_window : length, i])
             final = tuple(float(x) for x in window.mean(axis=0))
         s0 = tuple(float(x) for x in start[i])
