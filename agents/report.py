@@ -179,6 +179,12 @@ def markdown(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def pooled_table(markdown_text: str) -> str:
+    """The header and the "all four" rows of ``results.md``: the table the README shows."""
+    lines = [ln for ln in markdown_text.splitlines() if ln.startswith("|")]
+    return "\n".join(lines[:2] + [ln for ln in lines[2:] if "**all four**" in ln])
+
+
 def performance_profile(
     data: dict[str, list[list[dict[str, Any]]]], path: Path, reps: int = 2000
 ) -> None:

@@ -94,3 +94,23 @@ def test_report_reads_every_seed_and_censors_unsettled_episodes(tmp_path: Path) 
     _eval_csv(tmp_path / "x" / "seed2" / "eval_test.csv", [0.1] * 4, [1, 2, 3, 4])
     with pytest.raises(ValueError, match="same episodes"):
         report.report_rows(report.load_results(tmp_path), reps=10)
+
+
+def test_committed_report_is_what_the_committed_evaluations_give() -> None:
+    # The points (IQM / means) are deterministic; the intervals come from a seeded bootstrap.
+    results = ROOT / "agents" / "results"
+    data = report.load_results(results)
+    assert "ppo-residual" in data and len(data["ppo-residual"]) >= 5
+    with open(results / "results.csv") as f:
+        committed = list(csv.DictReader(f))
+    for row in committed:
+        runs = data[row["label"]]
+        sub = [[r for r in rows if row["env_id"] in ("all", r["env_id"])] for rows in runs]
+        assert int(row["seeds"]) == len(runs) and int(row["episodes"]) == len(sub[0])
+        for name, (column, kind, _) in report.METRICS.items():
+            m = report.score_matrix(sub, column)
+            point = stats.trim_mean(m, 0.25, axis=None) if kind == "iqm" else m.mean()
+            assert float(row[name]) == pytest.approx(point, rel=1e-12, abs=1e-15), name
+            assert float(row[name + "_low"]) <= float(row[name]) <= float(row[name + "_high"])
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert report.pooled_table((results / "results.md").read_text()) in readme
