@@ -88,7 +88,7 @@ N_CONTROL = 11
 # ---- Status codes returned by the kernel ----
 STATUS_OK = 0
 STATUS_OUT_OF_TRAVEL = 1  # q3 left [q3_min, q3_max]; the state is valid
-STATUS_NONFINITE = 2  # the state became non-finite; the step was undone
+STATUS_NONFINITE = 2  # the state (or the friction/normal-force solve) became non-finite; undone
 STATUS_PAINLEVE_NONE = 3  # no consistent (N, friction) pair: Painlevé inconsistency
 STATUS_PAINLEVE_TWO = 4  # two consistent pairs: Painlevé indeterminacy
 STATUS_SINGULAR = 5  # the friction/normal-force system is singular
@@ -290,7 +290,10 @@ def _accel(P, C, q1, q2, q3, v1, v2, v3, mode, u1, u2, u3):  # type: ignore[no-u
             N = N0 / d_m
             beta = beta_m
         else:
-            status = STATUS_PAINLEVE_NONE
+            # No sign is consistent; a non-finite N0 or kappa (a blow-up) makes every test
+            # false too, and is reported as such, not as a Painlevé case.
+            finite = math.isfinite(N0) & math.isfinite(kappa)
+            status = STATUS_PAINLEVE_NONE if finite else STATUS_NONFINITE
             N = 0.0
             beta = c_lin
     F_all = beta * N

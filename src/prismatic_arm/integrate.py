@@ -41,10 +41,12 @@ from prismatic_arm.dynamics import (
     STATUS_NONFINITE,
     STATUS_OK,
     STATUS_OUT_OF_TRAVEL,
-    STATUS_PAINLEVE_NONE,
     _accel,
 )
 from prismatic_arm.params import FRIC_COULOMB, N_PARAMS, P_FRIC, P_IC3, P_Q3MAX, P_Q3MIN
+
+# Statuses from STATUS_NONFINITE up are failures of a physics step (the right-hand side never
+# returns STATUS_OUT_OF_TRAVEL, which is checked at the end of a control period).
 
 # No reference counting (_nrt=False): nothing here allocates, and the refcount traffic of passing
 # arrays between compiled functions cost as much as the arithmetic. Typed as Any for mypy.
@@ -179,7 +181,7 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
         n0, n1, n2, n3, n4, n5, st = _rk4(
             P, C, x[0], x[1], x[2], x[3], x[4], x[5], mode, u1, u2, u3, h
         )
-        if st >= STATUS_PAINLEVE_NONE:
+        if st >= STATUS_NONFINITE:
             return mode, st
         x[0], x[1], x[2], x[3], x[4], x[5] = n0, n1, n2, n3, n4, n5
         return mode, STATUS_OK
@@ -191,7 +193,7 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
             P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3
         )
         if mode == 0:
-            if s1 >= STATUS_PAINLEVE_NONE:
+            if s1 >= STATUS_NONFINITE:
                 return mode, s1
             if slack < 0.0:
                 # Break-away, opposite to the friction that could no longer hold the slider.
@@ -202,7 +204,7 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
         n0, n1, n2, n3, n4, n5, st, k2, k3, k4 = _rk4_from(
             P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, remaining
         )
-        if st >= STATUS_PAINLEVE_NONE:
+        if st >= STATUS_NONFINITE:
             return mode, st
         g_end = _event(P, C, n0, n1, n2, n3, n4, n5, mode, u1, u2, u3)
         if _holds(g_end, mode) or remaining == 0.0:
@@ -338,7 +340,7 @@ def control_step_trig(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: igno
     for i in range(6):
         if not math.isfinite(x[i]):
             finite = False
-    if status >= STATUS_PAINLEVE_NONE or not finite:
+    if status >= STATUS_NONFINITE or not finite:
         x[0], x[1], x[2], x[3], x[4], x[5] = s0, s1, s2, s3, s4, s5
         trig = (math.nan, math.nan, math.nan, math.nan)
         if want_out:
@@ -366,7 +368,7 @@ def control_step_trig(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: igno
         o = _outputs(P, q3, mode, a1, a2, a3, N, F, e1, e2, e3)
         for j in range(N_OUT):
             out[j] = o[j]
-        if st >= STATUS_PAINLEVE_NONE:
+        if st >= STATUS_NONFINITE:
             status = st
     if status == STATUS_OK and (x[2] < P[P_Q3MIN] or x[2] > P[P_Q3MAX]):
         status = STATUS_OUT_OF_TRAVEL
@@ -478,7 +480,7 @@ def speculate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
             )
             coulomb = p[P_FRIC] == FRIC_COULOMB
             stuck = coulomb & (mode == 0.0)
-            starts_ok = not (stuck & (s1 >= STATUS_PAINLEVE_NONE))
+            starts_ok = not (stuck & (s1 >= STATUS_NONFINITE))
             if k == 0:
                 # As _advance: a stuck slider that the new efforts break free slides from the
                 # start of the period, in the direction of the force it was held against.
@@ -499,7 +501,7 @@ def speculate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
             n0, n1, n2, n3, n4, n5, st, _b, _c, _d = _rk4_body(
                 p, c, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, h
             )
-            ok = starts_ok & (st < STATUS_PAINLEVE_NONE)
+            ok = starts_ok & (st < STATUS_NONFINITE)
             B[B_X * L + i] = n0
             B[(B_X + 1) * L + i] = n1
             B[(B_X + 2) * L + i] = n2
@@ -521,7 +523,7 @@ def speculate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
             math.isfinite(q1) & math.isfinite(q2) & math.isfinite(q3)
             & math.isfinite(v1) & math.isfinite(v2) & math.isfinite(v3)
         )  # fmt: skip
-        ok = finite & (not (coulomb & (not _holds(slack, mode)))) & (st < STATUS_PAINLEVE_NONE)
+        ok = finite & (not (coulomb & (not _holds(slack, mode)))) & (st < STATUS_NONFINITE)
         o = _outputs(p, q3, mode, a1, a2, a3, N, F, e1, e2, e3)
         B[B_OUT * L + i] = o[0]
         B[(B_OUT + 1) * L + i] = o[1]
