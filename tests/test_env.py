@@ -26,7 +26,13 @@ from hypothesis import strategies as st
 import prismatic_arm
 from prismatic_arm import dynamics, integrate, metrics, task
 from prismatic_arm.controllers import PAPER_START, PAPER_TARGET, pack_law
-from prismatic_arm.env import EpisodeMetrics, PrismaticArmEnv
+from prismatic_arm.env import (
+    INFO_KEYS,
+    EpisodeMetrics,
+    PrismaticArmEnv,
+    status_name,
+    termination_reason,
+)
 from prismatic_arm.params import ArmParams
 from prismatic_arm.render import display_available
 from prismatic_arm.variants import MAX_EPISODE_STEPS, PAPER_I_C3, RANDOM_I_C3_RANGE, VARIANTS
@@ -133,12 +139,15 @@ def test_gymnasium_check_env_without_warnings(vid: str, action_mode: str) -> Non
     env = gym.make(vid, action_mode=action_mode)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        # The human render mode needs a display; rgb_array is checked below either way.
-        check_env(env.unwrapped, skip_render_check=not display_available())
+        # Default arguments: every render mode, "human" too (headless, it warns once).
+        check_env(env.unwrapped)
         rgb = gym.make(vid, action_mode=action_mode, render_mode="rgb_array")
         rgb.reset(seed=0)
         frame = env_render_passive_checker(rgb.unwrapped)
-    assert [str(w.message) for w in caught] == []
+    messages = [str(w.message) for w in caught]
+    headless = [] if display_available() else [m for m in messages if "no display" in m]
+    assert len(headless) == (0 if display_available() else 1)
+    assert [m for m in messages if m not in headless] == []
     assert frame is not None and frame.dtype == np.uint8
 
 
@@ -205,11 +214,12 @@ def test_observations_in_space_and_reward_is_the_sum_of_its_terms(vid: str) -> N
         obs, reward, terminated, truncated, info = env.step(a)
         assert obs in space and obs.dtype == np.float32
         assert type(reward) is float and type(terminated) is bool and type(truncated) is bool
-        t = info["reward_terms"]
-        assert set(t) == set(task.REWARD_TERMS)
-        assert reward == ((t["error"] + t["band"]) + t["effort"]) + t["alive"]
-        for key in ("N", "p", "friction_force", "stuck", "efforts", "errors"):
-            assert key in info
+        assert (
+            reward
+            == ((info["reward_error"] + info["reward_band"]) + info["reward_effort"])
+            + info["reward_alive"]
+        )
+        assert tuple(k for k in info if k != "episode_metrics") == INFO_KEYS
         if terminated or truncated:
             obs, info = env.reset()
 
@@ -236,16 +246,16 @@ def test_reward_terms_follow_the_documented_formula() -> None:
     ref = np.array(task.E_REF)
     expected_error = -np.sum(np.log1p(np.abs(e) / b) / np.log1p(ref / b)) / 3.0
     ac = np.clip(a.astype(np.float64), -1, 1)
-    assert info["reward_terms"]["error"] == pytest.approx(expected_error, rel=1e-12)
-    assert info["reward_terms"]["band"] == 0.0
-    assert info["reward_terms"]["effort"] == pytest.approx(-0.01 * np.mean(ac**2), rel=1e-12)
-    assert info["reward_terms"]["alive"] == (0.0 if terminated else 3.0)
+    assert info["reward_error"] == pytest.approx(expected_error, rel=1e-12)
+    assert info["reward_band"] == 0.0
+    assert info["reward_effort"] == pytest.approx(-0.01 * np.mean(ac**2), rel=1e-12)
+    assert info["reward_alive"] == (0.0 if terminated else 3.0)
     # Held on target by the built-in law, the band term pays 1 and the error term is near 0.
     env = gym.make("PrismaticArm-v0", action_mode="residual")
     env.reset(options={"state": np.r_[PAPER_TARGET, 0.0, 0.0, 0.0]})
     _, reward, _, _, info = env.step(ZERO)
-    assert info["reward_terms"]["band"] == 1.0
-    assert -0.1 < info["reward_terms"]["error"] <= 0.0
+    assert info["reward_band"] == 1.0
+    assert -0.1 < info["reward_error"] <= 0.0
 
 
 @pytest.mark.parametrize("vid", IDS)
@@ -278,7 +288,7 @@ def test_default_horizon_lets_every_baseline_settle() -> None:
         assert np.all(m["settling_time"] < 0.9 * MAX_EPISODE_STEPS * env.unwrapped.dt), vid
         assert m["return"] == sum(rewards)  # the same sequential float64 sum
         assert m["length"] == MAX_EPISODE_STEPS
-        assert info["reward_terms"]["band"] == 1.0
+        assert info["reward_band"] == 1.0
 
 
 # ---- Bad input ----
@@ -342,8 +352,10 @@ def test_step_before_reset_and_after_termination_raise() -> None:
         _, _, terminated, _, info = env.step(push)
         if terminated:
             break
-    assert terminated and info["termination"] == "out_of_travel"
-    assert info["status"] == "out_of_travel"
+    assert terminated and termination_reason(info) == "out_of_travel"
+    assert info["status"] == dynamics.STATUS_OUT_OF_TRAVEL and status_name(info["status"]) == (
+        "out_of_travel"
+    )
     assert "episode_metrics" in info
     assert env.unwrapped.state[2] > env.unwrapped.params.q3_max
     for _ in range(2):
@@ -358,8 +370,8 @@ def test_forced_blow_up_ends_visibly_and_reset_recovers() -> None:
     env = gym.make("PrismaticArm-v0", effort_limits=(1e12, 1e12, 1e12), n_substeps=1)
     env.reset(seed=0)
     _, reward, terminated, _, info = env.step(np.ones(3, dtype=np.float32))
-    assert terminated and info["termination"] in dynamics.STATUS_NAMES.values()
-    assert info["termination"] != "ok"
+    assert terminated and termination_reason(info) in dynamics.STATUS_NAMES.values()
+    assert termination_reason(info) != "ok"
     assert math.isfinite(reward)
     obs, _ = env.reset(seed=0)
     assert np.all(np.isfinite(obs))
@@ -644,3 +656,201 @@ def test_plain_id_in_spawned_workers_of_a_training_script(tmp_path: Path) -> Non
     )
     assert proc.returncode == 0, proc.stderr
     assert "ok (1, 11)" in proc.stdout
+
+
+# ---- Info layout: what every RL library can batch ----
+
+
+def _layout(info: dict[str, Any]) -> list[tuple[str, str, tuple[int, ...]]]:
+    """(key, dtype, shape) of every info value but the end-only episode metrics."""
+    out = []
+    for key, value in info.items():
+        if key == "episode_metrics":
+            continue
+        assert isinstance(value, (np.ndarray, np.generic)), (key, type(value))
+        out.append((key, value.dtype.str, value.shape))
+    return out
+
+
+@pytest.mark.parametrize("vid", IDS)
+def test_every_step_and_reset_has_the_same_flat_numeric_finite_info(vid: str) -> None:
+    env = EpisodeMetrics(gym.make(vid, start="random", target="random", max_episode_steps=60))
+    obs, info = env.reset(seed=5)
+    layout = _layout(info)
+    assert [k for k, _, _ in layout] == list(INFO_KEYS)
+    assert dict((k, (d, s)) for k, d, s in layout)["status"] == (np.dtype(np.int8).str, ())
+    ends = 0
+    for a in _actions(300, 5):
+        obs, reward, terminated, truncated, info = env.step(a)
+        assert _layout(info) == layout
+        assert all(np.all(np.isfinite(v)) for k, v in info.items() if k != "episode_metrics")
+        assert info["status"] == (0 if not terminated else info["status"])
+        assert terminated == (info["status"] != 0)
+        if terminated or truncated:
+            ends += 1
+            m = info["episode_metrics"]
+            assert {k: type(v) for k, v in m.items()} == {
+                "overshoot": np.ndarray,
+                "settling_time": np.ndarray,
+                "return": np.float64,
+                "length": np.int64,
+            }
+            obs, info = env.reset()
+            assert _layout(info) == layout
+            assert info["status"] == 0 and not info["p_defined"] and info["N"] == 0.0
+    assert ends >= 3
+
+
+def test_status_codes_decode_and_name_the_termination() -> None:
+    assert [status_name(c) for c in range(7)] == [dynamics.STATUS_NAMES[c] for c in range(7)]
+    assert status_name(np.int8(1)) == "out_of_travel" == status_name(np.array(1))
+    for bad in (7, -1, 1.5, "ok", None):
+        with pytest.raises(ValueError, match="status code"):
+            status_name(bad)
+    env = gym.make("PrismaticArm-v0")
+    _, info = env.reset(seed=0)
+    assert termination_reason(info) is None
+
+
+def test_an_undone_step_reports_zero_outputs_not_nan() -> None:
+    env = gym.make("PrismaticArm-v0")
+    env.reset(seed=0, options={"state": [0.5, 0.8, 0.05, 1e5, 0.0, 0.0]})  # blows up at once
+    _, reward, terminated, _, info = env.step(ZERO)
+    assert terminated and info["status"] == dynamics.STATUS_NONFINITE
+    assert not info["p_defined"]
+    for key in ("N", "p", "friction_force"):
+        assert info[key] == 0.0, key
+    assert np.all(np.isfinite(info["efforts"])) and np.all(np.isfinite(info["errors"]))
+    assert math.isfinite(reward)
+    assert np.isnan(env.unwrapped._Y[0, integrate.O_P])  # the kernel's own row keeps its NaN
+
+
+def test_a_blow_up_terminates_as_nonfinite_not_as_painleve() -> None:
+    # At the default parameters, 1e5 rad/s overflows the right-hand side within the first
+    # step; the sliding solve used to call its NaN inputs a Painlevé inconsistency.
+    for action_mode in ("effort", "residual"):
+        env = gym.make("PrismaticArm-v0", action_mode=action_mode)
+        env.reset(seed=0, options={"state": [0.5, 0.8, 0.05, 1e5, 0.0, 0.0]})
+        for _ in range(5):
+            _, _, terminated, _, info = env.step(ZERO)
+            if terminated:
+                break
+        assert terminated
+        assert termination_reason(info) in ("nonfinite", "out_of_travel"), action_mode
+    env = gym.make("PrismaticArm-v0")
+    env.reset(seed=0, options={"state": [0.5, 0.8, 0.05, 1e5, 0.0, 0.0]})
+    _, _, terminated, _, info = env.step(ZERO)
+    assert terminated and termination_reason(info) == "nonfinite"
+    # The solve itself: a non-finite input while sliding is reported as such.
+    P = ArmParams().packed()
+    out = dynamics._accel(P, np.zeros(11), 0.3, 1.2, math.inf, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0)
+    assert out[-1] == dynamics.STATUS_NONFINITE
+
+
+# ---- Inputs as strict as the spaces say ----
+
+
+@pytest.mark.parametrize(
+    "action",
+    [
+        ["0.5", "0", "0"],
+        np.array(["0.5", "0", "0"]),
+        np.array([b"1", b"0", b"0"]),
+        "0.5 0 0",
+        np.array([0.5 + 1e-3j, 0.0, 0.0]),
+        [0.5 + 0j, 0.0, 0.0],
+        {"M_c01": 0.5, "M_c12": 0.0, "F_c23": 0.0},
+        {0: 0.5, 1: 0.0, 2: 0.0},
+        None,
+        [[0.5], [0.0, 0.0], 0.0],
+        [object(), 0.0, 0.0],
+        np.array([0.5, 0.0, 0.0], dtype=object),
+    ],
+)
+def test_actions_that_are_not_real_numbers_raise_valueerror(action: Any) -> None:
+    env = gym.make("PrismaticArm-v0")
+    env.reset(seed=0)
+    before = _snapshot(env)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no ComplexWarning: nothing is cast silently
+        with pytest.raises(ValueError, match="action"):
+            env.step(action)
+    after = _snapshot(env)
+    np.testing.assert_array_equal(after[0], before[0])
+    np.testing.assert_array_equal(after[1], before[1])
+
+
+def test_integer_and_bool_actions_step_as_their_float_values() -> None:
+    env = gym.make("PrismaticArm-v0")
+    for a in (np.array([1, 0, -1]), [1, 0, -1], np.array([True, False, False]), (1, 0, 0)):
+        env.reset(seed=0)
+        twin = copy.deepcopy(env)
+        assert data_equivalence(env.step(a), twin.step(np.asarray(a, dtype=np.float32)), exact=True)
+
+
+@pytest.mark.parametrize("options", [[("state", [0.1] * 6)], "state", 3, ["I_C3"], (1, 2)])
+def test_reset_options_that_are_not_a_dict_raise_naming_options(options: Any) -> None:
+    env = gym.make("PrismaticArm-v0")
+    with pytest.raises(ValueError, match=r"options"):
+        env.reset(options=options)
+
+
+@pytest.mark.parametrize("q1", [7.0, -4.0, 1e6 + 0.25, 1e15, -1e50, 1.7e308])
+def test_reset_state_angles_are_reduced_to_minus_pi_pi(q1: float) -> None:
+    env = gym.make("PrismaticArm-v0", action_mode="residual")
+    env.reset(seed=0, options={"state": [q1, q1, 0.05, 0.0, 0.0, 0.0]})
+    wrapped = env.unwrapped.state[:2]
+    assert np.all((-math.pi <= wrapped) & (wrapped < math.pi))
+    assert math.isclose(math.remainder(q1, 2 * math.pi), wrapped[0], abs_tol=1e-15) or (
+        math.isclose(abs(wrapped[0]), math.pi)
+    )
+    # The same motion as a reset at the reduced angles, and correct physics (status ok).
+    twin = gym.make("PrismaticArm-v0", action_mode="residual")
+    twin.reset(seed=0, options={"state": [*wrapped, 0.05, 0.0, 0.0, 0.0]})
+    for _ in range(50):
+        a, b = env.step(ZERO), twin.step(ZERO)
+        assert data_equivalence(a, b, exact=True)
+        assert a[4]["status"] == 0
+    # Angles already inside are kept bit for bit.
+    env.reset(options={"state": [-math.pi, 3.0, 0.05, 0.0, 0.0, 0.0]})
+    np.testing.assert_array_equal(env.unwrapped.state[:2], [-math.pi, 3.0])
+
+
+def test_alive_bonus_is_bounded_so_that_returns_stay_finite() -> None:
+    for bad in (1e308, 1e6 * (1 + 1e-12), math.inf):
+        with pytest.raises(ValueError, match="alive_bonus"):
+            gym.make("PrismaticArm-v0", alive_bonus=bad)
+    env = EpisodeMetrics(
+        gym.make("PrismaticArm-v0", action_mode="residual", alive_bonus=1e6, max_episode_steps=20)
+    )
+    env.reset(seed=0)
+    for _ in range(20):
+        _, reward, terminated, truncated, info = env.step(ZERO)
+    assert truncated and math.isfinite(info["episode_metrics"]["return"])
+
+
+@pytest.mark.parametrize(("scale", "bound"), [(0.05, 1e-7), (0.3, 3e-6)])
+def test_one_and_32_substeps_agree_as_the_docstring_says(scale: float, bound: float) -> None:
+    """Residual mode, random residuals uniform in +-scale of the limits, 3 s (or until the slider
+    leaves its travel), 5 seeds: max |q_1 - q_32| over q1, q2 (rad). Measured: 6.2e-8 at 0.05,
+    2.5e-6 at 0.3 (the docstring's figures)."""
+    worst = 0.0
+    for seed in range(5):
+        qs = []
+        for n_sub in (1, 32):
+            env = gym.make("PrismaticArm-v0", action_mode="residual", n_substeps=n_sub)
+            env.reset(seed=seed)
+            rng = np.random.default_rng(seed)
+            q = []
+            for _ in range(300):
+                a = (rng.uniform(-1, 1, 3) * scale).astype(np.float32)
+                _, _, terminated, _, _ = env.step(a)
+                q.append(env.unwrapped.state[:2])
+                if terminated:
+                    break
+            qs.append(np.array(q))
+        k = min(len(qs[0]), len(qs[1]))
+        worst = max(worst, float(np.abs(qs[0][:k] - qs[1][:k]).max()))
+    assert worst < bound
+    assert worst > bound / 20  # the figure is measured, not a loose bound
+    assert f"{bound:.0e}".replace("e-0", "e-") in (PrismaticArmEnv.__doc__ or "")

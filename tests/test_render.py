@@ -1,12 +1,14 @@
-"""Rendering: headless rgb_array frames, what they show, and the human mode's clear failure."""
+"""Rendering: headless rgb_array frames, what they show, and the human mode's headless fallback."""
 
 from __future__ import annotations
 
 import math
+import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium.utils.env_checker import check_env
 
 import prismatic_arm
 from prismatic_arm import render
@@ -79,12 +81,38 @@ def test_render_right_after_reset_shows_the_initial_normal_force() -> None:
     assert _force_pixels(env.render()).sum() > 20  # type: ignore[arg-type]
 
 
-def test_human_mode_without_a_display_fails_clearly(monkeypatch: pytest.MonkeyPatch) -> None:
+def _headless(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     monkeypatch.setattr(render.sys, "platform", "linux")
+
+
+def test_human_mode_without_a_display_warns_once_and_shows_nothing(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    _headless(monkeypatch)
+    env = PrismaticArmEnv(render_mode="human")  # made headless: the check is at the first frame
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        env.reset(seed=0)  # renders a first frame
+        assert env.render() is None
+        env.step(ZERO)
+    assert len(caught) == 1 and "no display" in str(caught[0].message)
+    assert env._viewer is None
+    env.close()
+    # The window itself still refuses to open without a display, naming it.
     with pytest.raises(RuntimeError, match="display"):
-        PrismaticArmEnv(render_mode="human")
+        render.HumanViewer(50)
+
+
+def test_check_env_with_default_arguments_passes_headless(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Gymnasium's check_env makes the env once per render mode (human included) and renders."""
+    _headless(monkeypatch)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(gym.make("PrismaticArm-v0").unwrapped)
+    assert [str(w.message) for w in caught if "no display" not in str(w.message)] == []
+    assert len(caught) == 1
 
 
 def test_human_mode_shows_frames_through_matplotlib(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -16,7 +16,7 @@ import torch
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecMonitor, VecNormalize
 
-from prismatic_arm.env import EpisodeMetrics
+from prismatic_arm.env import INFO_KEYS, EpisodeMetrics
 from prismatic_arm.sb3 import NativeVecEnv
 from prismatic_arm.vector import PrismaticArmVectorEnv
 
@@ -73,9 +73,9 @@ def test_native_vec_env_equals_dummy_vec_env(vid: str) -> None:
 def test_reset_infos_seeds_and_options() -> None:
     env = NativeVecEnv("PrismaticArm-RandomIC3-v0", num_envs=2, seed=3, max_episode_steps=5)
     obs = env.reset()
-    assert env.reset_infos[0].keys() == {"errors", "I_C3", "target"}
     ref = gym.make("PrismaticArm-RandomIC3-v0")
     o, info = ref.reset(seed=4)
+    assert tuple(env.reset_infos[0]) == INFO_KEYS == tuple(info)  # the single env's reset info
     np.testing.assert_array_equal(obs[1], o)
     assert env.reset_infos[1]["I_C3"] == info["I_C3"]
     for _ in range(5):

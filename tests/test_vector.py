@@ -23,12 +23,10 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 import prismatic_arm
 from prismatic_arm import dynamics, task
 from prismatic_arm.controllers import PAPER_START, PAPER_TARGET
-from prismatic_arm.env import EpisodeMetrics, PrismaticArmEnv
+from prismatic_arm.env import INFO_KEYS, EpisodeMetrics, PrismaticArmEnv
 from prismatic_arm.vector import STATUS_CODES, PrismaticArmVectorEnv, make_vec
 
 IDS = prismatic_arm.VARIANT_IDS
-STEP_KEYS = ("N", "p", "p_defined", "friction_force", "stuck", "efforts", "errors")
-TERMS = ("error", "band", "effort", "alive")
 METRICS = ("overshoot", "settling_time", "return", "length")
 
 
@@ -44,22 +42,19 @@ def _sync(vid: str, n: int, mode: str, **kwargs: Any) -> SyncVectorEnv:
 
 
 def _check_step_infos(mine: dict[str, Any], ref: dict[str, Any]) -> None:
-    """The native infos hold what SyncVectorEnv's hold, where its masks say so."""
-    for key in STEP_KEYS:
+    """The native infos hold what SyncVectorEnv's hold: the same keys, masks, dtypes, and the
+    same values where the masks say so."""
+    assert {
+        k for k in ref if k not in ("final_obs", "_final_obs", "final_info", "_final_info")
+    } == {k for k in mine if k not in ("final_obs", "_final_obs", "final_info", "_final_info")}
+    for key in INFO_KEYS:
         if f"_{key}" not in ref:
+            assert f"_{key}" not in mine or not mine[f"_{key}"].any(), key
             continue
         mask = ref[f"_{key}"]
         np.testing.assert_array_equal(mine[f"_{key}"], mask, err_msg=key)
+        assert mine[key].dtype == ref[key].dtype, key
         np.testing.assert_array_equal(mine[key][mask], ref[key][mask], err_msg=key)
-    if "_status" in ref:
-        mask = ref["_status"]
-        np.testing.assert_array_equal(mine["_status"], mask)
-        names = [STATUS_CODES[int(c)] for c in mine["status"][mask]]
-        assert names == list(ref["status"][mask])
-        for term in TERMS:
-            np.testing.assert_array_equal(
-                mine["reward_terms"][term][mask], ref["reward_terms"][term][mask]
-            )
     if "_episode_metrics" in ref:
         mask = ref["_episode_metrics"]
         np.testing.assert_array_equal(mine["_episode_metrics"], mask)
@@ -67,13 +62,7 @@ def _check_step_infos(mine: dict[str, Any], ref: dict[str, Any]) -> None:
             np.testing.assert_array_equal(
                 mine["episode_metrics"][m][mask], ref["episode_metrics"][m][mask], err_msg=m
             )
-    for key in ("I_C3", "target"):
-        if f"_{key}" in ref:
-            mask = ref[f"_{key}"]
-            np.testing.assert_array_equal(mine[f"_{key}"], mask, err_msg=key)
-            np.testing.assert_array_equal(mine[key][mask], ref[key][mask], err_msg=key)
-        else:
-            assert f"_{key}" not in mine or not mine[f"_{key}"].any()
+            assert mine["episode_metrics"][m].dtype == ref["episode_metrics"][m].dtype, m
 
 
 def _compare_with_sync(
@@ -244,9 +233,12 @@ def test_next_step_autoreset_returns_the_reset_step_after_the_end() -> None:
     np.testing.assert_array_equal(obs, obs0)
     np.testing.assert_array_equal(reward, [0.0, 0.0])
     assert not term.any() and not trunc.any()
-    assert not info["_N"].any() and info["_I_C3"].all() and "episode_metrics" not in info
+    # The reset step: every key, with the reset's values (no kernel outputs yet, status ok).
+    assert all(info[f"_{key}"].all() for key in INFO_KEYS) and "episode_metrics" not in info
+    np.testing.assert_array_equal(info["N"], [0.0, 0.0])
+    assert not info["p_defined"].any() and (info["status"] == 0).all()
     obs, reward, term, trunc, info = venv.step(zero)
-    assert info["_N"].all() and "I_C3" not in info and reward.min() > 0.0
+    assert info["_N"].all() and info["p_defined"].all() and reward.min() > 0.0
 
 
 def test_same_step_autoreset_returns_the_reset_observation_and_the_final_one() -> None:
@@ -264,7 +256,8 @@ def test_same_step_autoreset_returns_the_reset_observation_and_the_final_one() -
     assert trunc_s.all() and trunc_n.all()
     np.testing.assert_array_equal(obs_s, obs0)
     np.testing.assert_array_equal(info_s["final_obs"], obs_n)
-    assert info_s["_final_obs"].all() and not info_s["_N"].any() and info_s["_I_C3"].all()
+    assert info_s["_final_obs"].all() and info_s["_N"].all() and info_s["_I_C3"].all()
+    np.testing.assert_array_equal(info_s["N"], [0.0, 0.0])  # the reset's, as the obs is
     final = info_s["final_info"]
     np.testing.assert_array_equal(final["N"], info_n["N"])
     np.testing.assert_array_equal(final["errors"], info_n["errors"])
@@ -372,7 +365,7 @@ def test_invalid_actions_raise_and_change_nothing() -> None:
         ({"gains": "high"}, "gains"),
         ({"render_mode": "human"}, "render_mode"),
         ({"num_envs": 0}, "num_envs"),
-        ({"autoreset_mode": "disabled"}, "autoreset_mode"),
+        ({"autoreset_mode": "never"}, "autoreset_mode"),
         ({"max_episode_steps": 0}, "max_episode_steps"),
         ({"num_threads": 0}, "num_threads"),
         ({"num_threads": 10_000}, "num_threads"),

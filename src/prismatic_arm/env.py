@@ -24,6 +24,7 @@ from prismatic_arm.dynamics import (
     C_Q3F,
     N_CONTROL,
     STATUS_NAMES,
+    STATUS_OK,
     forward_dynamics,
     initial_mode,
 )
@@ -36,16 +37,95 @@ from prismatic_arm.integrate import (
     O_P_DEFINED,
     O_STUCK,
 )
-from prismatic_arm.params import N_PARAMS, ArmParams
-from prismatic_arm.render import FRAME_SIZE, HumanViewer, render_frame
+from prismatic_arm.params import FRIC_COULOMB, N_PARAMS, P_FRIC, ArmParams
+from prismatic_arm.render import FRAME_SIZE, HumanViewer, display_available, render_frame
 
 ACTION_MODES: tuple[str, ...] = ("effort", "residual")
 CONTROLLERS: tuple[str, ...] = ("exact", "paper")
 START_MODES: tuple[str, ...] = ("paper", "random")
 RESET_OPTIONS: tuple[str, ...] = ("state", "target", "I_C3")
+#: Largest ``alive_bonus`` accepted: the float64 reward then still resolves the task's terms to
+#: about 1e-10 (alive_bonus times 2**-52), and a return stays finite over any horizon.
+MAX_ALIVE_BONUS = 1e6
+
+#: ``info["status"]`` (int8) of the env and the vector env: the kernel's status code of the step.
+#: 0 ("ok") on every step that does not terminate and at every reset; any other code terminates
+#: the episode and says why. :func:`status_name` decodes it.
+STATUS_CODES: dict[int, str] = STATUS_NAMES
+
+#: The info keys of every step and every reset, in this order (the vector env has the same keys,
+#: each with its ``_key`` mask). ``"episode_metrics"`` comes in addition, at an episode's end.
+INFO_KEYS: tuple[str, ...] = (
+    "N",
+    "p",
+    "p_defined",
+    "friction_force",
+    "stuck",
+    "efforts",
+    "errors",
+    *(f"reward_{t}" for t in task.REWARD_TERMS),
+    "status",
+    "I_C3",
+    "target",
+)
 
 _E = task.Y_ERR
 _T = task.Y_R_ERROR
+_TWO_PI = 2.0 * math.pi
+
+
+def status_name(code: Any) -> str:
+    """The name of an ``info["status"]`` code (an int, a NumPy integer or a 0-d array): "ok",
+    "out_of_travel", "nonfinite", "painleve_none", "painleve_two", "singular" or "event_limit".
+
+    For the vector env's (N,) array: ``[status_name(c) for c in infos["status"]]``.
+    """
+    try:
+        key = int(code)
+    except (TypeError, ValueError):
+        raise ValueError(f"a status code is an integer, got {code!r}") from None
+    if key != code or key not in STATUS_CODES:
+        raise ValueError(f"unknown status code {code!r}; the codes are {STATUS_CODES}")
+    return STATUS_CODES[key]
+
+
+def termination_reason(info: Mapping[str, Any]) -> str | None:
+    """The reason a single env's step terminated its episode (its status name), or None where
+    ``info`` (of a step or a reset) says the episode goes on."""
+    name = status_name(info["status"])
+    return None if name == "ok" else name
+
+
+def check_action(action: Any, shape: tuple[int, ...], name: str = "action") -> NDArray[np.float64]:
+    """A fresh C-contiguous float64 copy of ``action``, which must be an array (or nested
+    sequence) of real numbers (a bool, integer or float dtype) of the given shape.
+
+    Raises ``ValueError`` for anything else: strings (even of digits), complex numbers (whose
+    imaginary part would be lost), dicts, objects, ragged sequences, a wrong shape.
+    Finiteness is checked by the compiled step.
+    """
+    try:
+        a = np.asarray(action)
+    except (TypeError, ValueError):
+        a = np.asarray(None)  # reported below
+    if a.dtype.kind not in "biuf":
+        raise ValueError(
+            f"{name} must be an array of real numbers of shape {shape}, got "
+            f"{type(action).__name__} of dtype {a.dtype}: {action!r:.200}"
+        )
+    if a.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got shape {a.shape}")
+    return np.array(a, dtype=np.float64, order="C")
+
+
+def wrap_angles(v: NDArray[np.float64]) -> None:
+    """Reduce v[0], v[1] (q1, q2, rad) to [-pi, pi) in place, exactly modulo the float 2*pi;
+    angles already there are left bit for bit."""
+    for j in (0, 1):
+        a = float(v[j])
+        if not -math.pi <= a < math.pi:
+            r = math.remainder(a, _TWO_PI)  # exact, in [-pi, pi]
+            v[j] = r - _TWO_PI if r >= math.pi else r
 
 
 def _positive_triple(name: str, value: Any) -> NDArray[np.float64]:
@@ -84,7 +164,9 @@ def check_state_option(
     name: str, value: Any, n: int, q3_min: float, q3_max: float
 ) -> NDArray[np.float64]:
     """``options[name]`` of ``reset`` ("state": n = 6, "target": n = 3), validated: n finite
-    numbers whose third (q3, m) lies in the travel [q3_min, q3_max]."""
+    numbers whose third (q3, m) lies in the travel [q3_min, q3_max]. The angles of a "state"
+    come back reduced to [-pi, pi) (:func:`wrap_angles`): the kernel's sin/cos is accurate only
+    for moderate angles (below about 1e6 rad), and the motion depends on them modulo 2 pi."""
     try:
         v = np.array(value, dtype=np.float64)
     except (TypeError, ValueError):
@@ -96,15 +178,20 @@ def check_state_option(
         raise ValueError(
             f"options['{name}'][2] (q3) must lie in the travel [{q3_min}, {q3_max}] m, got {q3!r}"
         )
+    if name == "state":
+        wrap_angles(v)
     return v
 
 
-def check_reset_options(
-    options: dict[str, Any] | None, q3_min: float, q3_max: float
-) -> dict[str, Any]:
+def check_reset_options(options: Any, q3_min: float, q3_max: float) -> dict[str, Any]:
     """A validated copy of ``reset``'s options: only ``RESET_OPTIONS`` keys; "state" (6 finite
     numbers), "target" (3) with q3 in the travel [q3_min, q3_max] m; "I_C3" >= 0 kg·m².
     Raises ``ValueError`` naming the first invalid one."""
+    if options is not None and not isinstance(options, Mapping):
+        raise ValueError(
+            f"reset(options=...) must be None or a dict with keys among {RESET_OPTIONS}, got "
+            f"{type(options).__name__}: {options!r:.200}"
+        )
     opts = {} if options is None else dict(options)
     unknown = sorted(set(opts) - set(RESET_OPTIONS))
     if unknown:
@@ -181,6 +268,11 @@ class EnvSettings:
         limits = _positive_triple("effort_limits", effort_limits)
         scale = _real("residual_scale", residual_scale, "1", low=0.0, strict=True)
         bonus = _real("alive_bonus", alive_bonus, "reward units", low=0.0, strict=False)
+        if bonus > MAX_ALIVE_BONUS:
+            raise ValueError(
+                f"alive_bonus must be at most {MAX_ALIVE_BONUS:g} (larger values drown the task's "
+                f"reward terms in the float64 reward), got {alive_bonus!r}"
+            )
         I_C3_range: tuple[float, float] | None = None
         if isinstance(I_C3, (tuple, list)):
             if len(I_C3) != 2:
@@ -264,8 +356,10 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     ## Action Space
 
     `Box(-1, 1, (3,), float32)`. Each component is clipped to [-1, 1] (finite values of any size
-    act exactly like their clipped value) and scaled by `effort_limits`. NaN or infinite
-    components, and any shape but `(3,)`, raise `ValueError` and leave the env unchanged.
+    act exactly like their clipped value) and scaled by `effort_limits`. An action is an array
+    (or sequence) of real numbers of any bool, integer or float dtype; NaN or infinite
+    components, any shape but `(3,)`, strings (even of digits), complex numbers, dicts and other
+    objects raise `ValueError` and leave the env unchanged.
 
     | Num | Action | Effort at ±1 (default) | Unit |
     |-----|--------|------------------------|------|
@@ -318,8 +412,8 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
       the episode goes on is worth more than ending it: leaving the travel never pays.
 
     `reward = ((r_error + r_band) + r_effort) + r_alive`, computed in that order from the
-    float terms returned in `info["reward_terms"]` (`"error"`, `"band"`, `"effort"`,
-    `"alive"`), so the terms sum to the reward exactly.
+    float64 terms returned in `info["reward_error"]`, `info["reward_band"]`,
+    `info["reward_effort"]` and `info["reward_alive"]`, so the terms sum to the reward exactly.
 
     ## Starting State
 
@@ -328,18 +422,21 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     `target="paper"` (default): `(π/3, π/3, 0.1 m)`; `target="random"`:
     `q1f, q2f ~ U[π/6, π/2]`, `q3f ~ U[0.02, 0.1] m`. Draws come from the env's `np_random`,
     seeded through `reset(seed=...)`, in the order I_C3 (if random), start, target; only what is
-    random is drawn. `reset(options=...)` can set exactly `"state"` (6 values: rad, rad, m, rad/s,
-    rad/s, m/s; q3 inside the travel), `"target"` (3 values; q3f inside the travel) and `"I_C3"`
-    (kg·m²); what an option sets is not drawn. At rest the slider starts stuck (Coulomb).
+    random is drawn. `reset(options=...)` (a dict) can set exactly `"state"` (6 finite values:
+    rad, rad, m, rad/s, rad/s, m/s; q3 inside the travel; q1, q2 outside [-π, π) are reduced
+    to it modulo 2π, since the kernel's sin/cos is accurate only below about 1e6 rad),
+    `"target"` (3 values; q3f inside the travel) and `"I_C3"` (kg·m²); what an option sets is
+    not drawn. At rest the slider starts stuck (Coulomb).
 
     ## Episode End
 
     * Termination: the slider leaves its travel `[q3_min, q3_max] = [0, 0.125] m`
-      (`info["termination"] == "out_of_travel"`; the paper's target 0.1 m is the tip of link 2,
+      (`info["status"] == 1`, `"out_of_travel"`; the paper's target 0.1 m is the tip of link 2,
       and the baseline overshoots it by at most 0.04 mm), or the physics fails: a Painlevé case
       of the friction/normal-force system (`"painleve_none"`, `"painleve_two"`), a singular
-      system (`"singular"`), a non-finite state (`"nonfinite"`; the state is restored), or
-      stick/slip chatter beyond the event limit (`"event_limit"`).
+      system (`"singular"`), a non-finite state or solve (`"nonfinite"`, a blow-up), or
+      stick/slip chatter beyond the event limit (`"event_limit"`); a failure inside the step
+      undoes it (the state is restored).
     * Truncation: `max_episode_steps` (default 2500 steps = 25 s; the slowest baseline, I_C3 =
       0.15 kg·m², settles at about 19.4 s), through Gymnasium's `TimeLimit`.
     * After termination, `step` raises `RuntimeError` until `reset`; so does `step` before the
@@ -347,18 +444,52 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
 
     ## Information
 
-    Every step: `"N"` (N), `"p"` (m from A; NaN where `|N| <= 1e-12`, see `"p_defined"`),
-    `"friction_force"` (N, on the slider along link 2), `"stuck"` (bool), `"efforts"` (the
-    applied `M_c01, M_c12, F_c23`; in residual mode their value at the step's end), `"errors"`
-    (`q − q_f`, wrapped), `"reward_terms"`, `"status"` (the kernel's status name). At the
-    episode's end: `"episode_metrics"` = `{"overshoot": (3,), "settling_time": (3,) s, "return",
-    "length"}` (see `prismatic_arm.metrics`; settling time `inf` where the episode ended outside
-    the band) and, on termination, `"termination"` (the reason). The env adds the metrics itself
-    on termination; truncation comes from Gymnasium's `TimeLimit`, which the env cannot see, so
-    there wrap the env in `prismatic_arm.env.EpisodeMetrics` (`EpisodeMetrics(gym.make(id))`) or
-    call `env.unwrapped.episode_metrics()`, which is valid at any step. (The ids do not add the
-    wrapper themselves: Gymnasium's `make_vec(..., vectorization_mode="vector_entry_point")`
-    refuses specs with additional wrappers.) The vector env adds them on every episode end.
+    Every step and every reset returns the same flat keys (`prismatic_arm.env.INFO_KEYS`), each a
+    NumPy value of fixed shape and dtype, never NaN, so that every RL library can batch them:
+
+    | key | dtype, shape | meaning |
+    |-----|--------------|---------|
+    | `"N"` | float64 () | normal force of link 2 on the slider at the step's end, N |
+    | `"p"` | float64 () | its application point along link 2 from A, m; 0 where undefined |
+    | `"p_defined"` | bool () | `|N| > 1e-12 N` on a step the kernel completed |
+    | `"friction_force"` | float64 () | friction on the slider along link 2, N |
+    | `"stuck"` | bool () | the slider is held by stiction |
+    | `"efforts"` | float64 (3,) | applied `M_c01, M_c12, F_c23` (residual mode: at the end) |
+    | `"errors"` | float64 (3,) | `q − q_f` after the step (angles wrapped), rad, rad, m |
+    | `"reward_error"`, `"reward_band"` | float64 () | the reward's terms (see Rewards) |
+    | `"reward_effort"`, `"reward_alive"` | float64 () | the reward's terms (see Rewards) |
+    | `"status"` | int8 () | the step's status code (table below); 0 while the episode goes on |
+    | `"I_C3"` | float64 () | the episode's slider inertia, kg·m² |
+    | `"target"` | float64 (3,) | the episode's target `q_f`, rad, rad, m |
+
+    At a reset no step has been taken: `"N"`, `"p"`, `"friction_force"`, `"efforts"` and the
+    reward terms are 0, `"p_defined"` is False, `"status"` is 0 and `"stuck"` says whether the
+    slider starts stuck. Where the kernel has no value (p where `|N| <= 1e-12 N`; N, p and the
+    friction on a step that failed) the info holds 0, with `"p_defined"` False and the status
+    saying why.
+
+    | `"status"` | name | the step |
+    |---|---|---|
+    | 0 | `ok` | went on normally (not terminal) |
+    | 1 | `out_of_travel` | left the slider outside its travel (terminal) |
+    | 2 | `nonfinite` | blew up: a non-finite state or solve (terminal) |
+    | 3 | `painleve_none` | met a Painlevé inconsistency: no consistent (N, friction) (terminal) |
+    | 4 | `painleve_two` | met a Painlevé indeterminacy: two consistent pairs (terminal) |
+    | 5 | `singular` | met a singular friction/normal-force system (terminal) |
+    | 6 | `event_limit` | hit the stick/slip event limit (terminal) |
+
+    `prismatic_arm.env.status_name(code)` decodes a code (`STATUS_CODES` is the table);
+    `termination_reason(info)` is the name, or None while the episode goes on.
+
+    At the episode's end: `"episode_metrics"` = `{"overshoot": (3,), "settling_time": (3,) s,
+    "return": float64, "length": int64}` (see `prismatic_arm.metrics`; settling time `inf`
+    where the episode ended outside the band), end-only like Gymnasium's own `"episode"`. The
+    env adds it itself on termination; truncation comes from Gymnasium's `TimeLimit`, which the
+    env cannot see, so there wrap the env in `prismatic_arm.env.EpisodeMetrics`
+    (`EpisodeMetrics(gym.make(id))`) or call `env.unwrapped.episode_metrics()`, which is valid
+    at any step. (The ids do not add the wrapper themselves: Gymnasium's `make_vec(...,
+    vectorization_mode="vector_entry_point")` refuses specs with additional wrappers.) The
+    vector env adds them on every episode end.
 
     ## Arguments
 
@@ -382,12 +513,16 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     * `effort_limits`: `(M01_max N·m, M12_max N·m, F23_max N)`, default `(4.0, 1.5, 5.0)`.
     * `residual_scale`: factor on the residual's range (default 1.0).
     * `n_substeps`: RK4 physics steps per control step (default 1: the baseline is accurate to
-      6e-9 rad over the paper's 20 s scenario against DOP853; under random residual efforts,
-      1 and 32 substeps agree to 1e-7 rad over 3 s).
+      6e-9 rad over the paper's 20 s scenario against DOP853; under random residual efforts
+      uniform in ±0.05 of the limits, 1 and 32 substeps agree to 1e-7 rad over 3 s (6e-8
+      measured), under ±0.3 of the limits to 3e-6 rad (2.5e-6 measured); pass more for
+      violent motions).
     * `start`, `target`: `"paper"` (default) or `"random"` (ranges above).
-    * `alive_bonus`: reward of every step that does not end the episode (default 1.1, >= 0).
+    * `alive_bonus`: reward of every step that does not end the episode (default 1.1, in
+      [0, 1e6]: above that the float64 reward no longer resolves the task's terms).
     * `render_mode`: `"rgb_array"` (500×500 uint8, pure NumPy, headless) or `"human"`
-      (matplotlib window; needs a display, else `RuntimeError`).
+      (matplotlib window; without a display, `render()` warns once and shows nothing, so that
+      the env can be made and checked headless).
     * `max_episode_steps` (of `gymnasium.make`): the horizon, default 2500.
 
     ## Version History
@@ -469,8 +604,10 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._running = False
         self._outputs_stale = True
         self._not_running = "call reset() before step()"
-        # Checks matplotlib and the display now; the window opens at the first frame.
-        self._viewer = HumanViewer(self.metadata["render_fps"]) if render_mode == "human" else None
+        # "human": the window opens at the first frame; without a display, render() warns once
+        # and shows nothing (so that the env can be made and checked headless).
+        self._viewer: HumanViewer | None = None
+        self._headless_warned = False
 
     # ---- Public views of the state ----
 
@@ -507,7 +644,8 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         task.reset_batch(self._C, self._X, self._S, self._Y, obs, self._cfg)
         self._outputs_stale = True  # N, p in _Y are the last episode's until the first step
         self._running = True
-        info = {"errors": self._Y[0, _E : _E + 3].copy(), "I_C3": float(I_C3), "target": tgt}
+        stuck = self._S[0, task.S_MODE] == 0.0 and self._P[0, P_FRIC] == FRIC_COULOMB
+        info = reset_info(self._Y[0, _E : _E + 3].copy(), float(I_C3), tgt.copy(), stuck)
         if self.render_mode == "human":
             self.render()
         return obs[0], info
@@ -517,9 +655,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     ) -> tuple[NDArray[np.float32], SupportsFloat, bool, bool, dict[str, Any]]:
         if not self._running:
             raise RuntimeError(self._not_running)
-        a = np.array(action, dtype=np.float64)  # a fresh C-contiguous float64 copy
-        if a.shape != (3,):
-            raise ValueError(f"action must have shape (3,), got shape {a.shape}")
+        a = check_action(action, (3,))
         obs = np.empty((1, task.OBS_DIM), dtype=np.float32)
         if (
             task.step_batch(
@@ -529,34 +665,35 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         ):
             raise ValueError(f"action must be finite, got {a.tolist()}")
         self._outputs_stale = False
-        y = self._Y[0].tolist()
+        y = self._Y[0].copy()  # fresh: the info's arrays are views of it
+        if y[O_P_DEFINED] != 1.0:
+            zero_undefined_outputs(y)
         status = int(y[task.Y_STATUS])
         info: dict[str, Any] = {
             "N": y[O_N],
             "p": y[O_P],
-            "p_defined": y[O_P_DEFINED] != 0.0,
+            "p_defined": np.array(y[O_P_DEFINED] != 0.0),
             "friction_force": y[O_FRICTION],
-            "stuck": y[O_STUCK] != 0.0,
-            "efforts": np.array(y[O_M01 : O_F23 + 1]),
-            "errors": np.array(y[_E : _E + 3]),
-            "reward_terms": {
-                "error": y[_T],
-                "band": y[_T + 1],
-                "effort": y[_T + 2],
-                "alive": y[_T + 3],
-            },
-            "status": STATUS_NAMES[status],
+            "stuck": np.array(y[O_STUCK] != 0.0),
+            "efforts": y[O_M01 : O_F23 + 1],
+            "errors": y[_E : _E + 3],
+            "reward_error": y[_T],
+            "reward_band": y[_T + 1],
+            "reward_effort": y[_T + 2],
+            "reward_alive": y[_T + 3],
+            "status": np.int8(status),
+            "I_C3": np.float64(self.params.I_C3),
+            "target": self._C[0, C_Q1F : C_Q3F + 1].copy(),
         }
-        terminated = y[task.Y_TERMINATED] != 0.0
+        terminated = bool(y[task.Y_TERMINATED] != 0.0)
         if terminated:
             self._running = False
             reason = STATUS_NAMES[status]
             self._not_running = f"the episode has terminated ({reason}); call reset() first"
-            info["termination"] = reason
             info["episode_metrics"] = self.episode_metrics()
         if self.render_mode == "human":
             self.render()
-        return obs[0], y[task.Y_REWARD], terminated, False, info
+        return obs[0], float(y[task.Y_REWARD]), terminated, False, info
 
     def episode_metrics(self) -> dict[str, Any]:
         """Overshoot (3,), settling time (3,) s, return and length of the episode so far.
@@ -569,8 +706,8 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         return {
             "overshoot": overshoot,
             "settling_time": settling,
-            "return": float(self._S[0, task.S_RETURN]),
-            "length": int(self._S[0, task.S_STEPS]),
+            "return": np.float64(self._S[0, task.S_RETURN]),
+            "length": np.int64(self._S[0, task.S_STEPS]),
         }
 
     def render(self) -> NDArray[np.uint8] | None:  # type: ignore[override]
@@ -597,6 +734,15 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         if self.render_mode == "rgb_array":
             return frame
         if self._viewer is None:
+            if not display_available():
+                if not self._headless_warned:
+                    self._headless_warned = True
+                    gymnasium.logger.warn(
+                        'render_mode="human" has no display here (neither DISPLAY nor '
+                        "WAYLAND_DISPLAY is set): frames are not shown. Use "
+                        'render_mode="rgb_array" to get them headless.'
+                    )
+                return None
             self._viewer = HumanViewer(self.metadata["render_fps"])
         self._viewer.show(frame)
         return None
@@ -624,6 +770,42 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         state = self.__dict__.copy()
         state["_viewer"] = None  # a window does not travel
         return state
+
+
+def zero_undefined_outputs(y: NDArray[np.float64]) -> None:
+    """Replace the NaN kernel outputs of a step's row(s) ``y`` (N_Y first) by 0, in place.
+
+    The kernel writes NaN where a value is undefined (p where |N| <= 1e-12 N, every output of a
+    step it undid); infos carry 0 there instead, with ``p_defined`` False and the status saying
+    why, so that no library that rejects NaN in its buffers (Tianshou) stops on them.
+    """
+    out = y[: task.Y_U]
+    out[np.isnan(out)] = 0.0
+
+
+def reset_info(
+    errors: NDArray[np.float64], I_C3: float, target: NDArray[np.float64], stuck: bool
+) -> dict[str, Any]:
+    """The info of a reset: the keys of a step (``INFO_KEYS``); no step has been taken, so the
+    kernel outputs and reward terms are 0 (``p_defined`` False), the status 0 ("ok"), ``stuck``
+    the friction state the episode starts in."""
+    zero = np.float64(0.0)
+    return {
+        "N": zero,
+        "p": zero,
+        "p_defined": np.array(False),
+        "friction_force": zero,
+        "stuck": np.array(bool(stuck)),
+        "efforts": np.zeros(3),
+        "errors": errors,
+        "reward_error": zero,
+        "reward_band": zero,
+        "reward_effort": zero,
+        "reward_alive": np.float64(0.0),
+        "status": np.int8(STATUS_OK),
+        "I_C3": np.float64(I_C3),
+        "target": target,
+    }
 
 
 class EpisodeMetrics(gymnasium.Wrapper, gymnasium.utils.RecordConstructorArgs):  # type: ignore[type-arg]

@@ -26,6 +26,7 @@ Example::
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Protocol
@@ -35,7 +36,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 import prismatic_arm  # noqa: F401  (registers the ids)
-from prismatic_arm.env import PrismaticArmEnv
+from prismatic_arm.env import PrismaticArmEnv, termination_reason
 
 #: Names of the three coordinates in flat rows and summaries.
 COORDS: tuple[str, str, str] = ("q1", "q2", "q3")
@@ -227,7 +228,9 @@ def _run_episode(
         if record:
             xs.append(arm.state)
             errs.append(info["errors"])
-            per_step.append((info["N"], info["p"], info["friction_force"], float(reward)))
+            # info["p"] reads 0 where undefined (p_defined False); the record keeps NaN there.
+            p = info["p"] if info["p_defined"] else math.nan
+            per_step.append((info["N"], p, info["friction_force"], float(reward)))
             efforts.append(info["efforts"])
     # On termination the env puts them in info; on truncation (by the TimeLimit, which the env
     # cannot see) they are read from the env directly: the same folded metrics.
@@ -252,7 +255,7 @@ def _run_episode(
         return_=float(m["return"]),
         length=length,
         terminated=term,
-        termination=info.get("termination"),
+        termination=termination_reason(info),
         success=bool(np.all(np.isfinite(settling)) and not term),
         I_C3=I_C3,
         seed=seed,

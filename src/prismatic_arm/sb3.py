@@ -26,10 +26,11 @@ from stable_baselines3.common.vec_env.base_vec_env import (
     VecEnvStepReturn,
 )
 
+from prismatic_arm.env import INFO_KEYS
 from prismatic_arm.vector import make_vec
 
 #: Reset infos of the vector env kept in ``reset_infos`` for the sub-envs reset in a step.
-RESET_KEYS: tuple[str, ...] = ("errors", "I_C3", "target")
+RESET_KEYS: tuple[str, ...] = INFO_KEYS
 
 
 class NativeVecEnv(VecEnv):

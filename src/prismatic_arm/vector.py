@@ -31,7 +31,7 @@ from __future__ import annotations
 import copy
 import importlib
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import gymnasium
@@ -45,8 +45,15 @@ from numpy.typing import NDArray
 from prismatic_arm import integrate, metrics, task
 from prismatic_arm._jit import jit
 from prismatic_arm.controllers import pack_law
-from prismatic_arm.dynamics import C_Q1F, C_Q3F, STATUS_NAMES, STATUS_OK, initial_mode
-from prismatic_arm.env import EnvSettings, check_reset_options
+from prismatic_arm.dynamics import C_Q1F, C_Q3F, STATUS_OK, initial_mode
+from prismatic_arm.env import (
+    INFO_KEYS,
+    STATUS_CODES,
+    EnvSettings,
+    PrismaticArmEnv,
+    check_action,
+    check_reset_options,
+)
 from prismatic_arm.integrate import (
     _N_CHUNKS,
     O_F23,
@@ -57,16 +64,14 @@ from prismatic_arm.integrate import (
     O_P_DEFINED,
     O_STUCK,
 )
-from prismatic_arm.params import P_IC3
+from prismatic_arm.params import FRIC_COULOMB, P_FRIC, P_IC3
 from prismatic_arm.render import FRAME_SIZE, render_frame
 from prismatic_arm.variants import ENTRY_POINT, MAX_EPISODE_STEPS
-
-#: ``infos["status"]`` holds these codes (int8); ``STATUS_NAMES[code]`` is the single env's name.
-STATUS_CODES = STATUS_NAMES
 
 AUTORESET_MODES: dict[str, AutoresetMode] = {
     "next_step": AutoresetMode.NEXT_STEP,
     "same_step": AutoresetMode.SAME_STEP,
+    "disabled": AutoresetMode.DISABLED,
 }
 
 #: Resets' worth of uniform draws fetched at once from a sub-env's generator.
@@ -452,10 +457,13 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
 
     * `num_envs`: number of sub-envs N (>= 1).
     * `autoreset_mode`: `"next_step"` (default; Gymnasium's default: the step after a sub-env
-      ends returns its reset observation, reward 0 and both flags false, ignoring its action) or
+      ends returns its reset observation, reward 0 and both flags false, ignoring its action),
       `"same_step"` (the ending step already returns the reset observation; the final one is in
-      `infos["final_obs"]`, the final step's infos in `infos["final_info"]`). An
-      `AutoresetMode` is accepted too; `metadata["autoreset_mode"]` says which.
+      `infos["final_obs"]`, the final step's infos in `infos["final_info"]`) or `"disabled"`
+      (no autoreset: a sub-env is reset only by `reset(options={"reset_mask": mask})`; stepping
+      a sub-env whose episode terminated raises `RuntimeError`, as the single env does, while a
+      truncated one may go on, as under Gymnasium's `TimeLimit`). An `AutoresetMode` is
+      accepted too; `metadata["autoreset_mode"]` and `autoreset_mode` say which.
     * `max_episode_steps`: horizon (default 2500); `truncated` is true on the step that reaches
       it (also when that step terminates, as Gymnasium's `TimeLimit` does).
     * `num_threads`: numba threads that step the rows (default 1; at most
@@ -472,23 +480,35 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
 
     ## Step
 
-    `step(actions)` takes an (N, 3) array (any float dtype). Every action of a sub-env that steps
-    must be finite, else `ValueError` names the sub-env and nothing changes. Returns fresh arrays:
+    `step(actions)` takes an (N, 3) array of real numbers (bool, integer or float dtypes; strings,
+    complex numbers and objects raise `ValueError`). Every action of a sub-env that steps must
+    be finite, else `ValueError` names the sub-env and nothing changes. Returns fresh arrays:
     observations (N, 11) float32, rewards (N,) float64, terminated, truncated (N,) bool, infos.
 
     ## Infos
 
-    A dict of arrays, one row per sub-env, each key `k` with a bool mask `_k` (Gymnasium's
-    vector-info layout). For the sub-envs that stepped (not autoreset this step): `"N"` (N),
-    `"p"` (m, NaN where undefined), `"p_defined"`, `"friction_force"` (N), `"stuck"`,
-    `"efforts"` (N, 3), `"status"` (int8 codes, `prismatic_arm.vector.STATUS_CODES[code]` is the
-    single env's name), `"reward_terms"` (a dict of (N,) arrays). For every sub-env: `"errors"`
-    (N, 3) (after the step, or at the reset). For the sub-envs reset in this step: `"I_C3"`
-    (kg·m²) and `"target"` (N, 3). For the sub-envs whose episode ended in this step:
-    `"episode_metrics"` (a dict: `"overshoot"` (N, 3), `"settling_time"` (N, 3) s, `"return"`,
-    `"length"`) — in next-step mode in `infos`, in same-step mode in `infos["final_info"]`
-    together with the final step's other keys and errors. Arrays are views of one fresh block per
-    step: none is reused by a later step.
+    The single env's keys (`prismatic_arm.env.INFO_KEYS`, same dtypes), each an array with one
+    row per sub-env and a bool mask `_k` (Gymnasium's vector-info layout, what `SyncVectorEnv`
+    of the single env gives): `"N"`, `"p"`, `"friction_force"`, `"reward_error"`,
+    `"reward_band"`, `"reward_effort"`, `"reward_alive"`, `"I_C3"` (N,) float64,
+    `"p_defined"`, `"stuck"` (N,) bool, `"status"` (N,) int8, `"efforts"`, `"errors"`,
+    `"target"` (N, 3) float64. After `step` every mask is all true: a sub-env that stepped has
+    its step's values, a sub-env reset in this step (autoreset) those of its reset (kernel
+    outputs and reward terms 0, status 0). After `reset` the masks are true for the sub-envs
+    reset. For the sub-envs whose episode ended in this step, `"episode_metrics"` (a dict of
+    `"overshoot"` (N, 3), `"settling_time"` (N, 3) s, `"return"` (N,) float64, `"length"` (N,)
+    int64, with their masks) — in next-step and disabled mode in `infos`, in same-step mode in
+    `infos["final_info"]` together with the final step's values of every key. Arrays are fresh
+    at every step: none is reused by a later step.
+
+    ## Attributes of the sub-envs
+
+    `get_attr(name)`, `call(name, *args, **kwargs)` and `set_attr(name, values)` as Gymnasium's
+    vector envs have them, one value per sub-env: `get_attr("state")`, `("target")` and
+    `("params")` differ between sub-envs; `call("render")` gives each sub-env's frame (None
+    without a render mode), `call("episode_metrics")` each one's metrics so far; the single
+    env's settings (`"action_space"`, `"observation_space"`, `"action_mode"`, `"dt"`, ...) are
+    shared. `set_attr` sets an attribute of the user's own, one value for every sub-env.
 
     ## Seeding
 
@@ -499,7 +519,9 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
     ## Reset options
 
     `"state"` ((6,) or (N, 6)), `"target"` ((3,) or (N, 3)), `"I_C3"` (number or (N,)): as for the
-    single env, for every sub-env; what an option sets is not drawn.
+    single env, for every sub-env; what an option sets is not drawn. `"reset_mask"` ((N,) bool
+    array with at least one true entry, as Gymnasium specifies) resets only those sub-envs; the
+    others keep their state and observation (and a given seed seeds only the masked ones).
     """
 
     metadata: dict[str, Any] = {
@@ -586,6 +608,11 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         self._X = np.tile(self._R[task.R_X0 : task.R_X0 + 6], (n, 1))
         self._S = np.zeros((n, task.N_MEM))
         self._pending = np.zeros(n, dtype=np.bool_)
+        # Disabled autoreset: the sub-envs that terminated and were not reset since.
+        self._ended = np.zeros(n, dtype=np.bool_)
+        # Whether a reset draws I_C3 or the target (then the ended episode's are kept for
+        # final_info in same-step mode).
+        self._draws_task = bool(self._how[0] == task.HOW_DRAW or self._how[2] == task.HOW_DRAW)
         # Per-sub-env generators (created when first drawn from) and their blocks of draws.
         self._k = task.draw_count(self._how)
         width = DRAW_BLOCK * self._k
@@ -607,43 +634,54 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         options: dict[str, Any] | None = None,
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         n = self.num_envs
+        mask: NDArray[np.bool_] | None = None
+        if isinstance(options, Mapping) and "reset_mask" in options:
+            options = dict(options)
+            mask = self._check_reset_mask(options.pop("reset_mask"))
         opts = self._check_options(options)
         seeds = self._check_seed(seed)
         super().reset(seed=seed if isinstance(seed, (int, np.integer)) else None)
+        rows = np.arange(n) if mask is None else np.flatnonzero(mask)
         if seeds is not None:
-            self._seeds = seeds
-            self._gens = [None] * n
-            self._ptr[:] = self._U.shape[1]
+            width = self._U.shape[1]
+            for i in rows.tolist():
+                self._seeds[i] = seeds[i]
+                self._gens[i] = None
+                self._ptr[i] = width
         how = task.reset_how(self._R, opts)
-        self._refill(np.arange(n), task.draw_count(how))
+        self._refill(rows, task.draw_count(how))
         if "I_C3" in opts:
-            self._P[:, P_IC3] = opts["I_C3"]
+            v = opts["I_C3"]
+            self._P[rows, P_IC3] = v[rows] if np.ndim(v) else v
         if "state" in opts:
-            self._X[:] = opts["state"]
-            modes = np.array([float(initial_mode(self.params, v3)) for v3 in self._X[:, 5]])
+            v = opts["state"]
+            self._X[rows] = v[rows] if v.ndim == 2 else v
+            modes = np.array([float(initial_mode(self.params, v3)) for v3 in self._X[rows, 5]])
         else:
-            modes = np.full(n, self._mode0)
+            modes = np.full(rows.shape[0], self._mode0)
         if "target" in opts:
-            self._C[:, C_Q1F : C_Q3F + 1] = opts["target"]
+            v = opts["target"]
+            self._C[rows, C_Q1F : C_Q3F + 1] = v[rows] if v.ndim == 2 else v
         Y = np.full((task.N_Y, n), math.nan)
         obs = np.empty((n, task.OBS_DIM), dtype=np.float32)
+        if mask is not None:
+            # The sub-envs not reset keep their observation (and their last outputs, drawn by
+            # render()): computed from their state, as their last step computed it.
+            task.observation_batch(self._X, self._C, self._cfg, obs)
+            if self._last_Y is not None:
+                Y[:, ~mask] = self._last_Y[:, ~mask]
         _reset_rows(
-            np.arange(n), self._P, self._C, self._X, self._S, Y.T, obs, self._cfg, self._R, how,
+            rows, self._P, self._C, self._X, self._S, Y.T, obs, self._cfg, self._R, how,
             self._U, self._ptr, modes,
         )  # fmt: skip
-        self._refill(np.arange(n), self._k)
-        self._pending[:] = False
+        self._refill(rows, self._k)
+        self._pending[rows] = False
+        self._ended[rows] = False
+        reset_now = np.ones(n, dtype=np.bool_) if mask is None else mask.copy()
+        self._set_reset_outputs(Y, rows)
         self._last_Y = Y
         self._running = True
-        everyone = np.ones(n, dtype=np.bool_)
-        infos = {
-            "errors": Y[_E : _E + 3].T,
-            "_errors": everyone,
-            "I_C3": self._P[:, P_IC3].copy(),
-            "_I_C3": everyone.copy(),
-            "target": self._C[:, C_Q1F : C_Q3F + 1].copy(),
-            "_target": everyone.copy(),
-        }
+        infos = _infos(Y, reset_now, self._P[:, P_IC3].copy(), self.targets)
         return obs, infos
 
     def step(
@@ -658,11 +696,17 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         if not self._running:
             raise RuntimeError("call reset() before step()")
         n = self.num_envs
-        A = np.asarray(actions, dtype=np.float64)
-        if A.shape != (n, 3):
-            raise ValueError(f"actions must have shape ({n}, 3), got shape {A.shape}")
-        A = np.ascontiguousarray(A)
+        A = check_action(actions, (n, 3), "actions")
         same = self.autoreset_mode == AutoresetMode.SAME_STEP
+        disabled = self.autoreset_mode == AutoresetMode.DISABLED
+        if disabled and self._ended.any():
+            rows = np.flatnonzero(self._ended).tolist()
+            raise RuntimeError(
+                f"sub-envs {rows} have terminated and autoreset is disabled: reset them with "
+                "reset(options={'reset_mask': mask}) before stepping them"
+            )
+        if same and self._draws_task:
+            ended_task = (self._P[:, P_IC3].copy(), self.targets)
         # One fresh block per dtype for this step's outputs; what is returned are views of them.
         block = np.empty((task.N_Y + 7, n))
         Y = block[: task.N_Y]  # every entry written by the step
@@ -703,21 +747,32 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             )  # fmt: skip
         if bad >= 0:
             raise ValueError(f"actions[{bad}] must be finite, got {A[bad].tolist()}")
-        self._last_Y = Y
+        if disabled:
+            # The compiled step marks ended rows for a next-step reset; here none comes.
+            self._pending[:] = False
+            self._ended |= term
         ended = term | trunc
         any_reset = bool(reset_now.any())
         if self._k and any_reset:
             self._refill(np.flatnonzero(self._ptr > self._U.shape[1] - self._k), self._k)
-        # Step infos for the rows that stepped and were not reset (same-step: those that ended
-        # have theirs in final_info).
-        infos = _step_infos(Y, ~reset_now)
-        infos["errors"] = Y[_E : _E + 3].T
-        infos["_errors"] = np.ones(n, dtype=np.bool_)
+        undefined = np.flatnonzero(Y[O_P_DEFINED] != 1.0)
+        if undefined.size:
+            # NaN where undefined (p at N ~ 0, every output of an undone step, and the rows
+            # autoreset in next-step mode) reads 0 in infos, as in the single env's.
+            sub = Y[: task.Y_U, undefined]
+            sub[np.isnan(sub)] = 0.0
+            Y[: task.Y_U, undefined] = sub
+        final_info: dict[str, Any] | None = None
+        if same and ended.any():
+            if self._draws_task:
+                final_info = _infos(Y.copy(), ended, *ended_task)
+            else:
+                final_info = _infos(Y.copy(), ended, self._P[:, P_IC3].copy(), self.targets)
+            final_info["errors"] = final_err
         if any_reset:
-            infos["I_C3"] = self._P[:, P_IC3].copy()
-            infos["_I_C3"] = reset_now.copy()
-            infos["target"] = self._C[:, C_Q1F : C_Q3F + 1].copy()
-            infos["_target"] = reset_now.copy()
+            self._set_reset_outputs(Y, np.flatnonzero(reset_now))
+        self._last_Y = Y
+        infos = _infos(Y, np.ones(n, dtype=np.bool_), self._P[:, P_IC3].copy(), self.targets)
         if ended.any():
             em = {
                 "overshoot": m_over,
@@ -729,10 +784,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
                 "length": m_len,
                 "_length": ended.copy(),
             }
-            if same:
-                final_info = _step_infos(Y, ended)
-                final_info["errors"] = final_err
-                final_info["_errors"] = ended.copy()
+            if final_info is not None:
                 final_info["episode_metrics"] = em
                 final_info["_episode_metrics"] = ended.copy()
                 infos["final_obs"] = final_obs
@@ -743,6 +795,94 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
                 infos["episode_metrics"] = em
                 infos["_episode_metrics"] = ended
         return obs, Y[task.Y_REWARD], term, trunc, infos
+
+    # ---- Attributes of the sub-envs (Gymnasium's call / get_attr / set_attr) ----
+
+    def get_attr(self, name: str) -> tuple[Any, ...]:
+        """The attribute ``name`` of every sub-env, as the single env has it (one per sub-env).
+
+        ``"state"`` (6,), ``"target"`` (3,) and ``"params"`` (:class:`ArmParams`) differ between
+        sub-envs; ``"action_space"`` / ``"observation_space"`` are the single spaces;
+        ``"metadata"`` the single env's; ``"target_mode"`` and the fields of
+        :class:`~prismatic_arm.env.EnvSettings` (``"action_mode"``, ``"n_substeps"``, ...) the
+        shared settings; any other attribute of this vector env (``"dt"``, ``"render_mode"``,
+        ``"settings"``, one set by :meth:`set_attr`) is shared. Raises ``AttributeError`` else.
+        """
+        n = self.num_envs
+        if name == "state":
+            return tuple(self._X[i].copy() for i in range(n))
+        if name == "target":
+            return tuple(self._C[i, C_Q1F : C_Q3F + 1].copy() for i in range(n))
+        if name == "params":
+            return tuple(self.params.replace(I_C3=float(v)) for v in self._P[:, P_IC3])
+        if name == "action_space":
+            return (self.single_action_space,) * n
+        if name == "observation_space":
+            return (self.single_observation_space,) * n
+        if name == "metadata":
+            return (PrismaticArmEnv.metadata,) * n
+        if name == "target_mode":
+            return (self.settings.target,) * n
+        if name in _SETTINGS_FIELDS:
+            return (getattr(self.settings, name),) * n
+        if name.startswith("_") or not hasattr(self, name):
+            raise AttributeError(
+                f"the sub-envs of {type(self).__name__} have no attribute {name!r}"
+            )
+        return (getattr(self, name),) * n
+
+    def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]:
+        """Call the method ``name`` of every sub-env; an attribute that is not a method gives
+        its values (:meth:`get_attr`), as in Gymnasium's vector envs.
+
+        Methods: ``"render"`` (each sub-env's frame, uint8 (H, W, 3), or None without a render
+        mode) and ``"episode_metrics"`` (each sub-env's metrics of its episode so far).
+        """
+        n = self.num_envs
+        if name in ("render", "episode_metrics"):
+            if args or kwargs:
+                raise TypeError(f"{name}() takes no arguments")
+            if name == "episode_metrics":
+                return tuple(self._episode_metrics(i) for i in range(n))
+            frames = self.render()
+            return (None,) * n if frames is None else frames
+        values = self.get_attr(name)
+        if callable(values[0]) and not isinstance(values[0], type):
+            raise AttributeError(
+                f"{name!r} is not a method of the sub-envs: the sub-envs of "
+                f"{type(self).__name__} are stepped together (call it on the vector env)"
+            )
+        return values
+
+    def set_attr(self, name: str, values: list[Any] | tuple[Any, ...] | Any) -> None:
+        """Set an attribute of the user's own on every sub-env (``values``: one value, or a list
+        or tuple of ``num_envs`` equal values: the sub-envs share their attributes).
+
+        The env's own attributes (its state, settings and spaces) cannot be set this way
+        (``AttributeError``): they are fixed at construction, as in the single env, whose
+        settings are read once.
+        """
+        n = self.num_envs
+        if not isinstance(values, (list, tuple)):
+            values = [values] * n
+        if len(values) != n:
+            raise ValueError(
+                f"values must be one value or a list or tuple of {n} values, got {len(values)}"
+            )
+        first = values[0]
+        if not all(_same(v, first) for v in values[1:]):
+            raise ValueError(
+                f"the sub-envs of {type(self).__name__} share their attributes: set {name!r} to "
+                "one value for all of them"
+            )
+        if (
+            name.startswith("_")
+            or name in _PROTECTED
+            or name in _SETTINGS_FIELDS
+            or (hasattr(type(self), name))
+        ):
+            raise AttributeError(f"{name!r} is an attribute of the env itself and cannot be set")
+        setattr(self, name, first)
 
     def render(self) -> tuple[NDArray[np.uint8], ...] | None:
         if self.render_mode is None:
@@ -838,6 +978,46 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         checked.update(per_row)
         return checked
 
+    def _check_reset_mask(self, mask: Any) -> NDArray[np.bool_]:
+        """``options["reset_mask"]``, validated as Gymnasium's vector envs do."""
+        n = self.num_envs
+        if (
+            not isinstance(mask, np.ndarray)
+            or mask.shape != (n,)
+            or mask.dtype != np.bool_
+            or not mask.any()
+        ):
+            raise ValueError(
+                f"options['reset_mask'] must be a numpy bool array of shape ({n},) with at least "
+                f"one true entry, got {mask!r:.200}"
+            )
+        return mask.copy()
+
+    def _set_reset_outputs(self, Y: NDArray[np.float64], rows: NDArray[np.int64]) -> None:
+        """Write the reset infos' values of ``rows`` into the output block Y (N_Y, n): kernel
+        outputs and reward terms 0, status ok, stuck as the friction mode the episode starts in.
+        The reward (of a same-step autoreset's final step) and the errors are left as they are."""
+        if rows.size == 0:
+            return
+        Y[: task.Y_U, rows] = 0.0
+        Y[O_STUCK, rows] = (self._S[rows, task.S_MODE] == 0.0) & (
+            self._P[rows, P_FRIC] == FRIC_COULOMB
+        )
+        Y[_T : _T + len(task.REWARD_TERMS), rows] = 0.0
+        Y[task.Y_STATUS, rows] = STATUS_OK
+
+    def _episode_metrics(self, i: int) -> dict[str, Any]:
+        """Sub-env i's metrics of its episode so far (``PrismaticArmEnv.episode_metrics``)."""
+        overshoot = np.empty(3)
+        settling = np.empty(3)
+        metrics.finalize(self._S[i, task.S_ACC :], self.dt, overshoot, settling)
+        return {
+            "overshoot": overshoot,
+            "settling_time": settling,
+            "return": np.float64(self._S[i, task.S_RETURN]),
+            "length": np.int64(self._S[i, task.S_STEPS]),
+        }
+
     def _refill(self, rows: NDArray[np.int64], k: int) -> None:
         """Top up the draw blocks of ``rows`` so that each holds at least k unused draws."""
         width = self._U.shape[1]
@@ -878,33 +1058,78 @@ def make_vec(env_id: str, num_envs: int = 1, **kwargs: Any) -> PrismaticArmVecto
 
 _NO_FINAL_OBS = np.zeros((0, task.OBS_DIM), dtype=np.float32)
 _NO_FINAL_ERR = np.zeros((0, 3))
-_STEP_KEYS = ("N", "p", "p_defined", "friction_force", "stuck", "efforts", "status")
-_TERM_KEYS = ("error", "band", "effort", "alive")
-
-
-def _step_infos(Y: NDArray[np.float64], mask: NDArray[np.bool_]) -> dict[str, Any]:
-    """The per-step infos of a (N_Y, n) output block, valid where ``mask``."""
-    masks = np.empty((len(_STEP_KEYS) + len(_TERM_KEYS) + 1, mask.shape[0]), dtype=np.bool_)
-    masks[:] = mask  # one row (its own memory) per key
-    values = (
-        Y[O_N],
-        Y[O_P],
-        Y[O_P_DEFINED] != 0.0,
-        Y[O_FRICTION],
-        Y[O_STUCK] != 0.0,
-        Y[O_M01 : O_F23 + 1].T,
-        Y[task.Y_STATUS].astype(np.int8),
+#: EnvSettings fields that get_attr reads from the settings (the single env has them too).
+_SETTINGS_FIELDS = (
+    "action_mode",
+    "controller",
+    "gains",
+    "effort_limits",
+    "residual_scale",
+    "n_substeps",
+    "start",
+    "alive_bonus",
+)
+#: Instance attributes of the vector env that set_attr leaves alone.
+_PROTECTED = frozenset(
+    (
+        "num_envs",
+        "settings",
+        "autoreset_mode",
+        "max_episode_steps",
+        "num_threads",
+        "render_mode",
+        "params",
+        "dt",
+        "single_action_space",
+        "single_observation_space",
+        "action_space",
+        "observation_space",
+        "metadata",
+        "spec",
+        "state",
+        "target",
+        "target_mode",
     )
+)
+
+
+def _same(a: Any, b: Any) -> bool:
+    """Whether two attribute values are the same (identical, or equal of the same type)."""
+    if a is b:
+        return True
+    try:
+        return type(a) is type(b) and bool(np.all(a == b))
+    except Exception:
+        return False
+
+
+def _infos(
+    Y: NDArray[np.float64],
+    mask: NDArray[np.bool_],
+    I_C3: NDArray[np.float64],
+    target: NDArray[np.float64],
+) -> dict[str, Any]:
+    """The vector infos (``INFO_KEYS`` with their masks) of a (N_Y, n) output block whose NaN
+    outputs are already 0, valid where ``mask``; ``I_C3`` (n,) and ``target`` (n, 3) fresh."""
+    masks = np.empty((len(INFO_KEYS), mask.shape[0]), dtype=np.bool_)
+    masks[:] = mask  # one row (its own memory) per key
+    values = {
+        "N": Y[O_N],
+        "p": Y[O_P],
+        "p_defined": Y[O_P_DEFINED] != 0.0,
+        "friction_force": Y[O_FRICTION],
+        "stuck": Y[O_STUCK] != 0.0,
+        "efforts": Y[O_M01 : O_F23 + 1].T,
+        "errors": Y[_E : _E + 3].T,
+        **{f"reward_{t}": Y[_T + j] for j, t in enumerate(task.REWARD_TERMS)},
+        "status": Y[task.Y_STATUS].astype(np.int8),
+        "I_C3": I_C3,
+        "target": target,
+    }
     infos: dict[str, Any] = {}
-    for j, (key, value) in enumerate(zip(_STEP_KEYS, values, strict=True)):
-        infos[key] = value
+    for j, key in enumerate(INFO_KEYS):
+        infos[key] = values[key]
         infos[f"_{key}"] = masks[j]
-    terms: dict[str, Any] = {}
-    for j, key in enumerate(_TERM_KEYS):
-        terms[key] = Y[_T + j]
-        terms[f"_{key}"] = masks[len(_STEP_KEYS) + j]
-    infos["reward_terms"] = terms
-    infos["_reward_terms"] = masks[-1]
     return infos
 
 
