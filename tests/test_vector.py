@@ -37,7 +37,9 @@ def _sync(vid: str, n: int, mode: str, **kwargs: Any) -> SyncVectorEnv:
             lambda: EpisodeMetrics(gym.make(vid, max_episode_steps=steps, **kwargs))
             for _ in range(n)
         ],
-        autoreset_mode=AutoresetMode({"next_step": "NextStep", "same_step": "SameStep"}[mode]),
+        autoreset_mode=AutoresetMode(
+            {"next_step": "NextStep", "same_step": "SameStep", "disabled": "Disabled"}[mode]
+        ),
     )
 
 
@@ -535,3 +537,148 @@ def test_gymnasium_make_vec_works_for_every_id_and_agrees(vid: str) -> None:
     np.testing.assert_array_equal(obs, mine.reset(seed=3)[0])
     a = np.full((2, 3), 0.3, dtype=np.float32)
     np.testing.assert_array_equal(envs.step(a)[0], mine.step(a)[0])
+
+
+# ---- Disabled autoreset and partial resets (reset_mask) ----
+
+
+@pytest.mark.parametrize("vid", ["PrismaticArm-v0", "PrismaticArm-RandomIC3-v0"])
+def test_disabled_autoreset_with_reset_mask_equals_syncvectorenv(vid: str) -> None:
+    """TorchRL's way of driving a vector env: no autoreset, the ended sub-envs reset by mask."""
+    n = 4
+    kw: dict[str, Any] = {"max_episode_steps": 30, "start": "random", "target": "random"}
+    mine = make_vec(vid, n, autoreset_mode="disabled", **kw)
+    ref = _sync(vid, n, "disabled", **kw)
+    assert mine.autoreset_mode == ref.autoreset_mode == AutoresetMode.DISABLED
+    o1, i1 = mine.reset(seed=3)
+    o2, i2 = ref.reset(seed=3)
+    np.testing.assert_array_equal(o1, o2)
+    _check_step_infos(i1, i2)
+    actions = np.random.default_rng(3).uniform(-1, 1, (200, n, 3)).astype(np.float32)
+    ends = 0
+    for k, a in enumerate(actions):
+        s1, s2 = mine.step(a), ref.step(a)
+        for x, y in zip(s1[:4], s2[:4], strict=True):
+            np.testing.assert_array_equal(x, y, err_msg=f"step {k}")
+        _check_step_infos(s1[4], s2[4])
+        done = s1[2] | s1[3]
+        if done.any():
+            ends += int(done.sum())
+            seed = None if k % 2 else 100 + k  # seeds, where given, seed only the masked rows
+            r1 = mine.reset(seed=seed, options={"reset_mask": done})
+            r2 = ref.reset(seed=seed, options={"reset_mask": done.copy()})
+            np.testing.assert_array_equal(r1[0], r2[0], err_msg=f"reset after step {k}")
+            _check_step_infos(r1[1], r2[1])
+    assert ends > 10
+
+
+def test_disabled_autoreset_refuses_to_step_a_terminated_sub_env() -> None:
+    venv = PrismaticArmVectorEnv(2, autoreset_mode="disabled", action_mode="residual")
+    venv.reset(seed=0)
+    push = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 0.0]])
+    for _ in range(200):
+        _, _, term, trunc, _ = venv.step(push)
+        if term[0]:
+            break
+    assert term[0] and not trunc.any()
+    with pytest.raises(RuntimeError, match=r"reset_mask"):
+        venv.step(push)
+    obs, info = venv.reset(options={"reset_mask": np.array([True, False])})
+    assert info["_N"].tolist() == [True, False]
+    np.testing.assert_array_equal(obs[0], PrismaticArmEnv(action_mode="residual").reset()[0])
+    venv.step(push)  # both step again
+
+
+def test_reset_mask_resets_only_those_sub_envs_and_keeps_the_others() -> None:
+    venv = PrismaticArmVectorEnv(3, start="random", action_mode="residual")
+    venv.reset(seed=0)
+    for _ in range(7):
+        obs, *_ = venv.step(np.full((3, 3), 0.1))
+    states = venv.states
+    mask = np.array([False, True, False])
+    new_obs, info = venv.reset(seed=50, options={"reset_mask": mask})
+    np.testing.assert_array_equal(new_obs[~mask], obs[~mask])  # their observation, bit for bit
+    np.testing.assert_array_equal(venv.states[~mask], states[~mask])
+    np.testing.assert_array_equal(new_obs[1], PrismaticArmEnv(start="random").reset(seed=51)[0])
+    assert all(info[f"_{key}"].tolist() == mask.tolist() for key in INFO_KEYS)
+    with_state = venv.reset(options={"reset_mask": mask, "state": [0.2, 0.3, 0.05, 0, 0, 0]})
+    np.testing.assert_array_equal(venv.states[1], [0.2, 0.3, 0.05, 0, 0, 0])
+    np.testing.assert_array_equal(venv.states[0], states[0])
+    assert with_state[0].shape == (3, task.OBS_DIM)
+    for bad in (
+        [False, True, False],
+        np.array([0, 1, 0]),
+        np.zeros(3, dtype=bool),
+        np.ones(2, dtype=bool),
+    ):
+        with pytest.raises(ValueError, match="reset_mask"):
+            venv.reset(options={"reset_mask": bad})
+
+
+# ---- Attributes of the sub-envs: call, get_attr, set_attr ----
+
+
+def test_get_attr_and_call_give_what_syncvectorenv_gives() -> None:
+    kw: dict[str, Any] = {"start": "random", "target": "random", "render_mode": "rgb_array"}
+    mine = make_vec("PrismaticArm-RandomIC3-v0", 3, **kw)
+    ref = _sync("PrismaticArm-RandomIC3-v0", 3, "next_step", **kw)
+    mine.reset(seed=8)
+    ref.reset(seed=8)
+    for a in np.random.default_rng(8).uniform(-0.3, 0.3, (5, 3, 3)):
+        mine.step(a)
+        ref.step(a)
+    for name in ("state", "target"):
+        for x, y in zip(mine.get_attr(name), ref.get_attr(name), strict=True):
+            np.testing.assert_array_equal(x, y, err_msg=name)
+    assert mine.get_attr("params") == ref.get_attr("params")
+    for name in ("action_space", "observation_space", "action_mode", "n_substeps", "dt"):
+        assert mine.get_attr(name) == ref.get_attr(name), name
+    assert mine.get_attr("target_mode") == ref.get_attr("target_mode") == ("random",) * 3
+    assert mine.get_attr("metadata") == ref.get_attr("metadata")
+    for x, y in zip(mine.call("render"), ref.call("render"), strict=True):
+        np.testing.assert_array_equal(x, y)
+    for x, y in zip(mine.call("episode_metrics"), ref.call("episode_metrics"), strict=True):
+        assert _identical(x, y)
+    assert mine.call("dt") == ref.call("dt")  # not a method: its values
+    with pytest.raises(AttributeError):
+        mine.get_attr("no_such_attribute")
+    with pytest.raises(AttributeError):
+        mine.call("reset")  # the sub-envs are stepped together
+    assert PrismaticArmVectorEnv(2).call("render") == (None, None)
+
+
+def test_set_attr_sets_the_users_own_attributes_and_protects_the_envs() -> None:
+    venv = PrismaticArmVectorEnv(3)
+    venv.set_attr("note", "run-7")
+    assert venv.get_attr("note") == ("run-7",) * 3
+    venv.set_attr("scale", [2.0, 2.0, 2.0])
+    assert venv.get_attr("scale") == (2.0, 2.0, 2.0)
+    with pytest.raises(ValueError, match="share"):
+        venv.set_attr("scale", [1.0, 2.0, 3.0])
+    with pytest.raises(ValueError, match="3 values"):
+        venv.set_attr("scale", [1.0, 1.0])
+    for name in ("state", "action_mode", "num_envs", "autoreset_mode", "render", "_X"):
+        with pytest.raises(AttributeError):
+            venv.set_attr(name, 1)
+    assert venv.num_envs == 3
+
+
+@pytest.mark.parametrize(
+    "actions",
+    [
+        np.array([["0.5", "0", "0"]] * 2),
+        [["0.5", "0", "0"], ["0", "0", "0"]],
+        np.zeros((2, 3), dtype=complex),
+        {"a": 1},
+        np.zeros((2, 3), dtype=object),
+    ],
+)
+def test_vector_actions_that_are_not_real_numbers_raise_valueerror(actions: Any) -> None:
+    venv = PrismaticArmVectorEnv(2)
+    venv.reset(seed=0)
+    states = venv.states
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match="actions"):
+            venv.step(actions)
+    np.testing.assert_array_equal(venv.states, states)
