@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Set up .venv and run the test suite. Extra arguments go to pytest.
+# Set up .venv and run the test suite, the client suite (tests/clients) included. Extra
+# arguments go to pytest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh "test,sb3,plot"
+bash scripts/setup.sh "test,sb3,plot,clients"
 set +e
 .venv/bin/python -m pytest -q "$@"
 rc=$?

@@ -90,9 +90,7 @@ def test_sac_trains_on_tianshous_vector_envs(venv_cls: type) -> None:
     )
     try:
         assert result.train_step >= STEPS - 64 and result.update_step > 0
-        assert any(
-            not torch.equal(b, a) for b, a in zip(before, actor.parameters(), strict=True)
-        )
+        assert any(not torch.equal(b, a) for b, a in zip(before, actor.parameters(), strict=True))
         # The buffer: finite rewards, every info key on every row, episodes ended as the env
         # reported (terminated exactly where its status code is not ok).
         data = buffer[np.arange(len(buffer))]
