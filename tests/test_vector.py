@@ -615,6 +615,12 @@ def test_reset_mask_resets_only_those_sub_envs_and_keeps_the_others() -> None:
             venv.reset(options={"reset_mask": bad})
 
 
+@pytest.mark.parametrize("options", [[("state", [0.1] * 6)], "state", 3])
+def test_vector_reset_options_that_are_not_a_dict_raise_naming_options(options: Any) -> None:
+    with pytest.raises(ValueError, match="options"):
+        PrismaticArmVectorEnv(2).reset(options=options)
+
+
 # ---- Attributes of the sub-envs: call, get_attr, set_attr ----
 
 

@@ -72,6 +72,9 @@ INFO_KEYS: tuple[str, ...] = (
 _E = task.Y_ERR
 _T = task.Y_R_ERROR
 _TWO_PI = 2.0 * math.pi
+# NumPy scalars are immutable: one per code serves every step (Gymnasium's checker asks for fresh
+# mutable objects only).
+_STATUS_SCALARS: tuple[np.int8, ...] = tuple(np.int8(c) for c in range(len(STATUS_NAMES)))
 
 
 def status_name(code: Any) -> str:
@@ -604,6 +607,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._running = False
         self._outputs_stale = True
         self._not_running = "call reset() before step()"
+        self._I_C3 = np.float64(self.params.I_C3)
         # "human": the window opens at the first frame; without a display, render() warns once
         # and shows nothing (so that the env can be made and checked headless).
         self._viewer: HumanViewer | None = None
@@ -644,6 +648,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         task.reset_batch(self._C, self._X, self._S, self._Y, obs, self._cfg)
         self._outputs_stale = True  # N, p in _Y are the last episode's until the first step
         self._running = True
+        self._I_C3 = np.float64(I_C3)  # the episode's, in every step's info
         stuck = self._S[0, task.S_MODE] == 0.0 and self._P[0, P_FRIC] == FRIC_COULOMB
         info = reset_info(self._Y[0, _E : _E + 3].copy(), float(I_C3), tgt.copy(), stuck)
         if self.render_mode == "human":
@@ -681,8 +686,8 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
             "reward_band": y[_T + 1],
             "reward_effort": y[_T + 2],
             "reward_alive": y[_T + 3],
-            "status": np.int8(status),
-            "I_C3": np.float64(self.params.I_C3),
+            "status": _STATUS_SCALARS[status],
+            "I_C3": self._I_C3,
             "target": self._C[0, C_Q1F : C_Q3F + 1].copy(),
         }
         terminated = bool(y[task.Y_TERMINATED] != 0.0)

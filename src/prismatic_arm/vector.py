@@ -928,15 +928,17 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
                 self._X,
                 self._S,
                 self._pending,
+                self._ended,
                 self._U,
                 self._ptr,
                 self._B,
             )
         )
         n = self.num_envs
+        # Y, obs, flags, metrics; the infos' masks, I_C3 and target, status and two bool keys
         per_step = n * (
-            8 * task.N_Y + 4 * task.OBS_DIM + 3 + 8 * (3 + 3 + 1 + 1)
-        )  # Y, obs, flags, metrics
+            8 * task.N_Y + 4 * task.OBS_DIM + 3 + 8 * (3 + 3 + 1 + 1) + len(INFO_KEYS) + 8 * 4 + 3
+        )
         return {"kept": kept, "per_step": per_step}
 
     # ---- Helpers ----
@@ -962,7 +964,9 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         and "I_C3" (N,) are checked row by row."""
         n = self.num_envs
         lo, hi = self.params.q3_min, self.params.q3_max
-        opts = {} if options is None else dict(options)
+        if not isinstance(options, Mapping):
+            return check_reset_options(options, lo, hi)  # None, or the error naming options
+        opts = dict(options)
         per_row: dict[str, NDArray[np.float64]] = {}
         for name, ndim in (("state", 2), ("target", 2), ("I_C3", 1)):
             if name not in opts:

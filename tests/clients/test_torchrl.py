@@ -58,6 +58,7 @@ def test_gymenv_single_env_specs_and_info() -> None:
     td = env.rollout(3 * HORIZON, break_when_any_done=False)
     nxt = td["next"]
     assert set(INFO_KEYS) <= set(nxt.keys())
+    assert "episode_metrics" not in nxt.keys()  # end-only: TorchRL's reader leaves it out
     assert nxt["status"].dtype == torch.int8 and nxt["efforts"].shape == (3 * HORIZON, 3)
     assert _check_episodes(nxt) >= 2
     env.close()
