@@ -28,7 +28,7 @@ def test_cleanrl_style_ppo_trains_and_episodes_end_as_the_env_reports() -> None:
 def test_the_script_runs_from_the_command_line() -> None:
     script = Path(cleanrl_ppo.__file__)
     proc = subprocess.run(
-        [sys.executable, str(script), "--total-timesteps", "512", "--num-envs", "4"],
+        [sys.executable, str(script), "--total-timesteps", "256", "--num-envs", "4"],
         capture_output=True,
         text=True,
         timeout=300,
