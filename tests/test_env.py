@@ -684,7 +684,6 @@ def test_every_step_and_reset_has_the_same_flat_numeric_finite_info(vid: str) ->
         obs, reward, terminated, truncated, info = env.step(a)
         assert _layout(info) == layout
         assert all(np.all(np.isfinite(v)) for k, v in info.items() if k != "episode_metrics")
-        assert info["status"] == (0 if not terminated else info["status"])
         assert terminated == (info["status"] != 0)
         if terminated or truncated:
             ends += 1
