@@ -853,3 +853,23 @@ def test_one_and_32_substeps_agree_as_the_docstring_says(scale: float, bound: fl
     assert worst < bound
     assert worst > bound / 20  # the figure is measured, not a loose bound
     assert f"{bound:.0e}".replace("e-0", "e-") in (PrismaticArmEnv.__doc__ or "")
+
+
+def test_gymnasiums_wrappers_run_on_the_env_and_see_the_same_episodes() -> None:
+    env = gym.make("PrismaticArm-v0", max_episode_steps=30)
+    env = gym.wrappers.RecordEpisodeStatistics(env)
+    env = gym.wrappers.ClipAction(env)
+    env = gym.wrappers.NormalizeObservation(env)
+    env = gym.wrappers.NormalizeReward(env)
+    env.reset(seed=0)
+    ends = 0
+    for a in _actions(200, 0, scale=2.0):
+        obs, reward, terminated, truncated, info = env.step(a)
+        assert np.all(np.isfinite(obs)) and math.isfinite(reward)
+        if terminated or truncated:
+            m = info.get("episode_metrics", env.unwrapped.episode_metrics())
+            assert info["episode"]["l"] == m["length"]
+            assert info["episode"]["r"] == pytest.approx(float(m["return"]), rel=1e-6)
+            ends += 1
+            env.reset()
+    assert ends >= 5
