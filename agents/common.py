@@ -118,7 +118,9 @@ class Preprocessed:
 
 
 def preprocess(raw: dict[str, Any], n_actions: int = 3) -> Preprocessed:
-    """Interpret a raw entry the way rl-baselines3-zoo's ExperimentManager does."""
+    """Interpret a raw entry the way rl-baselines3-zoo's ExperimentManager does. ``n_actions``:
+    the env's action size (3), unless a wrapper of the entry declares another (``ACTION_DIM``);
+    the action noise has that size."""
     hp = dict(raw)
     n_envs = int(hp.pop("n_envs", 1))
     n_timesteps = int(float(hp.pop("n_timesteps")))
@@ -133,6 +135,8 @@ def preprocess(raw: dict[str, Any], n_actions: int = 3) -> Preprocessed:
     if normalize_kwargs is not None and "gamma" in hp:
         normalize_kwargs["gamma"] = hp["gamma"]
     wrappers = wrapper_specs(hp.pop("env_wrapper", None))
+    for name, _ in wrappers:  # a wrapper that changes the action (GainActions) says its size
+        n_actions = int(getattr(import_name(name), "ACTION_DIM", n_actions))
     for key in ("learning_rate", "clip_range", "clip_range_vf"):
         if key in hp:
             hp[key] = _schedule(hp[key])

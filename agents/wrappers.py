@@ -264,9 +264,12 @@ class GainActions(gym.Wrapper):  # type: ignore[type-arg]
     residual action from the latest observation. Part of the policy, not of the task:
     ``agents.policy.TrainedPolicy`` applies the same map at evaluation."""
 
+    #: The size of the action the policy sends (``agents.common.preprocess`` sizes noise by it).
+    ACTION_DIM = 6
+
     def __init__(self, env: gym.Env) -> None:  # type: ignore[type-arg]
         super().__init__(env)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(6,), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.ACTION_DIM,), dtype=np.float32)
         self._scale = effort_scale(env.unwrapped)
         self._obs: NDArray[np.float32] | None = None
 
