@@ -11,7 +11,7 @@ import pytest
 import prismatic_arm  # noqa: F401  (registers the ids)
 from prismatic_arm import dynamics
 from prismatic_arm.controllers import PAPER_START, PAPER_TARGET, PDBaseline, PDGains, pack_law
-from prismatic_arm.env import PrismaticArmEnv
+from prismatic_arm.env import PrismaticArmEnv, termination_reason
 from prismatic_arm.evaluation import evaluate
 from prismatic_arm.variants import PAPER_MANOEUVRE
 
@@ -115,7 +115,7 @@ def test_sampled_efforts_are_the_kernels_at_the_true_state(law: str, vid: str) -
         if terminated:
             # Only the printed law fails: in the chain reading it lets link 1 sag, and from some
             # drawn starts the slider then slides off its rod. Go on in the next drawn episode.
-            assert law == "paper" and info["termination"] == "out_of_travel", k
+            assert law == "paper" and termination_reason(info) == "out_of_travel", k
             ends += 1
             obs, _ = env.reset()
     assert ends <= 2

@@ -636,11 +636,13 @@ def test_zero_residual_reproduces_the_continuous_baseline_bitwise(
     for k in range(len(xs)):
         _, _, terminated, _, info = env.step(ZERO)
         np.testing.assert_array_equal(arm.state, xs[k])
-        np.testing.assert_array_equal(info["efforts"], efforts[k])
-        assert terminated == (status != dynamics.STATUS_OK and k == len(xs) - 1), k
+        failed = status != dynamics.STATUS_OK and k == len(xs) - 1
+        # A failed step reports no outputs: 0, never NaN (the kernel's are NaN there).
+        np.testing.assert_array_equal(info["efforts"], np.zeros(3) if failed else efforts[k])
+        assert terminated == failed, k
     if status != dynamics.STATUS_OK:
         assert controller == "paper"
-        assert info["termination"] == dynamics.STATUS_NAMES[status]
+        assert termination_reason(info) == dynamics.STATUS_NAMES[status]
 
 
 def test_table1_cross_check_through_episode_metrics() -> None:

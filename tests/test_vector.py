@@ -614,7 +614,10 @@ def test_disabled_autoreset_refuses_to_step_a_terminated_sub_env() -> None:
         venv.step(push)
     obs, info = venv.reset(options={"reset_mask": np.array([True, False])})
     assert info["_N"].tolist() == [True, False]
-    np.testing.assert_array_equal(obs[0], PrismaticArmEnv(action_mode="residual").reset()[0])
+    # Sub-env 0's own generator goes on: its second reset is the single env's seeded 0.
+    single = PrismaticArmEnv(action_mode="residual")
+    single.reset(seed=0)
+    np.testing.assert_array_equal(obs[0], single.reset()[0])
     venv.step(push)  # both step again
 
 

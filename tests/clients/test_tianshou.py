@@ -100,10 +100,13 @@ def test_sac_trains_on_tianshous_vector_envs(venv_cls: type) -> None:
         np.testing.assert_array_equal(data.terminated, data.info["status"] != 0)
         assert data.terminated.any()
         ends = data.terminated | data.truncated
-        # The end-only episode_metrics: on the rows that ended, zero-filled by Tianshou elsewhere.
+        # The end-only episode_metrics: the env adds them where it terminates an episode (a
+        # truncation is the TimeLimit's, which the env cannot see: there they need the
+        # EpisodeMetrics wrapper), zero-filled by Tianshou on every other row.
         lengths = data.info["episode_metrics"]["length"]
-        assert np.all(lengths[ends] >= 1) and np.all(lengths[~ends] == 0)
-        assert np.all(lengths[ends] <= HORIZON)
+        term = data.terminated
+        assert np.all(lengths[term] >= 1) and np.all(lengths[~term] == 0)
+        assert np.all(lengths[term] <= HORIZON)
         assert int(ends.sum()) >= result.train_episode > 0  # the buffer holds every step
     finally:
         train_envs.close()
