@@ -22,7 +22,7 @@ overshoot), come to rest on the target and do all of it, each with a 95 % strati
 confidence interval over seeds (``rliable.library.get_interval_estimates``; the strata are the
 test episodes, the runs are the seeds). Settling times are censored at the horizon (an episode
 that does not settle counts as settling at 30 s). ``performance_profile.png``: the share of
-test episodes whose settling time is at most x times the baseline's, per label (rliable's
+test episodes that settle in less than x times the baseline's settling time, per label (rliable's
 ``create_performance_profile``, with its bootstrap band); the baseline is the step at x = 1.
 ``learning_curves.png``: the validation share of episodes meeting the whole target against env
 steps, per label, median and range over seeds.
@@ -111,6 +111,9 @@ def interval(
     (resampling runs within each episode) of rliable."""
     from rliable import library as rly
 
+    # rliable 1.2's StratifiedBootstrap draws its indices from NumPy's global generator
+    # (np.random.choice) whatever random_state says: seed that one, for reproducible intervals.
+    np.random.seed(seed)  # noqa: NPY002  (the generator rliable uses)
     points, cis = rly.get_interval_estimates(
         matrices, aggregate(kind), reps=reps, random_state=np.random.RandomState(seed)
     )
@@ -197,7 +200,13 @@ def performance_profile(
 
     xs = np.logspace(-2, 0.5, 120)
     # rliable's profile is P(score > tau): with score = -ratio and tau = -x it is P(ratio < x).
-    scores = {k: -score_matrix(runs, "ratio") for k, runs in data.items()}
+    # An episode that did not settle never counts (its censored ratio would, past 30 s / the
+    # baseline's time).
+    scores = {
+        k: np.where(score_matrix(runs, "success") > 0, -score_matrix(runs, "ratio"), -np.inf)
+        for k, runs in data.items()
+    }
+    np.random.seed(0)  # noqa: NPY002  (see interval())
     profiles, cis = rly.create_performance_profile(scores, -xs, reps=reps)
     fig, ax = plt.subplots(figsize=(6, 4))
     for label in data:
@@ -206,7 +215,7 @@ def performance_profile(
     ax.step([xs[0], 1.0, 1.0, xs[-1]], [0, 0, 1, 1], "k--", where="post", label="baseline")
     ax.set_xscale("log")
     ax.set_xlabel("x: settling time / baseline's on the same episode")
-    ax.set_ylabel("share of test episodes with ratio < x")
+    ax.set_ylabel("share of test episodes settled with ratio < x")
     ax.axvline(0.25, color="grey", lw=0.8, ls=":")
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -243,7 +252,7 @@ def learning_curves(results: Path, path: Path) -> None:
                 curves.append((np.array(steps), np.array(target), np.array(ratio)))
         if not curves:
             continue
-        grid = np.linspace(0.0, min(c[0][-1] for c in curves), 60)
+        grid = np.geomspace(max(c[0][0] for c in curves), min(c[0][-1] for c in curves), 60)
         for ax, j in ((axes[0], 1), (axes[1], 2)):
             ys = np.array([np.interp(grid, c[0], c[j]) for c in curves])
             (line,) = ax.plot(grid, np.median(ys, axis=0), label=f"{label_dir.name} ({len(ys)})")
@@ -252,7 +261,8 @@ def learning_curves(results: Path, path: Path) -> None:
     axes[1].set_ylabel("validation median ratio to the baseline")
     axes[1].set_yscale("log")
     for ax in axes:
-        ax.set_xlabel("env steps (all stages)")
+        ax.set_xscale("log")
+        ax.set_xlabel("env steps (all stages), from the first validation")
         ax.legend(fontsize=7)
     fig.suptitle("median and range over seeds", fontsize=9)
     fig.tight_layout()

@@ -37,6 +37,7 @@ from prismatic_arm.params import ArmParams  # noqa: E402
 torch.set_num_threads(1)
 
 POLICIES = sorted(p for p in (ROOT / "agents" / "policies").glob("*") if p.is_dir())
+HEADLINE = ROOT / "agents" / "policies" / "ppo-residual"
 ENV_KWARGS = ["action_mode:residual", "residual_scale:0.35", "max_episode_steps:100"]
 #: Validation during the smoke runs: one episode per id, 200 steps.
 SMOKE_EVAL = ["--eval-episodes", "1", "--eval-max-episode-steps", "200"]
@@ -221,7 +222,7 @@ def test_committed_policy_is_small_and_loads_with_its_normalization(path: Path) 
 
 
 def test_baseline_and_policy_evaluations_give_the_same_fields() -> None:
-    policy = load_policy(POLICIES[0])
+    policy = load_policy(HEADLINE)  # settles this episode, as the baseline does
     a = evaluate(policy, "PrismaticArm-v0", env_kwargs=policy.env_kwargs, max_episode_steps=300)
     b = evaluate(
         lambda env: PDBaseline(env, "exact"),
@@ -230,12 +231,14 @@ def test_baseline_and_policy_evaluations_give_the_same_fields() -> None:
         max_episode_steps=300,
     )
     ea, eb = a.episodes[0], b.episodes[0]
+    assert ea.q.shape[0] == ea.length + 1 and eb.q.shape[0] == eb.length + 1
     names = [f.name for f in dataclasses.fields(EpisodeRecord)]
     for name in names:
         va, vb = getattr(ea, name), getattr(eb, name)
         assert type(va) is type(vb), name
         if isinstance(va, np.ndarray):
-            assert va.shape == vb.shape and va.dtype == vb.dtype, name
+            # Per-step arrays have each episode's own length (one may terminate early).
+            assert va.shape[1:] == vb.shape[1:] and va.dtype == vb.dtype, name
     assert a.summary().keys() == b.summary().keys()
     assert a.to_rows()[0].keys() == b.to_rows()[0].keys()
 

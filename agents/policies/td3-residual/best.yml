@@ -1,0 +1,14 @@
+timesteps: 20000.0
+time_s: 52.2
+success: 0.275
+meets: 0.0125
+on_target: 0.1825
+target: 0.0125
+median_ratio: 2.217296111455866
+median_settling_time: .inf
+median_bb_multiple: .inf
+max_effort: 0.9402911016064632
+target_PrismaticArm-IC3-0.00-v0: 0.0
+target_PrismaticArm-IC3-0.05-v0: 0.0
+target_PrismaticArm-IC3-0.10-v0: 0.02
+target_PrismaticArm-IC3-0.15-v0: 0.03

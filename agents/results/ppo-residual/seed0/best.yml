@@ -1,0 +1,14 @@
+timesteps: 200000.0
+time_s: 58.1
+success: 0.965
+meets: 0.5425
+on_target: 0.965
+target: 0.5425
+median_ratio: 0.11644627390446788
+median_settling_time: 1.47
+median_bb_multiple: 3.73175711232789
+max_effort: 0.9335174541381762
+target_PrismaticArm-IC3-0.00-v0: 0.14
+target_PrismaticArm-IC3-0.05-v0: 0.69
+target_PrismaticArm-IC3-0.10-v0: 0.68
+target_PrismaticArm-IC3-0.15-v0: 0.66

@@ -1,0 +1,14 @@
+timesteps: 400000.0
+time_s: 195.0
+success: 0.9625
+meets: 0.605
+on_target: 0.955
+target: 0.605
+median_ratio: 0.11212491883998237
+median_settling_time: 1.45
+median_bb_multiple: 3.6512482599099694
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.28
+target_PrismaticArm-IC3-0.05-v0: 0.7
+target_PrismaticArm-IC3-0.10-v0: 0.72
+target_PrismaticArm-IC3-0.15-v0: 0.72

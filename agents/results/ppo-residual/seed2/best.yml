@@ -1,0 +1,14 @@
+timesteps: 900000.0
+time_s: 350.8
+success: 0.995
+meets: 0.5275
+on_target: 0.9875
+target: 0.5275
+median_ratio: 0.11394814026088021
+median_settling_time: 1.34
+median_bb_multiple: 3.6799809516594797
+max_effort: 1.1044427996717123
+target_PrismaticArm-IC3-0.00-v0: 0.34
+target_PrismaticArm-IC3-0.05-v0: 0.61
+target_PrismaticArm-IC3-0.10-v0: 0.57
+target_PrismaticArm-IC3-0.15-v0: 0.59

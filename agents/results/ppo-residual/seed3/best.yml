@@ -1,0 +1,14 @@
+timesteps: 1003520.0
+time_s: 400.7
+success: 0.955
+meets: 0.495
+on_target: 0.9075
+target: 0.4825
+median_ratio: 0.11907478778631309
+median_settling_time: 1.43
+median_bb_multiple: 3.739652406101289
+max_effort: 1.0096641179382806
+target_PrismaticArm-IC3-0.00-v0: 0.15
+target_PrismaticArm-IC3-0.05-v0: 0.57
+target_PrismaticArm-IC3-0.10-v0: 0.58
+target_PrismaticArm-IC3-0.15-v0: 0.63

@@ -1,0 +1,14 @@
+timesteps: 900000.0
+time_s: 200.6
+success: 0.97
+meets: 0.6
+on_target: 0.935
+target: 0.5925
+median_ratio: 0.10901654079270634
+median_settling_time: 1.225
+median_bb_multiple: 3.3489352274886004
+max_effort: 0.9700242976175807
+target_PrismaticArm-IC3-0.00-v0: 0.39
+target_PrismaticArm-IC3-0.05-v0: 0.65
+target_PrismaticArm-IC3-0.10-v0: 0.68
+target_PrismaticArm-IC3-0.15-v0: 0.65

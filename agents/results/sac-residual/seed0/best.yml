@@ -1,0 +1,14 @@
+timesteps: 40000.0
+time_s: 187.6
+success: 0.5575
+meets: 0.06
+on_target: 0.445
+target: 0.06
+median_ratio: 1.3091861849577564
+median_settling_time: 24.675
+median_bb_multiple: 64.57612054353743
+max_effort: 0.9443834968448417
+target_PrismaticArm-IC3-0.00-v0: 0.0
+target_PrismaticArm-IC3-0.05-v0: 0.04
+target_PrismaticArm-IC3-0.10-v0: 0.09
+target_PrismaticArm-IC3-0.15-v0: 0.11

@@ -1,0 +1,14 @@
+timesteps: 40000.0
+time_s: 182.3
+success: 0.515
+meets: 0.0325
+on_target: 0.37
+target: 0.025
+median_ratio: 1.5477694965365052
+median_settling_time: 30.0
+median_bb_multiple: 117.24660558020148
+max_effort: 0.9561274745559727
+target_PrismaticArm-IC3-0.00-v0: 0.0
+target_PrismaticArm-IC3-0.05-v0: 0.01
+target_PrismaticArm-IC3-0.10-v0: 0.03
+target_PrismaticArm-IC3-0.15-v0: 0.06

@@ -1,0 +1,14 @@
+timesteps: 40000.0
+time_s: 136.9
+success: 0.3375
+meets: 0.025
+on_target: 0.2725
+target: 0.025
+median_ratio: 2.0869688936379025
+median_settling_time: .inf
+median_bb_multiple: .inf
+max_effort: 0.9481697328543766
+target_PrismaticArm-IC3-0.00-v0: 0.0
+target_PrismaticArm-IC3-0.05-v0: 0.02
+target_PrismaticArm-IC3-0.10-v0: 0.03
+target_PrismaticArm-IC3-0.15-v0: 0.05

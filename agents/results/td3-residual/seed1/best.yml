@@ -1,0 +1,14 @@
+timesteps: 20000.0
+time_s: 44.8
+success: 0.2125
+meets: 0.01
+on_target: 0.135
+target: 0.01
+median_ratio: 2.265008567529576
+median_settling_time: .inf
+median_bb_multiple: .inf
+max_effort: 0.9571980489804268
+target_PrismaticArm-IC3-0.00-v0: 0.0
+target_PrismaticArm-IC3-0.05-v0: 0.0
+target_PrismaticArm-IC3-0.10-v0: 0.01
+target_PrismaticArm-IC3-0.15-v0: 0.03

@@ -1,0 +1,14 @@
+timesteps: 40000.0
+time_s: 173.8
+success: 0.3475
+meets: 0.005
+on_target: 0.2425
+target: 0.005
+median_ratio: 1.9856105653930811
+median_settling_time: .inf
+median_bb_multiple: .inf
+max_effort: 0.9535258143125809
+target_PrismaticArm-IC3-0.00-v0: 0.0
+target_PrismaticArm-IC3-0.05-v0: 0.0
+target_PrismaticArm-IC3-0.10-v0: 0.01
+target_PrismaticArm-IC3-0.15-v0: 0.01
