@@ -140,15 +140,6 @@ class ArmParams:
         P[P_Q3MIN], P[P_Q3MAX] = self.q3_min, self.q3_max
         return P
 
-    @classmethod
-    def describe(cls) -> list[tuple[str, str, str, str]]:
-        """(name, unit, default, meaning) for each physical parameter, for docs and tests."""
-        rows = []
-        for f in fields(cls):
-            if "unit" in f.metadata:
-                rows.append((f.name, f.metadata["unit"], repr(f.default), f.metadata["doc"]))
-        return rows
-
 
 @dataclass(frozen=True)
 class RPChainParams:

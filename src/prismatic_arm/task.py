@@ -3,9 +3,10 @@ r"""The settling task on the arm, as pure batch-first functions (Gymnasium's fun
 Physics knows nothing of the task; this module knows nothing of Gymnasium. It defines, for a
 batch of ``n`` arms (rows):
 
-* the **initial state** and **target** (:func:`initial_conditions`, drawn from a NumPy generator);
-* the **observation** (:func:`observation_batch`), the **reward** and its named terms
-  (:func:`reward_batch`) and the **termination** rule (:func:`terminal`);
+* the **initial state** and **target** (:func:`draw_initial`, drawn from a NumPy generator as
+  the reset spec of :func:`make_reset_spec` says);
+* the **observation** (:func:`observation_row`, :func:`observation_batch`), the **reward** and its
+  named terms (:func:`reward_row`) and the **termination** rule (:func:`terminal`);
 * the fused transition :func:`step_batch`: validate and clip the normalized actions, scale them to
   efforts, advance the kernel one control period (``integrate.control_step``), then write the
   observation, the reward terms and the streaming episode metrics, all in one compiled call.
@@ -96,19 +97,6 @@ TARGET_RANGE: tuple[tuple[float, float], ...] = (
 )
 
 OBS_DIM = 11
-OBS_NAMES: tuple[str, ...] = (
-    "cos_q1",
-    "sin_q1",
-    "cos_q2",
-    "sin_q2",
-    "q3",
-    "dq1",
-    "dq2",
-    "dq3",
-    "e1",
-    "e2",
-    "e3",
-)
 REWARD_TERMS: tuple[str, ...] = ("error", "band", "effort", "alive")
 
 # ---- Array layouts ----
@@ -282,20 +270,6 @@ def draw_initial(
 
 
 _NO_DRAWS = np.empty(0)
-
-
-def initial_conditions(
-    rng: np.random.Generator, start: str, target: str
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """(x0 (6,), target (3,)) for ``start`` / ``target`` in {"paper", "random"}.
-
-    "paper": the paper's q(0) = (pi/6, pi/4, 0.01 m) at rest and target (pi/3, pi/3, 0.1 m).
-    "random": uniform in ``START_RANGE`` (at rest) and ``TARGET_RANGE``. The generator is drawn
-    from only for what is random, start first, so the paper's scenario consumes no randomness.
-    """
-    R = make_reset_spec(I_C3=0.0, I_C3_range=None, start=start, target=target)
-    _, x0, tgt = draw_initial(rng, R, reset_how(R, ("I_C3",)))
-    return x0, tgt
 
 
 # ---- Compiled row functions (the single definitions) ----
@@ -520,21 +494,3 @@ def observation_batch(X, C, cfg, obs):  # type: ignore[no-untyped-def]
     for i in range(X.shape[0]):
         errors_row(X[i], C[i], e)
         observation_row(X[i], e, cfg, obs[i])
-
-
-@_jit
-def reward_batch(X, C, A, status, cfg, Y):  # type: ignore[no-untyped-def]
-    """Reward terms and reward into Y for states X, targets in C, actions A (clipped here) and
-    kernel statuses ``status`` (n,) int."""
-    for i in range(X.shape[0]):
-        e = Y[i, Y_ERR : Y_ERR + 3]
-        errors_row(X[i], C[i], e)
-        reward_row(
-            e,
-            _clip(A[i, 0], -1.0, 1.0),
-            _clip(A[i, 1], -1.0, 1.0),
-            _clip(A[i, 2], -1.0, 1.0),
-            terminal(status[i]),
-            cfg,
-            Y[i],
-        )
