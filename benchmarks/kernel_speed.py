@@ -1,10 +1,11 @@
 """ns per physics step per state of the compiled kernel, single state and batched.
 
-Usage: python benchmarks/kernel_speed.py [--n 4096] [--steps 200] [--substeps 1]
+Usage: python benchmarks/kernel_speed.py [--n 4096] [--steps 100] [--substeps 1]
 
 Prints the median over repeats of wall time per (state x physics step), for the direct-effort
 case (no law in the loop) and the residual case (the exact PD law evaluated at every RK4 stage),
-with one thread (step_batch) and with numba's threads (step_batch_parallel).
+with one thread (step_batch) and with numba's threads (step_batch_parallel). It measures time
+only; the hand count of the work per step is in benchmarks/speed.py.
 """
 
 from __future__ import annotations
@@ -18,14 +19,6 @@ import numpy as np
 from prismatic_arm import integrate as it
 from prismatic_arm.controllers import PAPER_START, pack_law
 from prismatic_arm.params import ArmParams
-
-# Floating-point work of one right-hand side evaluation (_accel, sliding branch), counted by hand
-# from dynamics.py: ~170 multiply/add + 4 divisions + 4 trig (sin/cos of q1, q2; the count of
-# benchmarks/speed.py, results/speed.md). One RK4 step = 4 of
-# them plus ~40 flops for the stage combinations.
-FLOPS_PER_RHS = 170
-TRIG_PER_RHS = 4
-RK4_EXTRA_FLOPS = 40
 
 
 def bench(n: int, steps: int, n_sub: int, law: str, parallel: bool, repeats: int = 5) -> float:
@@ -68,8 +61,6 @@ def main() -> None:
         print(f"{f'batch n={args.n}, 1 thread, law=' + law:<34}{batched:>28.1f}")
         par = bench(args.n, args.steps, args.substeps, law, parallel=True)
         print(f"{f'batch n={args.n}, threads, law=' + law:<34}{par:>28.1f}")
-    flops = 4 * FLOPS_PER_RHS + RK4_EXTRA_FLOPS
-    print(f"work per physics step: ~{flops} flops + {4 * TRIG_PER_RHS} sin/cos (RK4, 4 stages)")
 
 
 if __name__ == "__main__":

@@ -10,10 +10,10 @@ I_C3 of the paper (ids ``PrismaticArm-IC3-*-v0`` with ``make`` kwargs) and two h
 * the *paper horizon* ``PAPER_HORIZON_S = 16 s``: one on which the paper's 15.34 s holds (the
   I_C3 = 0.15 kg·m² response re-exits the band near 17.5 s, so any run ending before about 16.7 s
   reproduces the printed value);
-* the *long horizon* ``LONG_HORIZON_S = 40 s``: more than twice the slowest settling time
-  (19.45 s, any coordinate and setting), and short of 47.3 s, where the chain model with
-  I_C3 = 0.15 kg·m² ends in stick/slip chatter at its target (the kernel's event limit; see the
-  README). The settling times of a 40 s run equal those of a 200 s run (checked in the tests).
+* the *long horizon* ``LONG_HORIZON_S = 40 s``: the long-horizon column of Table 1, where the
+  I_C3 = 0.15 kg·m² response, past its re-exit, settles for good (ts2 = 18.45 s in the paper's
+  setting). 40 s is more than twice the slowest settling time (19.45 s, any coordinate and
+  setting); the settling times of a 40 s run equal those of a 200 s run (checked in the tests).
 
 ``e2max`` is the overshoot of q2 past q2f and ``ts2`` its settling time with e20 = 1e-3 rad, both
 as ``metrics.py`` defines them and the env reports them.

@@ -828,8 +828,10 @@ def reset_info(
 class EpisodeMetrics(gymnasium.Wrapper, gymnasium.utils.RecordConstructorArgs):  # type: ignore[type-arg]
     """Adds ``info["episode_metrics"]`` on truncation (the env adds it itself on termination).
 
-    ``gymnasium.make`` applies it outside the ``TimeLimit`` for every registered id, because the
-    env cannot see the ``TimeLimit`` that truncates it.
+    The env cannot see the ``TimeLimit`` that truncates it, so this wrapper goes outside it. The
+    registered ids do not add it (Gymnasium's ``make_vec(..., vectorization_mode=
+    "vector_entry_point")`` refuses specs with additional wrappers): apply it by hand,
+    ``EpisodeMetrics(gymnasium.make(id))``.
     """
 
     def __init__(self, env: gymnasium.Env) -> None:  # type: ignore[type-arg]

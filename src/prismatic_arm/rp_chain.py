@@ -19,8 +19,11 @@ constraint couple N p that the rod puts on the slider (eqs. 11–13; with sympy'
 
 These are exactly the equations of links 2 and 3 of the Fig. 2 arm under the ``paper`` reading,
 so this module runs the same kernel through :meth:`RPChainParams.as_arm` instead of repeating
-them: the rod is link 2, the slider link 3, and the (decoupled) link 1 is held at rest by giving
-it M_c01 = M_c12, so that Q1 = 0.
+them: the rod is link 2, the slider link 3. Link 1 is not held at rest: under the ``paper``
+reading it is decoupled from links 2 and 3 (M12 = M13 = 0, and no q1 or dq1 term in c2, c3, g2,
+g3 or N), the efforts (M_c01, M_c12) = (M, M) give it Q1 = 0, and it swings as a free pendulum
+under its own gravity g1 = m1 g L1/2 cos q1 from q1 = 0. Its motion never reaches phi, r, N or p,
+and its coordinates are dropped from what this module returns.
 """
 
 from __future__ import annotations
