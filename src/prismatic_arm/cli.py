@@ -19,6 +19,8 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
+from prismatic_arm.params import FRICTION_MODELS, KINEMATICS
+
 
 def _progress(quiet: bool) -> Any:
     if quiet:
@@ -114,8 +116,8 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="the paper's manoeuvre (start and target fixed) instead of drawn ones",
     )
-    e.add_argument("--kinematics", choices=("chain", "paper"), default=None)
-    e.add_argument("--friction", choices=("coulomb", "paper", "none"), default=None)
+    e.add_argument("--kinematics", choices=KINEMATICS, default=None)
+    e.add_argument("--friction", choices=FRICTION_MODELS, default=None)
     e.set_defaults(func=_evaluate)
     return parser
 

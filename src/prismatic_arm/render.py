@@ -42,6 +42,19 @@ _GHOST = (0.82, 0.84, 0.88)
 
 _SLIDER_HALF_LENGTH = 0.014  # m, along link 2
 _SLIDER_HALF_WIDTH = 0.009  # m, across link 2
+# Drawing radii (capsule half-thicknesses), m in the world; a ghost (target pose) draws its links
+# and slider at _GHOST_SCALE of their sizes.
+_LINK1_RADIUS = 0.006  # m
+_LINK2_RADIUS = 0.0045  # m
+_RAIL_RADIUS = 0.0015  # m, the slider's travel drawn along link 2
+_JOINT_A_RADIUS = 0.004  # m, the joint A between links 1 and 2
+_JOINT_O_RADIUS = 0.005  # m, the fixed joint O
+_GROUND_HALF_WIDTH = 0.012  # m, the block under O
+_GROUND_POST_RADIUS = 0.002  # m, the post from O down to the block
+_FORCE_SHAFT_RADIUS = 0.0015  # m, the normal force arrow's shaft
+_FORCE_HEAD_LENGTH = 0.012  # m, the arrow's head (at most half the arrow)
+_FORCE_POINT_RADIUS = 0.0028  # m, the dot at the application point p
+_GHOST_SCALE = 0.55  # 1, size of the ghost relative to the arm
 
 
 class _Canvas:
@@ -158,14 +171,14 @@ def _draw_arm(
     ghost: bool,
 ) -> None:
     a, i2, j2, c3 = _arm_points(L1, *q)
-    s = 0.55 if ghost else 1.0
+    s = _GHOST_SCALE if ghost else 1.0
     if not ghost:
         r0 = (a[0] + q3_min * i2[0], a[1] + q3_min * i2[1])
         r1 = (a[0] + q3_max * i2[0], a[1] + q3_max * i2[1])
-        cv.capsule(r0, r1, 0.0015, _RAIL)
+        cv.capsule(r0, r1, _RAIL_RADIUS, _RAIL)
     tip = (a[0] + L2 * i2[0], a[1] + L2 * i2[1])
-    cv.capsule((0.0, 0.0), a, 0.006 * s, _GHOST if ghost else _LINK1)
-    cv.capsule(a, tip, 0.0045 * s, _GHOST if ghost else _LINK2)
+    cv.capsule((0.0, 0.0), a, _LINK1_RADIUS * s, _GHOST if ghost else _LINK1)
+    cv.capsule(a, tip, _LINK2_RADIUS * s, _GHOST if ghost else _LINK2)
     hl, hw = _SLIDER_HALF_LENGTH * s, _SLIDER_HALF_WIDTH * s
     corners = [
         (c3[0] + sl * hl * i2[0] + sw * hw * j2[0], c3[1] + sl * hl * i2[1] + sw * hw * j2[1])
@@ -173,7 +186,7 @@ def _draw_arm(
     ]
     cv.polygon(corners, _GHOST if ghost else _SLIDER)
     if not ghost:
-        cv.capsule(a, a, 0.004, _JOINT)
+        cv.capsule(a, a, _JOINT_A_RADIUS, _JOINT)
 
 
 def render_frame(
@@ -196,23 +209,23 @@ def render_frame(
     reach = L1 + max(L2, q3_max, abs(q3_min)) + _SLIDER_HALF_LENGTH
     cv = _Canvas(size, 1.12 * reach, (0.0, 0.0))
     # Ground: a small block under the fixed joint O.
-    g = 0.012
+    g = _GROUND_HALF_WIDTH
     cv.polygon([(-g, -0.4 * g), (g, -0.4 * g), (g, -1.6 * g), (-g, -1.6 * g)], _GROUND)
-    cv.capsule((0.0, 0.0), (0.0, -0.4 * g), 0.002, _GROUND)
+    cv.capsule((0.0, 0.0), (0.0, -0.4 * g), _GROUND_POST_RADIUS, _GROUND)
     if target is not None:
         _draw_arm(cv, L1, L2, q3_min, q3_max, (target[0], target[1], target[2]), ghost=True)
     q = (float(state[0]), float(state[1]), float(state[2]))
     _draw_arm(cv, L1, L2, q3_min, q3_max, q, ghost=False)
-    cv.capsule((0.0, 0.0), (0.0, 0.0), 0.005, _JOINT)
+    cv.capsule((0.0, 0.0), (0.0, 0.0), _JOINT_O_RADIUS, _JOINT)
     if math.isfinite(p) and math.isfinite(N) and N != 0.0:
         a, i2, j2, _ = _arm_points(L1, *q)
         P = (a[0] + p * i2[0], a[1] + p * i2[1])
         length = min(FORCE_SCALE * abs(N), FORCE_ARROW_MAX)
         d = (math.copysign(1.0, N) * j2[0], math.copysign(1.0, N) * j2[1])
-        head = min(0.012, 0.5 * length)
+        head = min(_FORCE_HEAD_LENGTH, 0.5 * length)
         end = (P[0] + length * d[0], P[1] + length * d[1])
         base = (end[0] - head * d[0], end[1] - head * d[1])
-        cv.capsule(P, base, 0.0015, _FORCE)
+        cv.capsule(P, base, _FORCE_SHAFT_RADIUS, _FORCE)
         w = 0.6 * head
         cv.polygon(
             [
@@ -222,7 +235,7 @@ def render_frame(
             ],
             _FORCE,
         )
-        cv.capsule(P, P, 0.0028, _FORCE)
+        cv.capsule(P, P, _FORCE_POINT_RADIUS, _FORCE)
     return cv.to_uint8()
 
 
