@@ -103,17 +103,68 @@ def test_band_edge_is_outside() -> None:
     np.testing.assert_array_equal(ts, [DT, DT, 0.0])
 
 
-def test_streaming_fold_equals_offline() -> None:
-    e = _responses(3)
+def _fold(e: np.ndarray, dt: float, band: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The streaming fold the env runs: accumulate_row per sample, then finalize."""
     acc = np.zeros(metrics.N_ACC)
     for k in range(e.shape[0]):
-        metrics.accumulate_row(acc, e[k], BAND)
+        metrics.accumulate_row(acc, e[k], band)
     over = np.empty(3)
     ts = np.empty(3)
-    metrics.finalize(acc, DT, over, ts)
-    o2, t2 = metrics.response_metrics(e, DT)
-    np.testing.assert_array_equal(over, o2)
-    np.testing.assert_array_equal(ts, t2)
+    metrics.finalize(acc, dt, over, ts)
+    return over, ts
+
+
+def _random_signal(seed: int) -> np.ndarray:
+    """Random walks around the band, some coordinates starting exactly on the target, some
+    samples exactly on the band's edge, (K, 3)."""
+    rng = np.random.default_rng(100 + seed)
+    k = int(rng.integers(1, 400))
+    e = np.cumsum(rng.normal(0.0, 4e-4, (k, 3)), axis=0) * np.exp(-np.arange(k) / 150.0)[:, None]
+    e[0, rng.random(3) < 0.3] = 0.0
+    edge = rng.random((k, 3)) < 0.02
+    e[edge] = np.copysign(BAND[np.nonzero(edge)[1]], rng.normal(size=int(edge.sum())))
+    return e
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_streaming_fold_matches_direct_definitions(seed: int) -> None:
+    # The fold the env and the vector env run, against the module docstring's definitions read
+    # literally (_direct), not against response_metrics (which runs the same fold).
+    for e in (_responses(seed), _random_signal(seed)):
+        over, ts = _fold(e, DT, BAND)
+        d_over, d_ts = _direct(e, DT, BAND)
+        np.testing.assert_array_equal(over, d_over)
+        np.testing.assert_array_equal(ts, d_ts)
+
+
+def test_streaming_fold_on_hand_made_signals() -> None:
+    b = BAND
+    # q1: starts at -0.5, crosses by 0.02, settles after sample 2 -> overshoot 0.02, ts 3 dt.
+    # q2: starts on target, one departure of -0.007 at sample 1 -> overshoot 0.007, ts 2 dt.
+    # q3: inside the band throughout -> overshoot 0 (it moves away from the target, but stays
+    # on the side it started), ts 0.
+    e = np.array(
+        [
+            [-0.5, 0.0, 1e-4],
+            [-0.1, -0.007, 2e-4],
+            [0.02, 0.0, 3e-4],
+            [0.5e-3, 0.0, 4e-4],
+            [0.0, 0.0, 5e-4],
+        ]
+    )
+    over, ts = _fold(e, DT, b)
+    np.testing.assert_array_equal(over, [0.02, 0.007, 0.0])
+    np.testing.assert_array_equal(ts, [3 * DT, 2 * DT, 0.0])
+    np.testing.assert_array_equal((over, ts), _direct(e, DT, b))
+    # The last sample outside the band (here: exactly on its edge) -> inf; a non-finite sample
+    # counts as outside -> one grid step after it.
+    e = np.full((6, 3), 1e-4)
+    e[-1, 0] = b[0]
+    e[2, 1] = math.nan
+    e[3, 2] = math.inf
+    _, ts = _fold(e, DT, b)
+    np.testing.assert_array_equal(ts, [math.inf, 3 * DT, 4 * DT])
+    np.testing.assert_array_equal(ts, _direct(e, DT, b)[1])
 
 
 @pytest.mark.parametrize(
