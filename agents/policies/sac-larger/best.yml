@@ -1,0 +1,14 @@
+timesteps: 80000.0
+time_s: 1124.2
+success: 0.8175
+meets: 0.2975
+on_target: 0.7
+target: 0.2875
+median_ratio: 0.21180116849217728
+median_settling_time: 2.35
+median_bb_multiple: 6.995600760383553
+max_effort: 0.9385445870530142
+target_PrismaticArm-IC3-0.00-v0: 0.04
+target_PrismaticArm-IC3-0.05-v0: 0.32
+target_PrismaticArm-IC3-0.10-v0: 0.39
+target_PrismaticArm-IC3-0.15-v0: 0.4

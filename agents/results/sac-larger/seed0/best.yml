@@ -1,0 +1,14 @@
+timesteps: 80000.0
+time_s: 1123.3
+success: 0.86
+meets: 0.2775
+on_target: 0.805
+target: 0.27
+median_ratio: 0.27707395539279267
+median_settling_time: 3.1550000000000002
+median_bb_multiple: 8.708550343487056
+max_effort: 0.9408771497592177
+target_PrismaticArm-IC3-0.00-v0: 0.03
+target_PrismaticArm-IC3-0.05-v0: 0.27
+target_PrismaticArm-IC3-0.10-v0: 0.4
+target_PrismaticArm-IC3-0.15-v0: 0.38
