@@ -212,7 +212,7 @@ def test_there_are_committed_policies_with_test_evaluations() -> None:
 
 @pytest.mark.parametrize("path", POLICIES, ids=[p.name for p in POLICIES])
 def test_committed_policy_is_small_and_loads_with_its_normalization(path: Path) -> None:
-    assert (path / "model.zip").stat().st_size < 3_000_000
+    assert (path / "model.zip").stat().st_size < 4_000_000  # SAC's 256x256 nets: 3.2 MB
     policy = load_policy(path)
     assert policy.vec_normalize is not None and not policy.vec_normalize.training
     obs, _ = gym.make("PrismaticArm-v0").reset(seed=0)
@@ -245,25 +245,24 @@ def test_baseline_and_policy_evaluations_give_the_same_fields() -> None:
 
 @pytest.mark.parametrize("path", POLICIES, ids=[p.name for p in POLICIES])
 def test_committed_policy_reproduces_its_recorded_test_evaluation(path: Path) -> None:
-    from agents.evaluate import evaluate_policy
-
+    # One id's 100 test episodes, in one batch as recorded: the network's float32 products
+    # depend in their last bits on the batch size (BLAS picks other kernels), and a closed loop
+    # can amplify that, so the reproduction runs the recorded batch and must agree exactly.
     with open(path / "eval_test.csv") as f:
         recorded = list(csv.DictReader(f))
+    env_id = protocol.EVAL_IDS[1]
+    want = [r for r in recorded if r["env_id"] == env_id]
     policy = load_policy(path)
-    n = 3
-    rows, _ = evaluate_policy(policy, "test", n)
-    first = {
-        env_id: [r for r in recorded if r["env_id"] == env_id][:n] for env_id in protocol.EVAL_IDS
-    }
-    expected = [r for env_id in protocol.EVAL_IDS for r in first[env_id]]
-    assert len(rows) == len(expected) == n * len(protocol.EVAL_IDS)
-    for got, want in zip(rows, expected, strict=True):
-        assert (got["env_id"], got["seed"]) == (want["env_id"], int(want["seed"]))
-        assert str(got["success"]) == want["success"] and str(got["target"]) == want["target"]
-        # The network runs on a batch of 3 rows here and of 100 there: its float32 products
-        # may round differently in the last bit, which moves a settling time by at most a step.
+    base = protocol.run_baseline(env_id, "test", len(want))
+    res = protocol.run_split(policy, env_id, "test", len(want), policy.env_kwargs, name=policy.name)
+    got = [p.row() for p in protocol.compare(res, base)]
+    assert len(got) == len(want) == protocol.N_EPISODES
+    for g, w in zip(got, want, strict=True):
+        assert (g["env_id"], g["seed"]) == (w["env_id"], int(w["seed"]))
         for key in ("settling_time_q1", "settling_time_q2", "settling_time_q3", "ratio"):
-            assert float(got[key]) == pytest.approx(float(want[key]), rel=0.02, abs=0.011), key
+            assert float(g[key]) == float(w[key]), key
+        for key in ("success", "meets", "on_target", "target"):
+            assert str(g[key]) == w[key], key
 
 
 def test_trained_policy_applies_the_saved_statistics() -> None:
