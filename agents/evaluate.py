@@ -64,20 +64,18 @@ def evaluate_policy(
     baselines: dict[str, protocol.SplitResult] | None = None,
 ) -> tuple[list[dict[str, Any]], dict[str, dict[str, float]]]:
     """(rows, summaries) of ``policy`` on ``split``: one paired row per episode and id, and
-    ``protocol.summarize`` per id and pooled (``"all"``)."""
-    rows: list[dict[str, Any]] = []
-    summaries: dict[str, dict[str, float]] = {}
-    pooled: list[protocol.Paired] = []
-    for env_id in protocol.EVAL_IDS:
-        base = (baselines or {}).get(env_id) or protocol.run_baseline(env_id, split, n_episodes)
-        res = protocol.run_split(
-            policy, env_id, split, n_episodes, policy.env_kwargs, name=policy.name
-        )
-        pairs = protocol.compare(res, base)
-        rows += [{"policy": policy.name, "split": split, **p.row()} for p in pairs]
-        summaries[env_id] = protocol.summarize(pairs)
-        pooled += pairs
-    summaries["all"] = protocol.summarize(pooled)
+    ``protocol.summarize`` per id and pooled (``"all"``). ``baselines``: the baseline's runs by
+    id, reused where present and filled where missing (``protocol.evaluate_ids``)."""
+    by_id = protocol.evaluate_ids(
+        policy, split, n_episodes, policy.env_kwargs, baselines, name=policy.name
+    )
+    rows = [
+        {"policy": policy.name, "split": split, **p.row()}
+        for pairs in by_id.values()
+        for p in pairs
+    ]
+    summaries = {env_id: protocol.summarize(pairs) for env_id, pairs in by_id.items()}
+    summaries["all"] = protocol.summarize([p for pairs in by_id.values() for p in pairs])
     return rows, summaries
 
 
@@ -104,10 +102,7 @@ def main(argv: list[str] | None = None) -> dict[str, dict[str, dict[str, float]]
     p.add_argument("--write", action="store_true", help="write eval_<split>.{csv,json}")
     args = p.parse_args(argv)
     torch.set_num_threads(1)
-    baselines = {
-        env_id: protocol.run_baseline(env_id, args.split, args.episodes)
-        for env_id in protocol.EVAL_IDS
-    }
+    baselines: dict[str, protocol.SplitResult] = {}  # run once, for every policy
     out = {}
     for folder in args.policies:
         run = Path(folder)

@@ -56,13 +56,12 @@ import prismatic_arm  # noqa: E402
 from agents.common import (  # noqa: E402
     ALGOS,
     HYPERPARAMS_DIR,
-    evaluation_env_kwargs,
     make_wrapper,
     parse_env_kwargs,
     preprocess,
     read_hyperparams,
 )
-from agents.policy import ACTION_WRAPPERS, TrainedPolicy, observation_pipeline  # noqa: E402
+from agents.policy import make_policy  # noqa: E402
 from prismatic_arm import protocol  # noqa: E402
 
 #: Pooled over the validation ids (``prismatic_arm.protocol.summarize``), then per id.
@@ -182,6 +181,8 @@ class PeriodicEvaluation(BaseCallback):
     keep the best model as ``best_model.zip``: most episodes meeting the whole target, then most
     settled, then the lowest median ratio to the baseline. The test split is never touched here.
 
+    ``policy_config``: the run's ``{"hyperparams": entry, "env_kwargs": ...}``, from which the
+    policy is built as ``agents.policy.load_policy`` builds it from ``config.yml``.
     ``report(row, run)``, if given, is called after each evaluation with the row (a dict of
     ``CURVE_FIELDS``) and the run folder (``agents/sweep.py`` reports to Ray Tune through it).
     """
@@ -189,25 +190,21 @@ class PeriodicEvaluation(BaseCallback):
     def __init__(
         self,
         run: Path,
-        env_kwargs: dict[str, Any],
-        transforms: list[Any],
+        policy_config: dict[str, Any],
         eval_freq: int,
         n_episodes: int,
         report: Any = None,
         ids: tuple[str, ...] = protocol.EVAL_IDS,
-        gain_actions: bool = False,
         max_episode_steps: int | None = None,
     ) -> None:
         super().__init__()
-        self.gain_actions = gain_actions
-        self.max_episode_steps = max_episode_steps
         self.run = run
-        self.env_kwargs = env_kwargs
-        self.transforms = transforms
+        self.policy_config = policy_config
         self.eval_freq = eval_freq
         self.n_episodes = n_episodes
         self.report = report
         self.ids = ids
+        self.max_episode_steps = max_episode_steps
         self.t0 = time.perf_counter()
         self.next_eval = eval_freq
         self.best: tuple[float, float, float] | None = None
@@ -229,27 +226,20 @@ class PeriodicEvaluation(BaseCallback):
 
     def evaluate_now(self) -> dict[str, Any]:
         vn = self.model.get_vec_normalize_env()
-        policy = TrainedPolicy(self.model, self.transforms, vn, self.env_kwargs)
-        if self.gain_actions:
-            policy.use_gain_actions()
-        pairs: list[protocol.Paired] = []
-        per_id: dict[str, float] = {}
-        for env_id in self.ids:
-            res = protocol.run_split(
-                policy,
-                env_id,
-                "validation",
-                self.n_episodes,
-                self.env_kwargs,
-                max_episode_steps=self.max_episode_steps,
-            )
-            if env_id not in self._baselines:  # the same episodes every time: run once
-                self._baselines[env_id] = protocol.run_baseline(
-                    env_id, "validation", self.n_episodes, self.max_episode_steps
-                )
-            these = protocol.compare(res, self._baselines[env_id])
-            per_id[f"target_{env_id}"] = protocol.summarize(these)["target"]
-            pairs += these
+        # The policy as it will be loaded: its wrappers' observation and action maps, its
+        # evaluation env kwargs (agents.policy.make_policy, which load_policy uses too).
+        policy = make_policy(self.policy_config, self.model, vn)
+        by_id = protocol.evaluate_ids(
+            policy,
+            "validation",
+            self.n_episodes,
+            policy.env_kwargs,
+            self._baselines,
+            self.max_episode_steps,
+            self.ids,
+        )
+        per_id = {f"target_{k}": protocol.summarize(v)["target"] for k, v in by_id.items()}
+        pairs = [p for these in by_id.values() for p in these]
         s = protocol.summarize(pairs)
         row: dict[str, Any] = {
             "timesteps": self.num_timesteps,
@@ -425,9 +415,6 @@ def main(argv: list[str] | None = None, report: Any = None, resume: Path | None 
     with open(run / "config.yml", "w") as f:
         yaml.safe_dump(config, f, sort_keys=False)
 
-    eval_kwargs = evaluation_env_kwargs(env_kwargs)
-    transforms = observation_pipeline(raw.get("env_wrapper"))
-
     def save_last(row: dict[str, Any], run: Path) -> None:
         # The state a resumed run continues from, written before it is reported.
         last = run / "last"
@@ -441,12 +428,10 @@ def main(argv: list[str] | None = None, report: Any = None, resume: Path | None 
 
     evaluation = PeriodicEvaluation(
         run,
-        eval_kwargs,
-        transforms,
+        {"hyperparams": raw, "env_kwargs": env_kwargs},
         args.eval_freq,
         args.eval_episodes,
         save_last,
-        gain_actions=any(name in ACTION_WRAPPERS for name, _ in hp.wrappers),
         max_episode_steps=args.eval_max_episode_steps,
     )
     evaluation.next_eval = done_steps + args.eval_freq

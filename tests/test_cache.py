@@ -9,15 +9,14 @@ machine: the same bits).
 
 from __future__ import annotations
 
-import hashlib
+import contextlib
+import io
 import os
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
-import gymnasium as gym
-import numpy as np
 import pytest
 
 import prismatic_arm
@@ -46,19 +45,11 @@ PACKAGE_PARENT = str(Path(prismatic_arm.__file__).resolve().parents[1])
 
 
 def _digest_here() -> str:
-    env = gym.make("PrismaticArm-v0", start="random", target="random")
-    obs, _ = env.reset(seed=3)
-    h = hashlib.sha256(obs.tobytes())
-    acts = np.random.default_rng(5).uniform(-1, 1, (40, 3)).astype(np.float32)
-    for a in acts:
-        obs, r, te, tr, _ = env.step(a)
-        h.update(obs.tobytes())
-        h.update(np.float64(r).tobytes())
-        h.update(bytes([te, tr]))
-        if te or tr:
-            obs, _ = env.reset()
-            h.update(obs.tobytes())
-    return h.hexdigest()
+    """The digest of ``ROLLOUT`` run in this process: the same source the workers run."""
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(ROLLOUT, {"__name__": "rollout"})  # our own constant: the workers run the same source
+    return out.getvalue().strip()
 
 
 def _env(**overrides: str) -> dict[str, str]:

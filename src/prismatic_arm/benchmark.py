@@ -529,12 +529,7 @@ def run_variants(
 def _outcome(env_id: str, e: EpisodeRecord) -> Outcome:
     """An :class:`EpisodeRecord` of :func:`evaluate` as a protocol :class:`Outcome` (no
     bang-bang bound; the final error from the recorded errors)."""
-    window = int(round(protocol.FINAL_WINDOW_S / DT))
-    final = (
-        tuple(float(x) for x in np.abs(e.errors[-window:]).mean(axis=0))
-        if not e.terminated and e.length >= window
-        else (math.inf,) * 3
-    )
+    final = protocol.final_error(e.errors[1:], e.terminated)  # errors[0]: at the reset
     effort = np.abs(e.efforts).max(axis=0) / np.asarray(DEFAULT_EFFORT_LIMITS)
     return Outcome(
         env_id=env_id,
@@ -544,7 +539,7 @@ def _outcome(env_id: str, e: EpisodeRecord) -> Outcome:
         target=tuple(float(x) for x in e.q[0] - e.errors[0]),  # type: ignore[arg-type]
         settling_time=tuple(float(x) for x in e.settling_time),  # type: ignore[arg-type]
         overshoot=tuple(float(x) for x in e.overshoot),  # type: ignore[arg-type]
-        final_error=final,  # type: ignore[arg-type]
+        final_error=final,
         terminated=e.terminated,
         status=e.termination or "ok",
         return_=e.return_,

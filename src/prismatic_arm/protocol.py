@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from prismatic_arm import task
 from prismatic_arm.bounds import bang_bang_bound
@@ -96,6 +96,18 @@ def check_training_seeds(seed: int, n_envs: int) -> None:
             f"training seeds {seed} .. {seed + n_envs - 1} leave the training range "
             f"[{first}, {end}): the validation and test episodes use {SPLITS}"
         )
+
+
+def final_error(after_step_errors: ArrayLike, terminated: bool) -> tuple[float, float, float]:
+    """The final error of one episode: mean |e_i| (rad, rad, m) over its last
+    :data:`FINAL_WINDOW_S`, from its errors after each step ``(length, 3)``; inf where the
+    episode terminated or is shorter than the window."""
+    e = np.asarray(after_step_errors, dtype=np.float64)
+    window = int(round(FINAL_WINDOW_S / task.DT))
+    if terminated or e.shape[0] < window:
+        return (math.inf, math.inf, math.inf)
+    m = np.abs(e[-window:]).mean(axis=0)
+    return (float(m[0]), float(m[1]), float(m[2]))
 
 
 @functools.lru_cache(maxsize=65536)
@@ -263,14 +275,10 @@ def run_split(
             t += 1
     finally:
         venv.close()
-    band_window = int(round(FINAL_WINDOW_S / task.DT))
     result = SplitResult(name, env_id, split, kw, horizon)
     for i in range(n):
         length = int(metrics["length"][i])
-        final: tuple[float, ...] = (math.inf, math.inf, math.inf)
-        if not terminated[i] and length >= band_window:
-            window = np.abs(errors[length - band_window : length, i])
-            final = tuple(float(x) for x in window.mean(axis=0))
+        final = final_error(errors[:length, i], bool(terminated[i]))
         s0 = tuple(float(x) for x in start[i])
         tg = tuple(float(x) for x in target[i])
         result.episodes.append(
@@ -282,7 +290,7 @@ def run_split(
                 target=tg,  # type: ignore[arg-type]
                 settling_time=tuple(float(x) for x in metrics["settling_time"][i]),  # type: ignore[arg-type]
                 overshoot=tuple(float(x) for x in metrics["overshoot"][i]),  # type: ignore[arg-type]
-                final_error=final,  # type: ignore[arg-type]
+                final_error=final,
                 terminated=bool(terminated[i]),
                 status=STATUS_CODES[int(status[i])],
                 return_=float(metrics["return"][i]),
@@ -389,6 +397,29 @@ def compare(policy: SplitResult, baseline: SplitResult) -> list[Paired]:
     check_same_episodes(policy, baseline)
     horizon = policy.max_episode_steps * task.DT
     return [Paired(p, b, horizon) for p, b in zip(policy.episodes, baseline.episodes, strict=True)]
+
+
+def evaluate_ids(
+    policy: PolicyLike,
+    split: str,
+    n_episodes: int = N_EPISODES,
+    env_kwargs: Mapping[str, Any] | None = None,
+    baselines: dict[str, SplitResult] | None = None,
+    max_episode_steps: int | None = None,
+    ids: Sequence[str] = EVAL_IDS,
+    name: str = "policy",
+) -> dict[str, list[Paired]]:
+    """``policy`` on the first ``n_episodes`` episodes of ``split`` of every id in ``ids``, each
+    episode paired with the baseline's on it: ``{id: [Paired, ...]}``. ``baselines`` caches the
+    baseline's runs by id (filled here where missing): the same episodes every time."""
+    cache = {} if baselines is None else baselines
+    out: dict[str, list[Paired]] = {}
+    for env_id in ids:
+        res = run_split(policy, env_id, split, n_episodes, env_kwargs, max_episode_steps, name=name)
+        if env_id not in cache:
+            cache[env_id] = run_baseline(env_id, split, n_episodes, max_episode_steps)
+        out[env_id] = compare(res, cache[env_id])
+    return out
 
 
 def summarize(pairs: Sequence[Paired]) -> dict[str, float]:
