@@ -77,6 +77,7 @@ from prismatic_arm.params import (
     P_M3,
     P_MU,
     P_MUS,
+    STICTION_MODELS,
     ArmParams,
 )
 
@@ -359,7 +360,7 @@ def initial_mode(params: ArmParams, v3: float) -> int:
 
     Only Coulomb friction has modes; the other models ignore it (it is then 1).
     """
-    if params.friction != "coulomb" or params.mu_s == 0.0:  # packed as frictionless
+    if params.friction not in STICTION_MODELS or params.mu_s == 0.0:  # packed as frictionless
         return 1
     return int(_sign(float(v3)))
 

@@ -426,7 +426,7 @@ def _lane_x(B, i):  # type: ignore[no-untyped-def]
 
 @_jit_inline
 def _lane_p(B, i):  # type: ignore[no-untyped-def]
-    """Lane i's packed parameters, as a tuple (N_PARAMS = 15 entries)."""
+    """Lane i's packed parameters, as a tuple (N_PARAMS = 17 entries)."""
     L = LANES
     return (
         B[(B_P + 0) * L + i], B[(B_P + 1) * L + i], B[(B_P + 2) * L + i],
@@ -434,6 +434,7 @@ def _lane_p(B, i):  # type: ignore[no-untyped-def]
         B[(B_P + 6) * L + i], B[(B_P + 7) * L + i], B[(B_P + 8) * L + i],
         B[(B_P + 9) * L + i], B[(B_P + 10) * L + i], B[(B_P + 11) * L + i],
         B[(B_P + 12) * L + i], B[(B_P + 13) * L + i], B[(B_P + 14) * L + i],
+        B[(B_P + 15) * L + i], B[(B_P + 16) * L + i],
     )  # fmt: skip
 
 

@@ -16,20 +16,31 @@ import numpy as np
 from numpy.typing import NDArray
 
 Kinematics = Literal["chain", "paper"]
-Friction = Literal["coulomb", "paper", "none"]
+Friction = Literal["coulomb", "bearing", "paper", "none"]
 
 KINEMATICS: tuple[str, ...] = ("chain", "paper")
-FRICTION_MODELS: tuple[str, ...] = ("coulomb", "paper", "none")
+FRICTION_MODELS: tuple[str, ...] = ("coulomb", "bearing", "paper", "none")
 
 # Layout of the packed parameter vector read by the compiled kernel.
 P_L1, P_L2, P_M1, P_M2, P_M3, P_IC1, P_IC2, P_IC3 = 0, 1, 2, 3, 4, 5, 6, 7
 P_MU, P_MUS, P_G, P_KIN, P_FRIC, P_Q3MIN, P_Q3MAX = 8, 9, 10, 11, 12, 13, 14
-N_PARAMS = 15
+# P_ELL: the bearing's length l, m; P_BEAR_W: 2 / l where friction feels the bearing's two
+# contacts ("bearing"), 0 where it feels N alone (every other model: a bearing of unbounded length).
+P_ELL, P_BEAR_W = 15, 16
+N_PARAMS = 17
 
 KIN_CHAIN, KIN_PAPER = 0, 1
+# "bearing" is packed as FRIC_COULOMB with P_BEAR_W = 2 / l: Coulomb friction is its limit l -> inf.
 FRIC_NONE, FRIC_PAPER, FRIC_COULOMB = 0, 1, 2
 _KIN_CODE = {"chain": KIN_CHAIN, "paper": KIN_PAPER}
-_FRIC_CODE = {"none": FRIC_NONE, "paper": FRIC_PAPER, "coulomb": FRIC_COULOMB}
+_FRIC_CODE = {
+    "none": FRIC_NONE,
+    "paper": FRIC_PAPER,
+    "coulomb": FRIC_COULOMB,
+    "bearing": FRIC_COULOMB,
+}
+#: The friction models with stiction and located stick/slip events.
+STICTION_MODELS: tuple[str, ...] = ("coulomb", "bearing")
 
 
 def _param(default: float, unit: str, low: float, *, strict: bool, doc: str) -> Any:
@@ -71,9 +82,23 @@ class ArmParams:
 
     * ``"coulomb"`` — ``-mu |N| sign(dq3)`` while sliding, stiction ``|F| <= mu_s |N|`` while
       stuck, with located stick/slip transitions.
+    * ``"bearing"`` — the slider runs in a bearing of length ``bearing_length`` (l) centred on
+      C3, touching link 2 along two lines at ``q3 -+ l/2``. Their normal forces ``N1 + N2 = N``
+      and ``(l/2)(N2 - N1) = I_C3 dq2'`` carry the reaction and its couple (eq. 20's
+      ``N (p - q3)``), and friction is Coulomb's on each: ``-mu (|N1| + |N2|) sign(dq3)``
+      = ``-mu max(|N|, 2|I_C3 dq2'|/l) sign(dq3)`` while sliding, stiction
+      ``|F| <= mu_s (|N1| + |N2|)``. While the reaction acts within the bearing
+      (``|p - q3| <= l/2``) this is ``"coulomb"``; outside it the couple edge-loads the bearing
+      and friction grows (the drawer effect).
     * ``"paper"`` — ``-mu N sign(dq3)`` with ``sign(0) = 0``, eq. 17 as printed (no stiction, and it
       pushes the slider along when ``N < 0``).
     * ``"none"`` — frictionless.
+
+    ``bearing_length`` is a property of the joint under every model: the contact forces N1, N2 are
+    reported for it whatever the friction model; only ``"bearing"`` makes friction depend on them.
+    Its default, 26 mm, puts the reaction outside the bearing early in the paper's manoeuvre for
+    I_C3 = 0.10 and 0.15 kg·m² (peak ``|p - q3|`` 13.5 and 14.1 mm under the chain reading) and
+    inside it for 0.05 (12.2 mm): see ``results/bearing.md``.
     """
 
     L1: float = _param(0.1, "m", 0.0, strict=True, doc="length of link 1, |OA|")
@@ -92,6 +117,9 @@ class ArmParams:
     g: float = _param(9.807, "m/s²", 0.0, strict=False, doc="gravitational acceleration")
     q3_min: float = field(default=0.0, metadata={"unit": "m", "doc": "slider travel, lower end"})
     q3_max: float = field(default=0.125, metadata={"unit": "m", "doc": "slider travel, upper end"})
+    bearing_length: float = _param(
+        0.026, "m", 0.0, strict=True, doc="length of the slider's bearing on link 2"
+    )
     kinematics: Kinematics = "chain"
     friction: Friction = "coulomb"
 
@@ -135,9 +163,11 @@ class ArmParams:
         P[P_G] = self.g
         P[P_KIN] = _KIN_CODE[self.kinematics]
         # Coulomb friction with mu = mu_s = 0 is frictionless: pack it so, bitwise.
-        frictionless = self.friction == "coulomb" and self.mu_s == 0.0
+        frictionless = self.friction in STICTION_MODELS and self.mu_s == 0.0
         P[P_FRIC] = FRIC_NONE if frictionless else _FRIC_CODE[self.friction]
         P[P_Q3MIN], P[P_Q3MAX] = self.q3_min, self.q3_max
+        P[P_ELL] = self.bearing_length
+        P[P_BEAR_W] = 2.0 / self.bearing_length if self.friction == "bearing" else 0.0
         return P
 
 
@@ -163,6 +193,9 @@ class RPChainParams:
     g: float = _param(9.807, "m/s²", 0.0, strict=False, doc="gravitational acceleration")
     r_min: float = field(default=0.0, metadata={"unit": "m", "doc": "slider travel, lower end"})
     r_max: float = field(default=0.125, metadata={"unit": "m", "doc": "slider travel, upper end"})
+    bearing_length: float = _param(
+        0.026, "m", 0.0, strict=True, doc="length of the slider's bearing on the rod"
+    )
     friction: Friction = "coulomb"
 
     @property
@@ -191,6 +224,7 @@ class RPChainParams:
             g=self.g,
             q3_min=self.r_min,
             q3_max=self.r_max,
+            bearing_length=self.bearing_length,
             kinematics="paper",
             friction=self.friction,
         )
@@ -216,5 +250,5 @@ class RPChainParams:
                     break
             raise ValueError(msg.replace("q3_min", "r_min").replace("q3_max", "r_max")) from None
         object.__setattr__(self, "mu_s", arm.mu_s)
-        for name in ("L", "m1", "m2", "I_C1", "I_C2", "mu", "g", "r_min", "r_max"):
+        for name in ("L", "m1", "m2", "I_C1", "I_C2", "mu", "g", "r_min", "r_max", "bearing_length"):
             object.__setattr__(self, name, float(getattr(self, name)))
