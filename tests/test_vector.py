@@ -10,7 +10,9 @@ from __future__ import annotations
 import copy
 import math
 import pickle
+import re
 import warnings
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -538,10 +540,22 @@ def test_memory_accounting() -> None:
     for kwargs, draws in (({}, 6), ({"I_C3": (0.0, 0.15)}, 7)):
         drawn = PrismaticArmVectorEnv(100, **kwargs).nbytes()["kept"]  # type: ignore[arg-type]
         assert drawn == kept + 8 * DRAW_BLOCK * draws * 100
-    # README: 1139-1164 bytes per env with random starts and targets (N = 16384 and 1024).
-    for n in (1024, 16384):
-        per_env = PrismaticArmVectorEnv(n).nbytes()["kept"] / n
-        assert 1139 <= round(per_env) <= 1164, (n, per_env)
+    # The README's memory figures are these counts.
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    m = re.search(
+        r"Memory: (\d+) bytes per env kept between steps at N = 16384, (\d+) at N = 1024"
+        r".*?; (\d+)–(\d+) with random starts and targets.*?; (\d+) bytes per env allocated "
+        r"per step",
+        " ".join(readme.split()),
+    )
+    assert m, "the README's memory sentence moved"
+    figures = [int(g) for g in m.groups()]
+    counts = []
+    for kwargs in (PAPER_MANOEUVRE, {}):
+        for n in (16384, 1024):
+            counts.append(round(PrismaticArmVectorEnv(n, **kwargs).nbytes()["kept"] / n))
+    per_step = PrismaticArmVectorEnv(1024).nbytes()["per_step"] / 1024
+    assert figures == [*counts, round(per_step)], (figures, counts, per_step)
 
 
 def test_initial_observation_is_the_papers() -> None:

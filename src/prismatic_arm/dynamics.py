@@ -64,6 +64,8 @@ from prismatic_arm.params import (
     FRIC_COULOMB,
     FRIC_PAPER,
     KIN_CHAIN,
+    P_BEAR_W,
+    P_ELL,
     P_FRIC,
     P_G,
     P_IC1,
@@ -121,6 +123,25 @@ def _sign(x: float) -> float:
     if x < 0.0:
         return -1.0
     return 0.0
+
+
+@_jit_inline
+def _load(N, X):  # type: ignore[no-untyped-def]
+    """|N1| + |N2| = max(|N|, |X|) of a bearing with X = 2 M / l: the normal load that friction
+    feels. |N| where X = 0 (Coulomb friction, a bearing of unbounded length)."""
+    R = abs(N)
+    x = abs(X)
+    if x > R:
+        R = x
+    return R
+
+
+@_jit_inline
+def contact_forces(P, N, a2):  # type: ignore[no-untyped-def]
+    """(N1, N2): the normal forces of link 2 on the slider along j2 at the bearing's two ends,
+    q3 - l/2 and q3 + l/2, with N1 + N2 = N and (l/2)(N2 - N1) = M = I_C3 a2."""
+    m = P[P_IC3] * a2 / P[P_ELL]
+    return 0.5 * N - m, 0.5 * N + m
 
 
 @_jit_inline
@@ -233,15 +254,18 @@ def _accel(P, C, q1, q2, q3, v1, v2, v3, mode, u1, u2, u3):  # type: ignore[no-u
     mu = P[P_MU]
     status = STATUS_OK
     slack = 0.0
+    # The bearing's 2 M / l = w I_C3 a2 (w = 2 / l, 0 unless friction = "bearing").
+    wI = P[P_BEAR_W] * P[P_IC3]
     if fric == FRIC_COULOMB and mode == 0:
         det2 = M11 * M22 - M12 * M12
         a1 = (M22 * r1 - M12 * r2) / det2
         a2 = (M11 * r2 - M12 * r1) / det2
         a3 = 0.0
         N = k1 * a1 + k2 * a2 + n0
-        ctrl = c_lin * N + c_abs * abs(N)
+        R = _load(N, wI * a2)
+        ctrl = c_lin * N + c_abs * R
         F_fric = M13 * a1 + M33 * a3 - r3 - ctrl
-        slack = P[P_MUS] * abs(N) - abs(F_fric)
+        slack = P[P_MUS] * R - abs(F_fric)
         return a1, a2, a3, N, F_fric, e1, e2, e3 + ctrl, slack, status
     if fric == FRIC_PAPER:
         c_lin -= mu * _sign(v3)
@@ -260,6 +284,9 @@ def _accel(P, C, q1, q2, q3, v1, v2, v3, mode, u1, u2, u3):  # type: ignore[no-u
     a03 = i13 * r1 + i23 * r2 + i33 * r3
     N0 = k1 * a01 + k2 * a02 + n0
     kappa = k1 * i13 + k2 * i23
+    # The bearing's 2 M / l as X = W0 + omega F_all (both 0 unless friction = "bearing").
+    W0 = wI * a02
+    omega = wI * i23
     if c_abs == 0.0:
         d = 1.0 - kappa * c_lin
         if d == 0.0:
@@ -267,37 +294,52 @@ def _accel(P, C, q1, q2, q3, v1, v2, v3, mode, u1, u2, u3):  # type: ignore[no-u
             N = 0.0
         else:
             N = N0 / d
-        beta = c_lin
-    elif N0 == 0.0:
+        F_all = c_lin * N
+    elif (N0 == 0.0) & (W0 == 0.0):
         N = 0.0
-        beta = c_lin
+        F_all = c_lin * N
     else:
-        # Try both signs of N (sigma); keep the consistent one(s).
+        # F_all = c_lin N + c_abs R with R = max(|N|, |X|) = |N1| + |N2|: four linear cases,
+        # R = +N, -N (the reaction within the bearing, |X| <= |N|) and R = +X, -X (outside it,
+        # the couple edge-loads the bearing). Keep the consistent one(s). Under Coulomb friction
+        # X = 0 and only the first two can hold.
         beta_p = c_lin + c_abs
         beta_m = c_lin - c_abs
         d_p = 1.0 - kappa * beta_p
         d_m = 1.0 - kappa * beta_m
+        N_p = N0 / d_p
+        N_m = N0 / d_m
         # `&`, not `and`: no short-circuit branches, so that a loop over rows can vectorize.
-        ok_p = (d_p != 0.0) & (N0 / d_p >= 0.0)
-        ok_m = (d_m != 0.0) & (N0 / d_m <= 0.0)
-        if ok_p & ok_m:
+        ok_p = (d_p != 0.0) & (N_p >= 0.0) & (N_p >= abs(W0 + omega * (beta_p * N_p)))
+        ok_m = (d_m != 0.0) & (N_m <= 0.0) & (-N_m >= abs(W0 + omega * (beta_m * N_m)))
+        e_p = 1.0 - c_lin * kappa - c_abs * omega
+        e_m = 1.0 - c_lin * kappa + c_abs * omega
+        F_xp = (c_lin * N0 + c_abs * W0) / e_p
+        F_xm = (c_lin * N0 - c_abs * W0) / e_m
+        ok_xp = (e_p != 0.0) & (W0 + omega * F_xp > abs(N0 + kappa * F_xp))
+        ok_xm = (e_m != 0.0) & (-(W0 + omega * F_xm) > abs(N0 + kappa * F_xm))
+        n_ok = int(ok_p) + int(ok_m) + int(ok_xp) + int(ok_xm)
+        if n_ok > 1:
             status = STATUS_PAINLEVE_TWO
-            N = N0 / d_p
-            beta = beta_p
-        elif ok_p:
-            N = N0 / d_p
-            beta = beta_p
+        if ok_p:
+            N = N_p
+            F_all = beta_p * N
         elif ok_m:
-            N = N0 / d_m
-            beta = beta_m
+            N = N_m
+            F_all = beta_m * N
+        elif ok_xp:
+            F_all = F_xp
+            N = N0 + kappa * F_all
+        elif ok_xm:
+            F_all = F_xm
+            N = N0 + kappa * F_all
         else:
-            # No sign is consistent; a non-finite N0 or kappa (a blow-up) makes every test
+            # No case is consistent; a non-finite N0, W0 or kappa (a blow-up) makes every test
             # false too, and is reported as such, not as a Painlevé case.
-            finite = math.isfinite(N0) & math.isfinite(kappa)
+            finite = math.isfinite(N0) & math.isfinite(kappa) & math.isfinite(W0)
             status = STATUS_PAINLEVE_NONE if finite else STATUS_NONFINITE
             N = 0.0
-            beta = c_lin
-    F_all = beta * N
+            F_all = c_lin * N
     a1 = a01 + i13 * F_all
     a2 = a02 + i23 * F_all
     a3 = a03 + i33 * F_all
@@ -305,7 +347,7 @@ def _accel(P, C, q1, q2, q3, v1, v2, v3, mode, u1, u2, u3):  # type: ignore[no-u
     if fric == FRIC_PAPER:
         F_fric = -mu * _sign(v3) * N
     elif fric == FRIC_COULOMB:
-        F_fric = -mu * mode * abs(N)
+        F_fric = -mu * mode * _load(N, wI * a2)
     else:
         F_fric = 0.0
     slack = mode * v3
@@ -344,8 +386,10 @@ class Dynamics(NamedTuple):
     friction_force: float  # friction on the slider along i2, N
     stuck: bool  # the slider is held by stiction
     efforts: NDArray[np.float64]  # (3,) applied M_c01 [N·m], M_c12 [N·m], F_c23 [N]
-    slack: float  # while stuck: mu_s |N| - |friction|, N
+    slack: float  # while stuck: mu_s (|N1| + |N2|) - |friction|, N
     status: int  # STATUS_* code
+    couple: float  # M = I_C3 qdd2 = N (p - q3): the couple of link 2 on the slider about C3, N·m
+    contact_forces: NDArray[np.float64]  # (2,) N1, N2 at the bearing's ends q3 -+ l/2, N
 
 
 def _as3(x: ArrayLike, name: str) -> NDArray[np.float64]:
@@ -393,8 +437,19 @@ def forward_dynamics(
     a1, a2, a3, N, F, e1, e2, e3, slack, st = _accel(P, C, *qa, *va, float(m), *ua)
     p, p_ok = application_point(params.I_C3, qa[2], a2, N)
     stuck = bool(P[P_FRIC] == FRIC_COULOMB and m == 0)
+    N1, N2 = contact_forces(P, N, a2)
     return Dynamics(
-        np.array([a1, a2, a3]), N, p, p_ok, F, stuck, np.array([e1, e2, e3]), slack, int(st)
+        np.array([a1, a2, a3]),
+        N,
+        p,
+        p_ok,
+        F,
+        stuck,
+        np.array([e1, e2, e3]),
+        slack,
+        int(st),
+        params.I_C3 * a2,
+        np.array([N1, N2]),
     )
 
 

@@ -33,6 +33,8 @@ from prismatic_arm.integrate import (
     O_FRICTION,
     O_M01,
     O_N,
+    O_N1,
+    O_N2,
     O_P,
     O_P_DEFINED,
     O_STUCK,
@@ -60,6 +62,8 @@ INFO_KEYS: tuple[str, ...] = (
     "p",
     "p_defined",
     "friction_force",
+    "N1",
+    "N2",
     "stuck",
     "efforts",
     "errors",
@@ -461,6 +465,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     | `"p"` | float64 () | its application point along link 2 from A, m; 0 where undefined |
     | `"p_defined"` | bool () | `|N| > 1e-12 N` on a step the kernel completed |
     | `"friction_force"` | float64 () | friction on the slider along link 2, N |
+    | `"N1"`, `"N2"` | float64 () | the bearing's contact forces at `q3 ∓ ℓ/2` (`N1 + N2 = N`), N |
     | `"stuck"` | bool () | the slider is held by stiction |
     | `"efforts"` | float64 (3,) | applied `M_c01, M_c12, F_c23` (residual mode: at the end) |
     | `"errors"` | float64 (3,) | `q − q_f` after the step (angles wrapped), rad, rad, m |
@@ -470,7 +475,8 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     | `"I_C3"` | float64 () | the episode's slider inertia, kg·m² |
     | `"target"` | float64 (3,) | the episode's target `q_f`, rad, rad, m |
 
-    At a reset no step has been taken: `"N"`, `"p"`, `"friction_force"`, `"efforts"` and the
+    At a reset no step has been taken: `"N"`, `"p"`, `"friction_force"`, `"N1"`, `"N2"`,
+    `"efforts"` and the
     reward terms are 0, `"p_defined"` is False, `"status"` is 0 and `"stuck"` says whether the
     slider starts stuck. Where the kernel has no value (p where `|N| <= 1e-12 N`; N, p and the
     friction on a step that failed) the info holds 0, with `"p_defined"` False and the status
@@ -691,6 +697,8 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
             "p": y[O_P],
             "p_defined": np.array(y[O_P_DEFINED] != 0.0),
             "friction_force": y[O_FRICTION],
+            "N1": y[O_N1],
+            "N2": y[O_N2],
             "stuck": np.array(y[O_STUCK] != 0.0),
             "efforts": y[O_M01 : O_F23 + 1],
             "errors": y[_E : _E + 3],
@@ -780,6 +788,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         y = self._Y[0]
         y[O_N], y[O_P], y[O_P_DEFINED] = d.N, d.p, float(d.p_defined)
         y[O_FRICTION], y[O_STUCK] = d.friction_force, float(d.stuck)
+        y[O_N1], y[O_N2] = d.contact_forces
         y[O_M01 : O_F23 + 1] = d.efforts
         self._outputs_stale = False
 
@@ -812,6 +821,8 @@ def reset_info(
         "p": zero,
         "p_defined": np.array(False),
         "friction_force": zero,
+        "N1": zero,
+        "N2": zero,
         "stuck": np.array(bool(stuck)),
         "efforts": np.zeros(3),
         "errors": errors,

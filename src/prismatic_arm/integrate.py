@@ -42,6 +42,7 @@ from prismatic_arm.dynamics import (
     STATUS_OK,
     STATUS_OUT_OF_TRAVEL,
     _accel,
+    contact_forces,
 )
 from prismatic_arm.params import FRIC_COULOMB, N_PARAMS, P_FRIC, P_IC3, P_Q3MAX, P_Q3MIN
 
@@ -69,7 +70,8 @@ MAX_NEWTON_ITERS = 8
 
 # Layout of the per-step output row.
 O_N, O_P, O_P_DEFINED, O_FRICTION, O_STUCK, O_M01, O_M12, O_F23, O_A1, O_A2, O_A3 = range(11)
-N_OUT = 11
+O_N1, O_N2 = 11, 12  # the bearing's contact forces (dynamics.contact_forces)
+N_OUT = 13
 
 
 @_jit
@@ -320,7 +322,8 @@ def _outputs(P, q3, mode, a1, a2, a3, N, F, e1, e2, e3):  # type: ignore[no-unty
     defined = abs(N) > N_EPS
     p = q3 + P[P_IC3] * a2 / N if defined else math.nan
     stuck = 1.0 if (P[P_FRIC] == FRIC_COULOMB) & (mode == 0.0) else 0.0
-    return N, p, 1.0 if defined else 0.0, F, stuck, e1, e2, e3, a1, a2, a3
+    N1, N2 = contact_forces(P, N, a2)
+    return N, p, 1.0 if defined else 0.0, F, stuck, e1, e2, e3, a1, a2, a3, N1, N2
 
 
 @_jit
@@ -551,6 +554,8 @@ def speculate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
         B[(B_OUT + 8) * L + i] = o[8]
         B[(B_OUT + 9) * L + i] = o[9]
         B[(B_OUT + 10) * L + i] = o[10]
+        B[(B_OUT + 11) * L + i] = o[11]
+        B[(B_OUT + 12) * L + i] = o[12]
         sa, ca = sincos(q1)
         sb, cb = sincos(q2)
         B[B_TRIG * L + i] = ca

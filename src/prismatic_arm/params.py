@@ -250,5 +250,6 @@ class RPChainParams:
                     break
             raise ValueError(msg.replace("q3_min", "r_min").replace("q3_max", "r_max")) from None
         object.__setattr__(self, "mu_s", arm.mu_s)
-        for name in ("L", "m1", "m2", "I_C1", "I_C2", "mu", "g", "r_min", "r_max", "bearing_length"):
+        floats = ("L", "m1", "m2", "I_C1", "I_C2", "mu", "g", "r_min", "r_max", "bearing_length")
+        for name in floats:
             object.__setattr__(self, name, float(getattr(self, name)))

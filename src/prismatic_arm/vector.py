@@ -60,6 +60,8 @@ from prismatic_arm.integrate import (
     O_FRICTION,
     O_M01,
     O_N,
+    O_N1,
+    O_N2,
     O_P,
     O_P_DEFINED,
     O_STUCK,
@@ -493,7 +495,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
 
     The single env's keys (`prismatic_arm.env.INFO_KEYS`, same dtypes), each an array with one
     row per sub-env and a bool mask `_k` (Gymnasium's vector-info layout, what `SyncVectorEnv`
-    of the single env gives): `"N"`, `"p"`, `"friction_force"`, `"reward_error"`,
+    of the single env gives): `"N"`, `"p"`, `"friction_force"`, `"N1"`, `"N2"`, `"reward_error"`,
     `"reward_band"`, `"reward_effort"`, `"reward_alive"`, `"I_C3"` (N,) float64,
     `"p_defined"`, `"stuck"` (N,) bool, `"status"` (N,) int8, `"efforts"`, `"errors"`,
     `"target"` (N, 3) float64. After `step` every mask is all true: a sub-env that stepped has
@@ -1126,6 +1128,8 @@ def _infos(
         "p": Y[O_P],
         "p_defined": Y[O_P_DEFINED] != 0.0,
         "friction_force": Y[O_FRICTION],
+        "N1": Y[O_N1],
+        "N2": Y[O_N2],
         "stuck": Y[O_STUCK] != 0.0,
         "efforts": Y[O_M01 : O_F23 + 1].T,
         "errors": Y[_E : _E + 3].T,
