@@ -51,7 +51,7 @@ from typing import Any
 
 import numpy as np
 
-from prismatic_arm import protocol
+from prismatic_arm import bearing, protocol
 from prismatic_arm.controllers import Law, PDBaseline, PDGains
 from prismatic_arm.evaluation import COORDS, EpisodeRecord, evaluate
 from prismatic_arm.params import ArmParams
@@ -814,12 +814,23 @@ def run_benchmark(
     put("baseline_variants.md", variants_markdown(variants))
     put("baseline_variants.csv", rows=variants_rows(variants))
 
-    sweep = run_speed_sweep(QUICK_SPEEDS if quick else SPEEDS, progress=say)
+    speeds = QUICK_SPEEDS if quick else SPEEDS
+    sweep = run_speed_sweep(speeds, progress=say)
     put("speed_sweep.md", sweep_markdown(sweep))
     put("speed_sweep.csv", rows=sweep_rows(sweep))
 
+    manoeuvre = bearing.run_manoeuvre(progress=say)
+    lengths = bearing.run_lengths(progress=say)
+    bearing_speeds = bearing.run_speeds(speeds, speed_gains, SWEEP_HORIZON_S, progress=say)
+    bounds = bearing.painleve_map()
+    put("bearing.md", bearing.bearing_markdown(manoeuvre, lengths, bearing_speeds, bounds))
+    put("bearing_manoeuvre.csv", rows=bearing.manoeuvre_rows(manoeuvre))
+    put("bearing_lengths.csv", rows=bearing.length_rows(lengths))
+    put("bearing_speeds.csv", rows=bearing.speed_rows(bearing_speeds))
+    put("bearing_painleve.csv", rows=bearing.painleve_rows(bounds, ArmParams().mu))
+
     if figures:
-        written += write_figures(out, cells, sweep, progress=say)
+        written += write_figures(out, cells, sweep, manoeuvre, progress=say)
     say(f"done in {time.perf_counter() - t0:.1f} s")
     return written
 
@@ -828,6 +839,7 @@ def write_figures(
     out: Path,
     cells: Sequence[Table1Cell],
     sweep: Sequence[SweepPoint],
+    manoeuvre: Sequence[bearing.BearingRun] = (),
     progress: Progress | None = None,
 ) -> list[Path]:
     """Draw ``fig3_q2.png``, ``fig_application_point.png`` and ``fig_speed_sweep.png`` into
@@ -855,6 +867,10 @@ def write_figures(
     path = out / "fig_speed_sweep.png"
     figs.speed_sweep(sweep, L2=ArmParams().L2, path=path)
     written.append(path)
+    if manoeuvre:
+        path = out / "fig_bearing.png"
+        figs.bearing(manoeuvre, path=path)
+        written.append(path)
     for path in written:
         say(f"wrote   {path}")
     return written

@@ -247,6 +247,7 @@ class EnvSettings:
         start: str = "random",
         target: str = "random",
         alive_bonus: float = task.ALIVE_BONUS,
+        bearing_length: float = ArmParams.bearing_length,
     ) -> EnvSettings:
         """Validate the env's keyword arguments (see :class:`PrismaticArmEnv`)."""
         action_mode = _choice("action_mode", action_mode, ACTION_MODES)
@@ -291,7 +292,12 @@ class EnvSettings:
             I_C3_range = (lo, hi)
             I_C3 = lo
         # ArmParams validates I_C3, kinematics and friction, naming them.
-        params = ArmParams(I_C3=I_C3, kinematics=kinematics, friction=friction)  # type: ignore[arg-type]
+        params = ArmParams(
+            I_C3=I_C3,
+            kinematics=kinematics,  # type: ignore[arg-type]
+            friction=friction,  # type: ignore[arg-type]
+            bearing_length=bearing_length,
+        )
         return cls(
             params=params,
             I_C3_range=I_C3_range,
@@ -517,7 +523,9 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
       every reset.
     * `kinematics`: `"chain"` (default; link 2 hangs from the moving joint A) or `"paper"` (eq.
       14 read literally; reproduces Table 1).
-    * `friction`: `"coulomb"` (default; with stiction), `"paper"` (eq. 17 as printed) or
+    * `friction`: `"coulomb"` (default; with stiction), `"bearing"` (Coulomb friction at the two
+      ends of a bearing of length `bearing_length`, default 0.026 m: see `ArmParams`),
+      `"paper"` (eq. 17 as printed) or
       `"none"`.
     * `action_mode`: `"effort"` (default) or `"residual"`.
     * `controller`: the in-the-loop law of residual mode, `"exact"` (default; exact gravity and
@@ -570,6 +578,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         start: str = "random",
         target: str = "random",
         alive_bonus: float = task.ALIVE_BONUS,
+        bearing_length: float = ArmParams.bearing_length,
         render_mode: str | None = None,
     ) -> None:
         settings = EnvSettings.from_kwargs(
@@ -585,6 +594,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
             start=start,
             target=target,
             alive_bonus=alive_bonus,
+            bearing_length=bearing_length,
         )
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(

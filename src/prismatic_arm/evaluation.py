@@ -75,6 +75,7 @@ class EpisodeRecord:
     N: NDArray[np.float64]  # (T,) normal force on the slider at each step's end, N
     p: NDArray[np.float64]  # (T,) application point of N from A, m (NaN where undefined)
     friction: NDArray[np.float64]  # (T,) friction force on the slider along link 2, N
+    contact_forces: NDArray[np.float64]  # (T, 2) the bearing's N1, N2 (N1 + N2 = N), N
     efforts: NDArray[np.float64]  # (T, 3) applied M_c01 [N·m], M_c12 [N·m], F_c23 [N]
     rewards: NDArray[np.float64]  # (T,)
     overshoot: NDArray[np.float64]  # (3,) largest excursion past the target: rad, rad, m
@@ -218,7 +219,7 @@ def _run_episode(
     I_C3 = float(info["I_C3"])
     xs = [arm.state] if record else []
     errs = [info["errors"]] if record else []
-    per_step: list[tuple[float, float, float, float]] = []
+    per_step: list[tuple[float, float, float, float, float, float]] = []
     efforts: list[NDArray[np.float64]] = []
     state: Any = None
     episode_start = np.ones((1,), dtype=bool)
@@ -234,7 +235,9 @@ def _run_episode(
             errs.append(info["errors"])
             # info["p"] reads 0 where undefined (p_defined False); the record keeps NaN there.
             p = info["p"] if info["p_defined"] else math.nan
-            per_step.append((info["N"], p, info["friction_force"], float(reward)))
+            per_step.append(
+                (info["N"], p, info["friction_force"], float(reward), info["N1"], info["N2"])
+            )
             efforts.append(info["efforts"])
     # On termination the env puts them in info; on truncation (by the TimeLimit, which the env
     # cannot see) they are read from the env directly: the same folded metrics.
@@ -243,7 +246,7 @@ def _run_episode(
     settling = np.asarray(m["settling_time"], dtype=np.float64).copy()
     term = bool(terminated)
     X = np.array(xs, dtype=np.float64).reshape(-1, 6)
-    S = np.array(per_step, dtype=np.float64).reshape(-1, 4)
+    S = np.array(per_step, dtype=np.float64).reshape(-1, 6)
     return EpisodeRecord(
         t=np.arange(X.shape[0], dtype=np.float64) * arm.dt,
         q=X[:, :3].copy(),
@@ -252,6 +255,7 @@ def _run_episode(
         N=S[:, 0].copy(),
         p=S[:, 1].copy(),
         friction=S[:, 2].copy(),
+        contact_forces=S[:, 4:6].copy(),
         efforts=np.array(efforts, dtype=np.float64).reshape(-1, 3),
         rewards=S[:, 3].copy(),
         overshoot=np.asarray(m["overshoot"], dtype=np.float64).copy(),

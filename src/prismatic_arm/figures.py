@@ -23,6 +23,7 @@ from prismatic_arm.controllers import PAPER_TARGET
 from prismatic_arm.evaluation import EpisodeRecord
 
 if TYPE_CHECKING:
+    from prismatic_arm.bearing import BearingRun
     from prismatic_arm.benchmark import SweepPoint
 
 _COLORS = ("#1f5fa8", "#2a9d5c", "#e08a1e", "#c0392b")
@@ -171,6 +172,46 @@ def speed_sweep(points: Sequence[SweepPoint], L2: float, path: Path | str) -> No
     fig.suptitle(
         "The slider inertia against the speed of the motion (chain model, exact law, the "
         "paper's manoeuvre s times faster)",
+        fontsize=11,
+    )
+    _save(fig, path)
+
+
+def bearing(runs: Sequence[BearingRun], path: Path | str, t_max: float = 1.0) -> None:
+    """The paper's manoeuvre with bearing friction, per I_C3: |p - q3| against l/2, the contact
+    forces N1 and N2, and the friction force beside Coulomb's, over the first ``t_max`` s."""
+    fig = _figure(14.0, 4.2)
+    ax_a, ax_b, ax_c = fig.subplots(1, 3, sharex=True)
+    ic3s = sorted({r.I_C3 for r in runs})
+    ell = 0.0
+    for k, ic3 in enumerate(ic3s):
+        b = next(r for r in runs if r.I_C3 == ic3 and r.friction == "bearing")
+        c = next(r for r in runs if r.I_C3 == ic3 and r.friction == "coulomb")
+        ell = b.bearing_length
+        t = b.episode.t[1:]
+        keep = t <= t_max
+        col = _COLORS[k % len(_COLORS)]
+        lab = f"I_C3 = {ic3:g}"
+        ax_a.plot(t[keep], 1e3 * b.offset[keep], color=col, lw=1.3, label=lab)
+        cf = b.episode.contact_forces
+        ax_b.plot(t[keep], cf[keep, 0], color=col, lw=1.3, label=f"N1, {lab}")
+        ax_b.plot(t[keep], cf[keep, 1], color=col, lw=1.3, ls="--", label=f"N2, {lab}")
+        ax_c.plot(t[keep], b.episode.friction[keep], color=col, lw=1.3, label=f"bearing, {lab}")
+        ax_c.plot(t[keep], c.episode.friction[keep], color=col, lw=0.9, ls=":")
+    ax_a.axhline(1e3 * ell / 2, color="0.3", ls="--", lw=1.0, label=f"l/2 = {1e3 * ell / 2:g} mm")
+    ax_a.set_ylabel("|p − q3| [mm]")
+    ax_a.set_title("a. the reaction's offset against the bearing", fontsize=10, loc="left")
+    ax_b.set_ylabel("N1 (solid), N2 (dashed) [N]")
+    ax_b.set_title("b. contact forces at the bearing's ends", fontsize=10, loc="left")
+    ax_c.set_ylabel("friction force [N]")
+    ax_c.set_title("c. friction: bearing (solid), Coulomb (dotted)", fontsize=10, loc="left")
+    for ax in (ax_a, ax_b, ax_c):
+        ax.set_xlabel("t [s]")
+        ax.grid(alpha=0.3)
+    ax_a.legend(fontsize=8)
+    ax_b.legend(fontsize=7, ncol=2)
+    fig.suptitle(
+        "Bearing friction over the start of the paper's manoeuvre (chain model, exact law)",
         fontsize=11,
     )
     _save(fig, path)
