@@ -24,6 +24,19 @@ test session (``functools.lru_cache``).
   With u4 = u5 = 0 Kane's equations read ``M(q) a = forcing(q, v, efforts, F)``; N and Mc are
   linear in the accelerations ``a`` and are returned as functions of (q, v, a).
 
+* :func:`bearing_model` — the same arm with the slider held in a bearing of length ``ell`` centred
+  on C3 (friction model ``"bearing"``). The prismatic joint's two constraints (no motion across
+  link 2, no rotation relative to it) are represented by two contact forces along j2 at the
+  bearing's ends, points E1 and E2 of the slider at ``q3 -+ ell/2`` along i2 from C3. Two auxiliary
+  speeds w1, w2 are the velocities along j2 of E1 and E2 relative to link 2 (so the slider's
+  centre moves by ``(w1 + w2)/2`` along j2 and it turns by ``(w2 - w1)/ell`` relative to link 2).
+  Loads: as in :func:`arm_model` except the slider's joint reaction, which is now
+  ``N1 j2 + F1 i2`` at E1 and ``N2 j2 + F2 i2`` at E2 (and the opposite forces on the points of
+  link 2 under them), ``F_c23 i2`` at C3 (opposite at link 2's point under C3). F1, F2 are free
+  symbols standing for the friction at each contact. Kane's auxiliary equations of w1 and w2 give
+  N1 and N2 directly, linear in the accelerations: ``N_i = K_i(q, v) . a + n_i(q, v)``.
+  Nothing of ``arm_model`` (no N, no Mc) is reused; tests compare the two.
+
 * :func:`rp_chain_model` — the Fig. 1 R–P chain by Lagrange's equations with the coordinates
   (r, theta, phi) and the holonomic constraint ``theta - phi = 0`` (paper eqs. 4–5), with its
   multiplier lambda. Sympy's ``LagrangesMethod`` writes the equations as
@@ -58,6 +71,9 @@ from sympy.physics.mechanics import (
 
 # Order of the parameter vector taken by every arm callable.
 ARM_PARAM_NAMES = ("L1", "L2", "m1", "m2", "m3", "I_C1", "I_C2", "I_C3", "g")
+# Order of the parameter vector taken by every bearing-model callable: the arm's and the bearing's
+# length ell (m).
+BEARING_PARAM_NAMES = ARM_PARAM_NAMES + ("ell",)
 # Order of the parameter vector taken by every R-P chain callable.
 RP_PARAM_NAMES = ("L", "m1", "m2", "I_C1", "I_C2", "g")
 
@@ -65,6 +81,13 @@ RP_PARAM_NAMES = ("L", "m1", "m2", "I_C1", "I_C2", "g")
 def arm_param_vector(params) -> np.ndarray:  # noqa: ANN001 - an ArmParams
     """The ARM_PARAM_NAMES values of an ``ArmParams``-like object."""
     return np.array([float(getattr(params, n)) for n in ARM_PARAM_NAMES])
+
+
+def bearing_param_vector(params, ell: float | None = None) -> np.ndarray:  # noqa: ANN001
+    """The BEARING_PARAM_NAMES values of an ``ArmParams``: its arm vector and ``bearing_length``
+    (or ``ell`` where given)."""
+    ell = float(params.bearing_length) if ell is None else float(ell)
+    return np.append(arm_param_vector(params), ell)
 
 
 def rp_param_vector(params) -> np.ndarray:  # noqa: ANN001 - an RPChainParams
@@ -243,6 +266,163 @@ def arm_model(kinematics: str) -> ArmModel:
     )
 
 
+class BearingModel(NamedTuple):
+    """Numeric callables of the bearing model; P is the BEARING_PARAM_NAMES vector (with ell)."""
+
+    kinematics: str
+    mass_matrix: Callable[..., np.ndarray]  # (P, q) -> (3, 3)
+    forcing: Callable[..., np.ndarray]  # (P, q, v, e, F1, F2) -> (3,): M a = forcing
+    contact_gain: Callable[..., np.ndarray]  # (P, q, v) -> K (2, 3): (N1, N2) = K a + n
+    contact_bias: Callable[..., np.ndarray]  # (P, q, v) -> n (2,)
+    contact_forces: Callable[..., np.ndarray]  # (P, q, v, a) -> (N1, N2)
+    symbolic: dict
+
+
+@lru_cache(maxsize=8)
+def bearing_model(kinematics: str) -> BearingModel:
+    """Kane's equations of the Fig. 2 arm with its slider in a two-contact bearing of length ell."""
+    if kinematics not in ("chain", "paper"):
+        raise ValueError(kinematics)
+    L1, L2, m1, m2, m3, IC1, IC2, IC3, g = sp.symbols("L1 L2 m1 m2 m3 I_C1 I_C2 I_C3 g", real=True)
+    ell = sp.Symbol("ell", positive=True)
+    M01, M12, F23 = sp.symbols("M_c01 M_c12 F_c23", real=True)
+    N1, N2, F1, F2 = sp.symbols("N1 N2 F1 F2", real=True)
+    q1, q2, q3 = dynamicsymbols("q1 q2 q3")
+    u1, u2, u3, w1, w2 = dynamicsymbols("u1 u2 u3 w1 w2")
+    t = dynamicsymbols._t
+
+    Nf = ReferenceFrame("Nf")
+    A = Nf.orientnew("A", "Axis", [q1, Nf.z])
+    B = Nf.orientnew("B", "Axis", [q2, Nf.z])
+    C = B.orientnew("C", "Axis", [0, B.z])  # the slider, aligned with link 2
+    A.set_ang_vel(Nf, u1 * Nf.z)
+    B.set_ang_vel(Nf, u2 * Nf.z)
+    # The bearing ends move across link 2 by w1 and w2: the slider turns by (w2 - w1)/ell on it.
+    C.set_ang_vel(Nf, (u2 + (w2 - w1) / ell) * Nf.z)
+
+    O = Point("O")
+    O.set_vel(Nf, 0)
+    C1 = O.locatenew("C1", L1 / 2 * A.x)
+    C1.set_vel(Nf, u1 * L1 / 2 * A.y)
+    if kinematics == "chain":
+        Ap = O.locatenew("A", L1 * A.x)
+        vA = u1 * L1 * A.y
+    else:
+        Ap = O
+        vA = 0 * Nf.x
+    Ap.set_vel(Nf, vA)
+    C2 = Ap.locatenew("C2", L2 / 2 * B.x)
+    C2.set_vel(Nf, vA + u2 * L2 / 2 * B.y)
+    C3 = Ap.locatenew("C3", q3 * B.x)
+    C3.set_vel(Nf, vA + u2 * q3 * B.y + u3 * B.x + (w1 + w2) / 2 * B.y)
+    # Bearing ends: points of the slider (velocities from its rigid motion about C3) ...
+    E1 = C3.locatenew("E1", -ell / 2 * C.x)
+    E2 = C3.locatenew("E2", ell / 2 * C.x)
+    E1.v2pt_theory(C3, Nf, C)
+    E2.v2pt_theory(C3, Nf, C)
+    # ... and the material points of link 2 under them and under C3.
+    L2E1 = Ap.locatenew("L2E1", (q3 - ell / 2) * B.x)
+    L2E1.set_vel(Nf, vA + u2 * (q3 - ell / 2) * B.y)
+    L2E2 = Ap.locatenew("L2E2", (q3 + ell / 2) * B.x)
+    L2E2.set_vel(Nf, vA + u2 * (q3 + ell / 2) * B.y)
+    L2C3 = Ap.locatenew("L2C3", q3 * B.x)
+    L2C3.set_vel(Nf, vA + u2 * q3 * B.y)
+    # The auxiliary speeds are what their names say: E_i's velocity across link 2.
+    for E, L2E, w in ((E1, L2E1, w1), (E2, L2E2, w2)):
+        rel = (E.vel(Nf) - L2E.vel(Nf)).express(B)
+        assert sp.simplify(rel.dot(B.y) - w) == 0 and sp.simplify(rel.dot(B.x) - u3) == 0
+
+    link1 = RigidBody("link1", C1, A, m1, (inertia(A, 0, 0, IC1), C1))
+    link2 = RigidBody("link2", C2, B, m2, (inertia(B, 0, 0, IC2), C2))
+    slider = RigidBody("slider", C3, C, m3, (inertia(C, 0, 0, IC3), C3))
+    bodies = [link1, link2, slider]
+
+    c1 = N1 * B.y + F1 * B.x  # link 2 -> slider at bearing end 1
+    c2 = N2 * B.y + F2 * B.x  # link 2 -> slider at bearing end 2
+    loads = [
+        (C1, -m1 * g * Nf.y),
+        (C2, -m2 * g * Nf.y),
+        (C3, -m3 * g * Nf.y),
+        (A, (M01 - M12) * Nf.z),
+        (B, M12 * Nf.z),
+        (C3, F23 * B.x),
+        (L2C3, -F23 * B.x),
+        (E1, c1),
+        (L2E1, -c1),
+        (E2, c2),
+        (L2E2, -c2),
+    ]
+    kd = [q1.diff(t) - u1, q2.diff(t) - u2, q3.diff(t) - u3]
+    kane = KanesMethod(Nf, q_ind=[q1, q2, q3], u_ind=[u1, u2, u3], kd_eqs=kd, u_auxiliary=[w1, w2])
+    kane.kanes_equations(bodies, loads)
+
+    qs = sp.symbols("qs1:4", real=True)
+    vs = sp.symbols("vs1:4", real=True)
+    as_ = sp.symbols("as1:4", real=True)
+    sub_d = {ud.diff(t): a for ud, a in zip((u1, u2, u3), as_, strict=True)}
+    sub_d.update({w.diff(t): 0 for w in (w1, w2)})
+    sub_f = {u: v for u, v in zip((u1, u2, u3), vs, strict=True)}
+    sub_f.update({q: qq for q, qq in zip((q1, q2, q3), qs, strict=True)})
+    sub_f.update({w1: 0, w2: 0})
+
+    def plain(expr):  # type: ignore[no-untyped-def]
+        return expr.subs(sub_d).subs(sub_f)
+
+    MMp = sp.simplify(plain(kane.mass_matrix))
+    Fp = sp.expand(plain(kane.forcing))
+    auxp = [sp.expand(plain(e)) for e in kane.auxiliary_eqs]
+    for e in list(MMp) + list(Fp) + auxp:
+        assert not e.atoms(sp.Derivative), "leftover derivatives"
+    assert all(not ({N1, N2} & e.free_symbols) for e in list(Fp) + list(MMp)), "N_i in the EoM"
+    assert all(ell not in e.free_symbols for e in list(Fp) + list(MMp)), "ell in the EoM"
+    sol = sp.solve(auxp, [N1, N2], dict=True)
+    assert len(sol) == 1
+    N_expr = [sp.expand(sol[0][N1]), sp.expand(sol[0][N2])]
+    assert all(not ({F1, F2, F23, M01, M12} & e.free_symbols) for e in N_expr)
+    K_expr = sp.Matrix([[sp.diff(e, a) for a in as_] for e in N_expr])
+    n_expr = sp.Matrix([e.subs({a: 0 for a in as_}) for e in N_expr])
+    assert sp.expand(K_expr * sp.Matrix(as_) + n_expr - sp.Matrix(N_expr)) == sp.zeros(2, 1)
+
+    Ps = (L1, L2, m1, m2, m3, IC1, IC2, IC3, g, ell)
+    f_M = _lambdify([Ps, qs], MMp)
+    f_F = _lambdify([Ps, qs, vs, (M01, M12, F23), F1, F2], Fp)
+    f_K = _lambdify([Ps, qs, vs], K_expr)
+    f_n = _lambdify([Ps, qs, vs], n_expr)
+    f_N = _lambdify([Ps, qs, vs, as_], sp.Matrix(N_expr))
+
+    def mass_matrix(P, q):  # type: ignore[no-untyped-def]
+        return np.array(f_M(tuple(P), tuple(q)), dtype=float)
+
+    def forcing_fn(P, q, v, e=(0.0, 0.0, 0.0), F1=0.0, F2=0.0):  # type: ignore[no-untyped-def]
+        out = f_F(tuple(P), tuple(q), tuple(v), tuple(e), float(F1), float(F2))
+        return np.array(out, dtype=float).reshape(3)
+
+    def contact_gain(P, q, v):  # type: ignore[no-untyped-def]
+        return np.array(f_K(tuple(P), tuple(q), tuple(v)), dtype=float).reshape(2, 3)
+
+    def contact_bias(P, q, v):  # type: ignore[no-untyped-def]
+        return np.array(f_n(tuple(P), tuple(q), tuple(v)), dtype=float).reshape(2)
+
+    def contact_forces(P, q, v, a):  # type: ignore[no-untyped-def]
+        return np.array(f_N(tuple(P), tuple(q), tuple(v), tuple(a)), dtype=float).reshape(2)
+
+    symbolic = {
+        "M": MMp,
+        "forcing": Fp,
+        "N1": N_expr[0],
+        "N2": N_expr[1],
+        "K": K_expr,
+        "n": n_expr,
+        "params": Ps,
+        "q": qs,
+        "v": vs,
+        "a": as_,
+    }
+    return BearingModel(
+        kinematics, mass_matrix, forcing_fn, contact_gain, contact_bias, contact_forces, symbolic
+    )
+
+
 class RPModel(NamedTuple):
     """Numeric callables of the Lagrange model of Fig. 1; P is the RP_PARAM_NAMES vector."""
 
@@ -336,11 +516,15 @@ def rp_chain_model() -> RPModel:
 
 __all__ = [
     "ARM_PARAM_NAMES",
+    "BEARING_PARAM_NAMES",
     "RP_PARAM_NAMES",
     "ArmModel",
+    "BearingModel",
     "RPModel",
     "arm_model",
     "arm_param_vector",
+    "bearing_model",
+    "bearing_param_vector",
     "rp_chain_model",
     "rp_param_vector",
 ]
