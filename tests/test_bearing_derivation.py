@@ -37,11 +37,6 @@ N_STATES = 150
 # (they are counted and must stay rare).
 AMBIGUOUS = 1e-9
 
-HAS_KERNEL = {"couple", "contact_forces"} <= set(d.Dynamics._fields)
-needs_kernel = pytest.mark.skipif(
-    not HAS_KERNEL,
-    reason="the kernel's friction='bearing' (Dynamics.couple, .contact_forces) has not landed",
-)
 kins = pytest.mark.parametrize("kinematics", KINEMATICS)
 
 
@@ -346,7 +341,6 @@ def _check_sliding(kinematics: str, case: str, tag: str, n: int) -> dict:
 SLIDING_CASES = ("paper_ell_26mm", "paper_ell_5mm", "random")
 
 
-@needs_kernel
 @kins
 @pytest.mark.parametrize("case", SLIDING_CASES)
 def test_bearing_sliding_matches_kane(kinematics: str, case: str) -> None:
@@ -359,7 +353,6 @@ def test_bearing_sliding_matches_kane(kinematics: str, case: str) -> None:
         assert cnt["ok"] - cnt["edge"] >= 10, cnt  # and the reaction within it
 
 
-@needs_kernel
 @kins
 def test_bearing_painleve_status_matches_enumeration(kinematics: str) -> None:
     """Painlevé-prone parameters: the kernel's status is the number of consistent cases."""
@@ -370,7 +363,6 @@ def test_bearing_painleve_status_matches_enumeration(kinematics: str) -> None:
         assert cnt["ok"] == 300, cnt
 
 
-@needs_kernel
 @kins
 @pytest.mark.parametrize("case", SLIDING_CASES)
 def test_bearing_stuck_matches_kane(kinematics: str, case: str) -> None:
@@ -398,7 +390,6 @@ def test_bearing_stuck_matches_kane(kinematics: str, case: str) -> None:
         assert err <= RTOL, (k, err)
 
 
-@needs_kernel
 @kins
 def test_coulomb_contact_forces_match_kane(kinematics: str) -> None:
     """friction="coulomb" reports the same static split for its bearing_length, in every mode."""
@@ -436,7 +427,6 @@ def test_coulomb_contact_forces_match_kane(kinematics: str) -> None:
 _FIELDS = ("qdd", "N", "p", "friction_force", "stuck", "efforts", "slack", "status")
 
 
-@needs_kernel
 @kins
 def test_long_bearing_is_coulomb_bit_for_bit(kinematics: str) -> None:
     """ell = 1 km under friction="bearing" is the friction="coulomb" kernel, bit for bit, wherever

@@ -25,8 +25,13 @@ TABLES = (
     "baseline_variants.csv",
     "speed_sweep.md",
     "speed_sweep.csv",
+    "bearing.md",
+    "bearing_manoeuvre.csv",
+    "bearing_lengths.csv",
+    "bearing_speeds.csv",
+    "bearing_painleve.csv",
 )
-FIGURES = ("fig3_q2.png", "fig_application_point.png", "fig_speed_sweep.png")
+FIGURES = ("fig3_q2.png", "fig_application_point.png", "fig_speed_sweep.png", "fig_bearing.png")
 
 
 @pytest.fixture(scope="module")
@@ -64,10 +69,22 @@ def test_benchmark_writes_every_table_and_figure_with_progress(quick_out: tuple)
     )
     sweep = list(csv.DictReader((out / "speed_sweep.csv").open(encoding="utf-8")))
     assert len(sweep) == len(bm.QUICK_SPEEDS) * 4
+    assert "bearing bearing  I_C3=0.15" in log
+    bearing_speeds = list(csv.DictReader((out / "bearing_speeds.csv").open(encoding="utf-8")))
+    assert len(bearing_speeds) == len(bm.QUICK_SPEEDS) * 2
 
 
 @pytest.mark.parametrize(
-    "name", ["table1.md", "table1.csv", "application_point.md", "baseline_variants.md"]
+    "name",
+    [
+        "table1.md",
+        "table1.csv",
+        "application_point.md",
+        "baseline_variants.md",
+        "bearing_manoeuvre.csv",
+        "bearing_lengths.csv",
+        "bearing_painleve.csv",
+    ],
 )
 def test_committed_results_are_what_the_code_produces(quick_out: tuple, name: str) -> None:
     # --quick only thins the speed sweep; these files do not depend on it.
