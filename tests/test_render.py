@@ -68,6 +68,55 @@ def test_normal_force_arrow_sits_at_the_application_point() -> None:
     assert _force_pixels(none).sum() == 0
 
 
+def _contact_pixels(frame: np.ndarray) -> np.ndarray:
+    """Mask of pixels drawn in the contact-force colour (purple)."""
+    r, g, b = (frame[..., i].astype(int) for i in range(3))
+    return (r > 90) & (r < 140) & (g < 80) & (b > 150)
+
+
+def test_bearing_contact_forces_sit_at_the_bearing_ends_and_point_their_own_way() -> None:
+    state = np.array([0.5, 1.0, 0.06, 0.0, 0.0, 0.0])
+    q1, q2, q3 = state[:3]
+    ell = 0.03
+    frame = render.render_frame(state, N=0.5, p=0.08, bearing=(ell, -0.4, 0.9), **GEOMETRY)
+    mask = _contact_pixels(frame)
+    assert mask.sum() > 30
+    reach = 0.1 + 0.125 + ell / 2
+    half = 1.12 * reach
+    scale = render.FRAME_SIZE / (2 * half)
+    rows, cols = np.nonzero(mask)
+    xy = np.stack([(cols + 0.5) / scale - half, half - (rows + 0.5) / scale], axis=1)
+    A = np.array([0.1 * math.cos(q1), 0.1 * math.sin(q1)])
+    i2 = np.array([math.cos(q2), math.sin(q2)])
+    j2 = np.array([-i2[1], i2[0]])
+    along_rod = (xy - A) @ i2 - q3
+    across = (xy - A) @ j2
+    rear, front = along_rod < 0, along_rod > 0
+    # N1 < 0 at q3 - l/2 points to -j2, N2 > 0 at q3 + l/2 to +j2, each on the force scale.
+    assert np.all(np.abs(np.abs(along_rod) - ell / 2) < 0.006)
+    assert across[rear].min() == pytest.approx(-render.FORCE_SCALE * 0.4, abs=0.004)
+    assert across[front].max() == pytest.approx(render.FORCE_SCALE * 0.9, abs=0.004)
+    # Without bearing friction no contact forces are drawn.
+    plain = render.render_frame(state, N=0.5, p=0.08, **GEOMETRY)
+    assert _contact_pixels(plain).sum() == 0
+
+
+def test_env_and_vector_env_draw_the_contact_forces_under_bearing_friction() -> None:
+    from prismatic_arm.vector import PrismaticArmVectorEnv
+
+    kw = {"I_C3": 0.15, "friction": "bearing", "action_mode": "residual",
+          "render_mode": "rgb_array"}  # fmt: skip
+    env = PrismaticArmEnv(**kw)  # type: ignore[arg-type]
+    vec = PrismaticArmVectorEnv(1, **kw)  # type: ignore[arg-type]
+    env.reset(seed=4)
+    vec.reset(seed=4)
+    env.step(ZERO)
+    vec.step(ZERO[None])
+    frame = env.render()
+    assert frame is not None and _contact_pixels(frame).sum() > 10
+    np.testing.assert_array_equal(frame, vec.render()[0])
+
+
 def test_render_without_mode_warns_and_returns_none() -> None:
     env = PrismaticArmEnv()
     env.reset(seed=0)

@@ -765,6 +765,11 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
             p=float(y[O_P]),
             target=self._C[0, C_Q1F : C_Q3F + 1],
             size=FRAME_SIZE,
+            bearing=(
+                (self.params.bearing_length, float(y[O_N1]), float(y[O_N2]))
+                if self.params.friction == "bearing"
+                else None
+            ),
         )
         if self.render_mode == "rgb_array":
             return frame

@@ -5,7 +5,10 @@
 link 1 (O to A), link 2 (from A, with the slider's travel as a thin rail), the slider (link 3)
 centred at C3 = A + q3 i2, the target pose as a pale ghost, and the normal force N that link 2
 exerts on the slider as an arrow along ±j2 from its application point P = A + p i2 (eq. 20),
-of length proportional to |N|. Where p is undefined (|N| ~ 0) only the arm is drawn.
+of length proportional to |N|. Where p is undefined (|N| ~ 0) only the arm is drawn. Under
+bearing friction the slider is drawn as its bearing (length l) and the two contact forces N1, N2
+at its ends, q3 ∓ l/2, as thinner arrows on the same scale: where the reaction leaves the
+bearing they point to opposite sides.
 
 The drawing always uses the physical chain geometry (A at the tip of link 1), whatever the
 ``kinematics`` reading used by the dynamics.
@@ -38,6 +41,7 @@ _RAIL = (0.70, 0.70, 0.70)
 _SLIDER = (0.90, 0.55, 0.15)
 _JOINT = (0.15, 0.15, 0.15)
 _FORCE = (0.85, 0.10, 0.10)
+_CONTACT = (0.45, 0.20, 0.70)
 _GHOST = (0.82, 0.84, 0.88)
 
 _SLIDER_HALF_LENGTH = 0.014  # m, along link 2
@@ -54,6 +58,7 @@ _GROUND_POST_RADIUS = 0.002  # m, the post from O down to the block
 _FORCE_SHAFT_RADIUS = 0.0015  # m, the normal force arrow's shaft
 _FORCE_HEAD_LENGTH = 0.012  # m, the arrow's head (at most half the arrow)
 _FORCE_POINT_RADIUS = 0.0028  # m, the dot at the application point p
+_CONTACT_SHAFT_RADIUS = 0.0010  # m, the shafts of the bearing's contact-force arrows
 _GHOST_SCALE = 0.55  # 1, size of the ghost relative to the arm
 
 
@@ -169,6 +174,7 @@ def _draw_arm(
     q3_max: float,
     q: tuple[float, float, float],
     ghost: bool,
+    half_length: float = _SLIDER_HALF_LENGTH,
 ) -> None:
     a, i2, j2, c3 = _arm_points(L1, *q)
     s = _GHOST_SCALE if ghost else 1.0
@@ -179,7 +185,7 @@ def _draw_arm(
     tip = (a[0] + L2 * i2[0], a[1] + L2 * i2[1])
     cv.capsule((0.0, 0.0), a, _LINK1_RADIUS * s, _GHOST if ghost else _LINK1)
     cv.capsule(a, tip, _LINK2_RADIUS * s, _GHOST if ghost else _LINK2)
-    hl, hw = _SLIDER_HALF_LENGTH * s, _SLIDER_HALF_WIDTH * s
+    hl, hw = half_length * s, _SLIDER_HALF_WIDTH * s
     corners = [
         (c3[0] + sl * hl * i2[0] + sw * hw * j2[0], c3[1] + sl * hl * i2[1] + sw * hw * j2[1])
         for sl, sw in ((-1, -1), (1, -1), (1, 1), (-1, 1))
@@ -187,6 +193,32 @@ def _draw_arm(
     cv.polygon(corners, _GHOST if ghost else _SLIDER)
     if not ghost:
         cv.capsule(a, a, _JOINT_A_RADIUS, _JOINT)
+
+
+def _arrow(
+    cv: _Canvas,
+    P: tuple[float, float],
+    force: float,
+    j2: tuple[float, float],
+    shaft: float,
+    color: tuple[float, float, float],
+) -> None:
+    """An arrow from P along sign(force) j2, of length FORCE_SCALE |force| (capped)."""
+    length = min(FORCE_SCALE * abs(force), FORCE_ARROW_MAX)
+    d = (math.copysign(1.0, force) * j2[0], math.copysign(1.0, force) * j2[1])
+    head = min(_FORCE_HEAD_LENGTH, 0.5 * length)
+    end = (P[0] + length * d[0], P[1] + length * d[1])
+    base = (end[0] - head * d[0], end[1] - head * d[1])
+    cv.capsule(P, base, shaft, color)
+    w = 0.6 * head
+    cv.polygon(
+        [
+            end,
+            (base[0] - w * d[1], base[1] + w * d[0]),
+            (base[0] + w * d[1], base[1] - w * d[0]),
+        ],
+        color,
+    )
 
 
 def render_frame(
@@ -200,41 +232,36 @@ def render_frame(
     p: float,
     target: tuple[float, float, float] | NDArray[np.float64] | None = None,
     size: int = FRAME_SIZE,
+    bearing: tuple[float, float, float] | None = None,
 ) -> NDArray[np.uint8]:
     """An RGB image (size, size, 3) uint8 of the arm at ``state`` (6,) (rad, rad, m, ...).
 
     ``N`` [N] and ``p`` [m from A along link 2] give the normal force arrow (skipped where p is
-    not finite); ``target`` (q1f, q2f, q3f) draws a ghost of the target pose. Lengths in m.
+    not finite); ``target`` (q1f, q2f, q3f) draws a ghost of the target pose. ``bearing``
+    (l [m], N1 [N], N2 [N]) draws the slider as a bearing of length l with its two contact
+    forces (skipped where they are not finite). Lengths in m.
     """
-    reach = L1 + max(L2, q3_max, abs(q3_min)) + _SLIDER_HALF_LENGTH
+    half = _SLIDER_HALF_LENGTH if bearing is None else 0.5 * bearing[0]
+    reach = L1 + max(L2, q3_max, abs(q3_min)) + half
     cv = _Canvas(size, 1.12 * reach, (0.0, 0.0))
     # Ground: a small block under the fixed joint O.
     g = _GROUND_HALF_WIDTH
     cv.polygon([(-g, -0.4 * g), (g, -0.4 * g), (g, -1.6 * g), (-g, -1.6 * g)], _GROUND)
     cv.capsule((0.0, 0.0), (0.0, -0.4 * g), _GROUND_POST_RADIUS, _GROUND)
     if target is not None:
-        _draw_arm(cv, L1, L2, q3_min, q3_max, (target[0], target[1], target[2]), ghost=True)
+        _draw_arm(cv, L1, L2, q3_min, q3_max, (target[0], target[1], target[2]), True, half)
     q = (float(state[0]), float(state[1]), float(state[2]))
-    _draw_arm(cv, L1, L2, q3_min, q3_max, q, ghost=False)
+    _draw_arm(cv, L1, L2, q3_min, q3_max, q, ghost=False, half_length=half)
     cv.capsule((0.0, 0.0), (0.0, 0.0), _JOINT_O_RADIUS, _JOINT)
+    a, i2, j2, c3 = _arm_points(L1, *q)
+    if bearing is not None:
+        for side, force in ((-1.0, bearing[1]), (1.0, bearing[2])):
+            if math.isfinite(force) and force != 0.0:
+                end = (c3[0] + side * half * i2[0], c3[1] + side * half * i2[1])
+                _arrow(cv, end, force, j2, _CONTACT_SHAFT_RADIUS, _CONTACT)
     if math.isfinite(p) and math.isfinite(N) and N != 0.0:
-        a, i2, j2, _ = _arm_points(L1, *q)
         P = (a[0] + p * i2[0], a[1] + p * i2[1])
-        length = min(FORCE_SCALE * abs(N), FORCE_ARROW_MAX)
-        d = (math.copysign(1.0, N) * j2[0], math.copysign(1.0, N) * j2[1])
-        head = min(_FORCE_HEAD_LENGTH, 0.5 * length)
-        end = (P[0] + length * d[0], P[1] + length * d[1])
-        base = (end[0] - head * d[0], end[1] - head * d[1])
-        cv.capsule(P, base, _FORCE_SHAFT_RADIUS, _FORCE)
-        w = 0.6 * head
-        cv.polygon(
-            [
-                end,
-                (base[0] - w * d[1], base[1] + w * d[0]),
-                (base[0] + w * d[1], base[1] - w * d[0]),
-            ],
-            _FORCE,
-        )
+        _arrow(cv, P, N, j2, _FORCE_SHAFT_RADIUS, _FORCE)
         cv.capsule(P, P, _FORCE_POINT_RADIUS, _FORCE)
     return cv.to_uint8()
 

@@ -908,6 +908,11 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
                 p=float(Y[O_P, i]),
                 target=self._C[i, C_Q1F : C_Q3F + 1],
                 size=FRAME_SIZE,
+                bearing=(
+                    (p.bearing_length, float(Y[O_N1, i]), float(Y[O_N2, i]))
+                    if p.friction == "bearing"
+                    else None
+                ),
             )
             for i in range(self.num_envs)
         )
