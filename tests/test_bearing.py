@@ -51,7 +51,7 @@ def test_bearing_length_is_validated_naming_it(bad: object) -> None:
 
 def test_only_the_bearing_model_feels_the_length() -> None:
     P = ArmParams(friction="coulomb", bearing_length=0.01).packed()
-    assert P[d.P_BEAR_W] == 0.0 and P[d.P_ELL] == 0.01
+    assert P[d.P_BEAR_W] == 0.0 and P[d.P_INV_ELL] == 1.0 / 0.01
     P = ArmParams(friction="bearing", bearing_length=0.01).packed()
     assert P[d.P_BEAR_W] == 2.0 / 0.01
     # Without friction at all the bearing is frictionless, packed as such.

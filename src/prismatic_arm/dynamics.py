@@ -65,12 +65,12 @@ from prismatic_arm.params import (
     FRIC_PAPER,
     KIN_CHAIN,
     P_BEAR_W,
-    P_ELL,
     P_FRIC,
     P_G,
     P_IC1,
     P_IC2,
     P_IC3,
+    P_INV_ELL,
     P_KIN,
     P_L1,
     P_L2,
@@ -140,7 +140,7 @@ def _load(N, X):  # type: ignore[no-untyped-def]
 def contact_forces(P, N, a2):  # type: ignore[no-untyped-def]
     """(N1, N2): the normal forces of link 2 on the slider along j2 at the bearing's two ends,
     q3 - l/2 and q3 + l/2, with N1 + N2 = N and (l/2)(N2 - N1) = M = I_C3 a2."""
-    m = P[P_IC3] * a2 / P[P_ELL]
+    m = P[P_IC3] * a2 * P[P_INV_ELL]
     return 0.5 * N - m, 0.5 * N + m
 
 
@@ -307,31 +307,34 @@ def _accel(P, C, q1, q2, q3, v1, v2, v3, mode, u1, u2, u3):  # type: ignore[no-u
         beta_m = c_lin - c_abs
         d_p = 1.0 - kappa * beta_p
         d_m = 1.0 - kappa * beta_m
-        N_p = N0 / d_p
-        N_m = N0 / d_m
+        # Each case's test without its division: within the bearing N = N0 / d and
+        # X = (W0 + beta D) / d; outside it F_all = num / e, X e = W0 + c_lin D and
+        # N e = N0 -+ c_abs D, with D = omega N0 - kappa W0 (0 under Coulomb friction). Multiplied
+        # by |d| or |e|, "N >= |X|" reads sign(d) N0 >= |W0 + beta D|, and "X > |N|" reads
+        # sign(e) (W0 + c_lin D) > |N0 -+ c_abs D|.
         # `&`, not `and`: no short-circuit branches, so that a loop over rows can vectorize.
-        ok_p = (d_p != 0.0) & (N_p >= 0.0) & (N_p >= abs(W0 + omega * (beta_p * N_p)))
-        ok_m = (d_m != 0.0) & (N_m <= 0.0) & (-N_m >= abs(W0 + omega * (beta_m * N_m)))
+        D = omega * N0 - kappa * W0
+        ok_p = (d_p != 0.0) & (math.copysign(1.0, d_p) * N0 >= abs(W0 + beta_p * D))
+        ok_m = (d_m != 0.0) & (-math.copysign(1.0, d_m) * N0 >= abs(W0 + beta_m * D))
         e_p = 1.0 - c_lin * kappa - c_abs * omega
         e_m = 1.0 - c_lin * kappa + c_abs * omega
-        F_xp = (c_lin * N0 + c_abs * W0) / e_p
-        F_xm = (c_lin * N0 - c_abs * W0) / e_m
-        ok_xp = (e_p != 0.0) & (W0 + omega * F_xp > abs(N0 + kappa * F_xp))
-        ok_xm = (e_m != 0.0) & (-(W0 + omega * F_xm) > abs(N0 + kappa * F_xm))
-        n_ok = int(ok_p) + int(ok_m) + int(ok_xp) + int(ok_xm)
-        if n_ok > 1:
+        A = W0 + c_lin * D
+        ok_xp = (e_p != 0.0) & (math.copysign(1.0, e_p) * A > abs(N0 - c_abs * D))
+        ok_xm = (e_m != 0.0) & (-math.copysign(1.0, e_m) * A > abs(N0 + c_abs * D))
+        ok_x = ok_xp | ok_xm
+        if (ok_p & (ok_m | ok_x)) | (ok_m & ok_x) | (ok_xp & ok_xm):
             status = STATUS_PAINLEVE_TWO
         if ok_p:
-            N = N_p
+            N = N0 / d_p
             F_all = beta_p * N
         elif ok_m:
-            N = N_m
+            N = N0 / d_m
             F_all = beta_m * N
         elif ok_xp:
-            F_all = F_xp
+            F_all = (c_lin * N0 + c_abs * W0) / e_p
             N = N0 + kappa * F_all
         elif ok_xm:
-            F_all = F_xm
+            F_all = (c_lin * N0 - c_abs * W0) / e_m
             N = N0 + kappa * F_all
         else:
             # No case is consistent; a non-finite N0, W0 or kappa (a blow-up) makes every test

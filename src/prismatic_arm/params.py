@@ -24,9 +24,10 @@ FRICTION_MODELS: tuple[str, ...] = ("coulomb", "bearing", "paper", "none")
 # Layout of the packed parameter vector read by the compiled kernel.
 P_L1, P_L2, P_M1, P_M2, P_M3, P_IC1, P_IC2, P_IC3 = 0, 1, 2, 3, 4, 5, 6, 7
 P_MU, P_MUS, P_G, P_KIN, P_FRIC, P_Q3MIN, P_Q3MAX = 8, 9, 10, 11, 12, 13, 14
-# P_ELL: the bearing's length l, m; P_BEAR_W: 2 / l where friction feels the bearing's two
-# contacts ("bearing"), 0 where it feels N alone (every other model: a bearing of unbounded length).
-P_ELL, P_BEAR_W = 15, 16
+# P_INV_ELL: 1 / l of the bearing's length l, 1/m; P_BEAR_W: 2 / l where friction feels the
+# bearing's two contacts ("bearing"), 0 where it feels N alone (every other model: a bearing of
+# unbounded length).
+P_INV_ELL, P_BEAR_W = 15, 16
 N_PARAMS = 17
 
 KIN_CHAIN, KIN_PAPER = 0, 1
@@ -166,7 +167,7 @@ class ArmParams:
         frictionless = self.friction in STICTION_MODELS and self.mu_s == 0.0
         P[P_FRIC] = FRIC_NONE if frictionless else _FRIC_CODE[self.friction]
         P[P_Q3MIN], P[P_Q3MAX] = self.q3_min, self.q3_max
-        P[P_ELL] = self.bearing_length
+        P[P_INV_ELL] = 1.0 / self.bearing_length
         P[P_BEAR_W] = 2.0 / self.bearing_length if self.friction == "bearing" else 0.0
         return P
 
