@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 from prismatic_arm import task
-from prismatic_arm.metrics import SETTLING_BAND
+from prismatic_arm.scenario import SETTLING_BAND
 
 #: Index of the errors e1, e2, e3 in the env's observation.
 ERR = slice(8, 11)

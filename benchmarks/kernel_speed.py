@@ -17,8 +17,9 @@ import numba
 import numpy as np
 
 from prismatic_arm import integrate as it
-from prismatic_arm.controllers import PAPER_START, pack_law
+from prismatic_arm.law import pack_law
 from prismatic_arm.params import ArmParams
+from prismatic_arm.scenario import PAPER_START
 
 
 def bench(n: int, steps: int, n_sub: int, law: str, parallel: bool, repeats: int = 5) -> float:

@@ -51,8 +51,9 @@ import numpy as np  # noqa: E402
 
 import prismatic_arm  # noqa: E402, F401  (registers the ids)
 from prismatic_arm import dynamics, integrate, task  # noqa: E402
-from prismatic_arm.controllers import PAPER_START, pack_law  # noqa: E402
+from prismatic_arm.law import pack_law  # noqa: E402
 from prismatic_arm.params import ArmParams  # noqa: E402
+from prismatic_arm.scenario import PAPER_START  # noqa: E402
 from prismatic_arm.vector import PrismaticArmVectorEnv, make_vec  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

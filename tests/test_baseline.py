@@ -10,9 +10,11 @@ import pytest
 
 import prismatic_arm  # noqa: F401  (registers the ids)
 from prismatic_arm import dynamics
-from prismatic_arm.controllers import PAPER_START, PAPER_TARGET, PDBaseline, PDGains, pack_law
+from prismatic_arm.controllers import PDBaseline
 from prismatic_arm.env import PrismaticArmEnv, termination_reason
 from prismatic_arm.evaluation import evaluate
+from prismatic_arm.law import PDGains, pack_law
+from prismatic_arm.scenario import PAPER_START, PAPER_TARGET
 from prismatic_arm.variants import PAPER_MANOEUVRE
 
 ZERO = np.zeros(3, dtype=np.float32)

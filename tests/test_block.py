@@ -14,7 +14,7 @@ import pytest
 
 from prismatic_arm import dynamics as d
 from prismatic_arm import integrate as it
-from prismatic_arm.controllers import pack_law
+from prismatic_arm.law import pack_law
 from prismatic_arm.params import N_PARAMS, ArmParams
 
 L = it.LANES

@@ -14,8 +14,9 @@ from scipy.integrate import solve_ivp
 
 from prismatic_arm import dynamics as d
 from prismatic_arm import integrate as it
-from prismatic_arm.controllers import PAPER_START, PAPER_TARGET, PDGains, pack_law
+from prismatic_arm.law import PDGains, pack_law
 from prismatic_arm.params import ArmParams
+from prismatic_arm.scenario import PAPER_START, PAPER_TARGET
 
 READINGS = ("chain", "paper")
 NO_LAW = pack_law("none")

@@ -27,7 +27,6 @@ from hypothesis import strategies as st
 
 import prismatic_arm
 from prismatic_arm import dynamics, integrate, metrics, task
-from prismatic_arm.controllers import PAPER_START, PAPER_TARGET, pack_law
 from prismatic_arm.env import (
     INFO_KEYS,
     EnvSettings,
@@ -36,8 +35,10 @@ from prismatic_arm.env import (
     status_name,
     termination_reason,
 )
+from prismatic_arm.law import pack_law
 from prismatic_arm.params import ArmParams
 from prismatic_arm.render import display_available
+from prismatic_arm.scenario import PAPER_START, PAPER_TARGET
 from prismatic_arm.variants import (
     MAX_EPISODE_STEPS,
     PAPER_I_C3,

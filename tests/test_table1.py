@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from prismatic_arm import benchmark as bm
-from prismatic_arm.controllers import PAPER_START, PAPER_TARGET
+from prismatic_arm.scenario import PAPER_START, PAPER_TARGET
 from prismatic_arm.variants import PAPER_I_C3
 
 PAPER_H = bm.PAPER_HORIZON_S

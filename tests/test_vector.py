@@ -22,8 +22,8 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 import prismatic_arm
 from prismatic_arm import dynamics, task
-from prismatic_arm.controllers import PAPER_START, PAPER_TARGET
 from prismatic_arm.env import INFO_KEYS, EpisodeMetrics, PrismaticArmEnv
+from prismatic_arm.scenario import PAPER_START, PAPER_TARGET
 from prismatic_arm.variants import MAX_EPISODE_STEPS, PAPER_MANOEUVRE
 from prismatic_arm.vector import DRAW_BLOCK, STATUS_CODES, PrismaticArmVectorEnv, make_vec
 

@@ -52,12 +52,13 @@ from typing import Any
 import numpy as np
 
 from prismatic_arm import protocol
-from prismatic_arm.controllers import Law, PDBaseline, PDGains
+from prismatic_arm.controllers import PDBaseline
 from prismatic_arm.evaluation import COORDS, EpisodeRecord, evaluate
+from prismatic_arm.law import Law, PDGains
 from prismatic_arm.params import ArmParams
 from prismatic_arm.protocol import Outcome
-from prismatic_arm.task import DEFAULT_EFFORT_LIMITS
-from prismatic_arm.variants import MAX_EPISODE_STEPS, PAPER_I_C3, PAPER_MANOEUVRE, VARIANT_IDS
+from prismatic_arm.scenario import DEFAULT_EFFORT_LIMITS, DT, MAX_EPISODE_STEPS
+from prismatic_arm.variants import PAPER_I_C3, PAPER_MANOEUVRE, VARIANT_IDS
 
 Progress = Callable[[str], None]
 
@@ -65,7 +66,6 @@ Progress = Callable[[str], None]
 PAPER_HORIZON_S = 16.0
 #: Long horizon: over twice the slowest settling time; see the module docstring, s.
 LONG_HORIZON_S = 40.0
-DT = 0.01
 #: Table 1 as printed in the paper: e2max [rad] and ts2 [s] for I_C3 = 0, 0.05, 0.10, 0.15 kg·m².
 PAPER_E2MAX: tuple[str, ...] = ("≈0", "0.02", "0.049", "0.068")
 PAPER_TS2: tuple[str, ...] = ("4.83", "7.42", "12.66", "15.34")

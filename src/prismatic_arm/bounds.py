@@ -35,9 +35,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from prismatic_arm import dynamics, task
-from prismatic_arm.controllers import PAPER_START, PAPER_TARGET
+from prismatic_arm import dynamics
 from prismatic_arm.params import ArmParams
+from prismatic_arm.scenario import DEFAULT_EFFORT_LIMITS, PAPER_START, PAPER_TARGET
 from prismatic_arm.variants import PAPER_I_C3
 
 
@@ -62,7 +62,7 @@ def bang_bang_bound(
     I_C3: float,
     start: tuple[float, float, float] = PAPER_START,
     target: tuple[float, float, float] = PAPER_TARGET,
-    effort_limits: tuple[float, float, float] = task.DEFAULT_EFFORT_LIMITS,
+    effort_limits: tuple[float, float, float] = DEFAULT_EFFORT_LIMITS,
     grid: int = 21,
 ) -> BangBangBound:
     """The bound from ``start`` to ``target`` for slider inertia ``I_C3`` [kg·m²] on the default

@@ -18,7 +18,6 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from prismatic_arm import metrics, task
-from prismatic_arm.controllers import PDGains, pack_law
 from prismatic_arm.dynamics import (
     C_Q1F,
     C_Q3F,
@@ -37,6 +36,7 @@ from prismatic_arm.integrate import (
     O_P_DEFINED,
     O_STUCK,
 )
+from prismatic_arm.law import PDGains, pack_law
 from prismatic_arm.params import FRIC_COULOMB, N_PARAMS, P_FRIC, ArmParams
 from prismatic_arm.render import FRAME_SIZE, HumanViewer, display_available, render_frame
 
@@ -516,7 +516,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     * `action_mode`: `"effort"` (default) or `"residual"`.
     * `controller`: the in-the-loop law of residual mode, `"exact"` (default; exact gravity and
       friction compensation with break-away) or `"paper"` (eq. 19 as printed).
-    * `gains`: the in-the-loop law's gains, a `prismatic_arm.controllers.PDGains` (or a mapping of
+    * `gains`: the in-the-loop law's gains, a `prismatic_arm.law.PDGains` (or a mapping of
       its fields `c1` .. `c6`); default the paper's c1 = c2 = c3 = c4 = 0.1, c5 = c6 = 1.
     * `effort_limits`: `(M01_max N·m, M12_max N·m, F23_max N)`, default `(4.0, 1.5, 5.0)`.
     * `residual_scale`: factor on the residual's range (default 1.0).

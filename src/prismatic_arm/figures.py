@@ -15,15 +15,29 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 
-from prismatic_arm.controllers import PAPER_TARGET
 from prismatic_arm.evaluation import EpisodeRecord
+from prismatic_arm.scenario import PAPER_TARGET
 
-if TYPE_CHECKING:
-    from prismatic_arm.benchmark import SweepPoint
+
+class SweepPoint(Protocol):
+    """What :func:`speed_sweep` reads of one run of the speed sweep (``benchmark.SweepPoint``;
+    described here so that this module does not import the benchmark, which imports it)."""
+
+    @property
+    def s(self) -> float: ...  # speed factor
+    @property
+    def I_C3(self) -> float: ...  # kg·m²
+    @property
+    def peak_offset(self) -> float: ...  # max |p - q3|, m
+    @property
+    def inertial_share(self) -> float: ...  # max |I_C3 q̈2| / max |M_c12|
+    @property
+    def settling_change(self) -> float: ...  # relative to I_C3 = 0 at the same s
+
 
 _COLORS = ("#1f5fa8", "#2a9d5c", "#e08a1e", "#c0392b")
 _DPI = 110

@@ -28,9 +28,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from prismatic_arm._jit import jit
-
-#: The paper's settling band e_i0 = 1e-3 for every coordinate: rad, rad, m.
-SETTLING_BAND: tuple[float, float, float] = (1e-3, 1e-3, 1e-3)
+from prismatic_arm.scenario import SETTLING_BAND
 
 # Accumulator layout for a 3-coordinate signal (the arm's q1, q2, q3).
 ACC_SIGN0 = 0  # (3) sign(e_i(0)); -sign is the direction of travel

@@ -48,7 +48,9 @@ def _param(default: float, unit: str, low: float, *, strict: bool, doc: str) -> 
     return field(default=default, metadata={"unit": unit, "low": low, "strict": strict, "doc": doc})
 
 
-def _check_number(name: str, value: Any, unit: str, low: float, strict: bool) -> float:
+def check_number(name: str, value: Any, unit: str, low: float, strict: bool) -> float:
+    """``value`` as a float: a finite real number (not a bool) >= ``low`` (> where ``strict``), in
+    ``unit``. Raises ``ValueError`` naming ``name`` otherwise."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
         raise ValueError(f"{name} must be a real number in {unit}, got {value!r}")
     v = float(value)
@@ -127,16 +129,16 @@ class ArmParams:
         for f in fields(self):
             meta = f.metadata
             if "low" in meta:
-                v = _check_number(
+                v = check_number(
                     f.name, getattr(self, f.name), meta["unit"], meta["low"], meta["strict"]
                 )
                 object.__setattr__(self, f.name, v)
-        mu_s = self.mu if self.mu_s is None else _check_number("mu_s", self.mu_s, "1", 0.0, False)
+        mu_s = self.mu if self.mu_s is None else check_number("mu_s", self.mu_s, "1", 0.0, False)
         if mu_s < self.mu:
             raise ValueError(f"mu_s must be >= mu ({self.mu!r}), got {mu_s!r}")
         object.__setattr__(self, "mu_s", mu_s)
-        lo = _check_number("q3_min", self.q3_min, "m", -math.inf, False)
-        hi = _check_number("q3_max", self.q3_max, "m", -math.inf, False)
+        lo = check_number("q3_min", self.q3_min, "m", -math.inf, False)
+        hi = check_number("q3_max", self.q3_max, "m", -math.inf, False)
         if not lo < hi:
             raise ValueError(f"q3_min must be < q3_max, got q3_min={lo!r} m, q3_max={hi!r} m")
         object.__setattr__(self, "q3_min", lo)
@@ -250,5 +252,16 @@ class RPChainParams:
                     break
             raise ValueError(msg.replace("q3_min", "r_min").replace("q3_max", "r_max")) from None
         object.__setattr__(self, "mu_s", arm.mu_s)
-        for name in ("L", "m1", "m2", "I_C1", "I_C2", "mu", "g", "r_min", "r_max", "bearing_length"):
+        for name in (
+            "L",
+            "m1",
+            "m2",
+            "I_C1",
+            "I_C2",
+            "mu",
+            "g",
+            "r_min",
+            "r_max",
+            "bearing_length",
+        ):
             object.__setattr__(self, name, float(getattr(self, name)))

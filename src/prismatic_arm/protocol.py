@@ -41,10 +41,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from prismatic_arm import task
 from prismatic_arm.bounds import bang_bang_bound
-from prismatic_arm.metrics import SETTLING_BAND
-from prismatic_arm.variants import MAX_EPISODE_STEPS, PAPER_I_C3
+from prismatic_arm.scenario import DT, MAX_EPISODE_STEPS, SETTLING_BAND
+from prismatic_arm.variants import PAPER_I_C3
 
 #: Reset seeds of each split: [first, end).
 TRAINING_SEEDS: tuple[int, int] = (0, 1_000_000)
@@ -103,7 +102,7 @@ def final_error(after_step_errors: ArrayLike, terminated: bool) -> tuple[float, 
     :data:`FINAL_WINDOW_S`, from its errors after each step ``(length, 3)``; inf where the
     episode terminated or is shorter than the window."""
     e = np.asarray(after_step_errors, dtype=np.float64)
-    window = int(round(FINAL_WINDOW_S / task.DT))
+    window = int(round(FINAL_WINDOW_S / DT))
     if terminated or e.shape[0] < window:
         return (math.inf, math.inf, math.inf)
     m = np.abs(e[-window:]).mean(axis=0)
@@ -395,7 +394,7 @@ class Paired:
 def compare(policy: SplitResult, baseline: SplitResult) -> list[Paired]:
     """Pair each episode of ``policy`` with the baseline's on the same episode."""
     check_same_episodes(policy, baseline)
-    horizon = policy.max_episode_steps * task.DT
+    horizon = policy.max_episode_steps * DT
     return [Paired(p, b, horizon) for p, b in zip(policy.episodes, baseline.episodes, strict=True)]
 
 

@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from prismatic_arm import dynamics, integrate
-from prismatic_arm.controllers import pack_law
+from prismatic_arm.law import pack_law
 from prismatic_arm.params import RPChainParams
 
 

@@ -12,12 +12,13 @@ batch of ``n`` arms (rows):
   observation, the reward terms and the streaming episode metrics, all in one compiled call.
 
 The single env (``env.py``) calls these with ``n = 1``; a vector env calls them with its batch.
-Nothing here is written twice.
+Nothing here is written twice. The task's constants (control period, ranges, band, reward
+constants) are :mod:`prismatic_arm.scenario`'s.
 
 Arrays (float64 unless said), one row per arm:
 
 * ``P`` (n, N_PARAMS) packed :class:`~prismatic_arm.params.ArmParams`;
-* ``C`` (n, N_CONTROL) packed in-the-loop law (:func:`~prismatic_arm.controllers.pack_law`); its
+* ``C`` (n, N_CONTROL) packed in-the-loop law (:func:`~prismatic_arm.law.pack_law`); its
   target entries ``C[:, C_Q1F:C_Q3F + 1]`` are the task's target (q1f, q2f, q3f) in *every* action
   mode (in effort mode the law is ``"none"`` and only the target is read);
 * ``X`` (n, 6) state (q1, q2, q3, dq1, dq2, dq3) in rad, rad, m, rad/s, rad/s, m/s;
@@ -52,7 +53,6 @@ from numpy.typing import ArrayLike, NDArray
 
 from prismatic_arm._jit import jit
 from prismatic_arm._sincos import sincos
-from prismatic_arm.controllers import PAPER_START, PAPER_TARGET
 from prismatic_arm.dynamics import C_Q1F, C_Q2F, C_Q3F, N_CONTROL, STATUS_OK
 from prismatic_arm.integrate import (
     B_MODE,
@@ -65,36 +65,21 @@ from prismatic_arm.integrate import (
     control_step_trig,
     fill_lane,
 )
-from prismatic_arm.metrics import N_ACC, SETTLING_BAND, accumulate_row
+from prismatic_arm.metrics import N_ACC, accumulate_row
 from prismatic_arm.params import N_PARAMS, P_IC3
-
-# ---- Task constants ----
-
-#: Control period, s: the paper's output grid.
-DT = 0.01
-#: Default actuator limits (M_c01 N·m, M_c12 N·m, F_c23 N) that action = ±1 maps to. They are
-#: about twice the largest effort of either baseline law (paper, exact) over the paper's scenario in
-#: every registered I_C3 under both the paper/paper and chain/coulomb models (measured: 1.86 N·m,
-#: 0.68 N·m, 2.33 N), and above the static holding effort anywhere in the workspace
-#: (2.40 N·m, 0.74 N·m, 2.19 N).
-DEFAULT_EFFORT_LIMITS: tuple[float, float, float] = (4.0, 1.5, 5.0)
-#: Reference errors normalizing r_error (rad, rad, m): about one step response of the paper.
-E_REF: tuple[float, float, float] = (math.pi / 2.0, math.pi / 2.0, 0.1)
-#: Weight of the effort penalty r_effort.
-EFFORT_WEIGHT = 0.01
-#: Reward for every step that does not end the episode: above the largest error plus effort
-#: penalty (1.08 + 0.01), so that terminating early (leaving the travel) never pays.
-ALIVE_BONUS = 1.1
-#: Velocity bounds of the observation (rad/s, rad/s, m/s); faster states are clipped.
-VELOCITY_BOUNDS: tuple[float, float, float] = (50.0, 50.0, 5.0)
-#: Ranges of the randomized start (q1, q2, q3), at rest: rad, rad, m.
-START_RANGE: tuple[tuple[float, float], ...] = ((0.0, math.pi / 2), (0.0, math.pi / 2), (0.01, 0.1))
-#: Ranges of the randomized target (q1f, q2f, q3f): rad, rad, m.
-TARGET_RANGE: tuple[tuple[float, float], ...] = (
-    (math.pi / 6, math.pi / 2),
-    (math.pi / 6, math.pi / 2),
-    (0.02, 0.1),
+from prismatic_arm.scenario import (
+    ALIVE_BONUS,
+    DT,
+    E_REF,
+    EFFORT_WEIGHT,
+    PAPER_START,
+    PAPER_TARGET,
+    SETTLING_BAND,
+    START_RANGE,
+    TARGET_RANGE,
+    VELOCITY_BOUNDS,
 )
+from prismatic_arm.scenario import DEFAULT_EFFORT_LIMITS as DEFAULT_EFFORT_LIMITS  # agents/
 
 OBS_DIM = 11
 REWARD_TERMS: tuple[str, ...] = ("error", "band", "effort", "alive")

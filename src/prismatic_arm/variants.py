@@ -5,8 +5,8 @@
 process such as a ``SubprocVecEnv`` worker). ``envs/README.md`` documents them; a test checks that
 it lists exactly these ids.
 
-Every id draws the arm's start (at rest) and its target at every reset (``task.START_RANGE``,
-``task.TARGET_RANGE``); pass :data:`PAPER_MANOEUVRE` for the paper's one manoeuvre.
+Every id draws the arm's start (at rest) and its target at every reset (``scenario.START_RANGE``,
+``scenario.TARGET_RANGE``); pass :data:`PAPER_MANOEUVRE` for the paper's one manoeuvre.
 ``PrismaticArm-v0`` is the default model (chain kinematics, Coulomb friction, effort actions) with
 I_C3 = 0 kg·m²: the paper's reference column and the common modelling assumption ("the slider's
 inertia is negligible") whose effect the paper measures. It is the same env as
@@ -24,16 +24,13 @@ from typing import Any
 
 import gymnasium
 
+from prismatic_arm.scenario import MAX_EPISODE_STEPS
+
 ENTRY_POINT = "prismatic_arm.env:PrismaticArmEnv"
 #: ``gymnasium.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` builds this.
 #: (Gymnasium refuses that mode for a spec with ``additional_wrappers``, which is why the ids add
 #: none: ``prismatic_arm.env.EpisodeMetrics`` is applied by hand where it is wanted.)
 VECTOR_ENTRY_POINT = "prismatic_arm.vector:PrismaticArmVectorEnv"
-#: Default horizon: 3000 control steps of 0.01 s = 30 s. The slowest baseline (I_C3 = 0.15 kg·m²)
-#: settles within about 24 s from drawn starts and targets (the largest over the test episodes is
-#: in ``results/baseline_variants.md``; 19.4 s on the paper's manoeuvre), so a baseline episode
-#: ends with several seconds at rest in the band, over which its final error is measured.
-MAX_EPISODE_STEPS = 3000
 #: Env kwargs of the paper's manoeuvre, from q(0) = (π/6, π/4, 0.01 m) to (π/3, π/3, 0.1 m):
 #: the registered ids draw start and target at every reset unless given these.
 PAPER_MANOEUVRE: Mapping[str, str] = MappingProxyType({"start": "paper", "target": "paper"})

@@ -44,7 +44,6 @@ from numpy.typing import NDArray
 
 from prismatic_arm import integrate, metrics, task
 from prismatic_arm._jit import jit
-from prismatic_arm.controllers import pack_law
 from prismatic_arm.dynamics import C_Q1F, C_Q3F, STATUS_OK, initial_mode
 from prismatic_arm.env import (
     INFO_KEYS,
@@ -64,9 +63,11 @@ from prismatic_arm.integrate import (
     O_P_DEFINED,
     O_STUCK,
 )
+from prismatic_arm.law import pack_law
 from prismatic_arm.params import FRIC_COULOMB, P_FRIC, P_IC3
 from prismatic_arm.render import FRAME_SIZE, render_frame
-from prismatic_arm.variants import ENTRY_POINT, MAX_EPISODE_STEPS
+from prismatic_arm.scenario import MAX_EPISODE_STEPS
+from prismatic_arm.variants import ENTRY_POINT
 
 AUTORESET_MODES: dict[str, AutoresetMode] = {
     "next_step": AutoresetMode.NEXT_STEP,
