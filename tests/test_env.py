@@ -6,6 +6,7 @@ Every conformance property is checked over every registered id (``VARIANT_IDS``)
 from __future__ import annotations
 
 import copy
+import dataclasses
 import inspect
 import math
 import pickle
@@ -29,7 +30,6 @@ import prismatic_arm
 from prismatic_arm import dynamics, integrate, metrics, task
 from prismatic_arm.env import (
     INFO_KEYS,
-    EnvSettings,
     EpisodeMetrics,
     PrismaticArmEnv,
     status_name,
@@ -39,6 +39,7 @@ from prismatic_arm.law import pack_law
 from prismatic_arm.params import ArmParams
 from prismatic_arm.render import display_available
 from prismatic_arm.scenario import PAPER_START, PAPER_TARGET
+from prismatic_arm.settings import SETTINGS_NAMES, EnvSettings
 from prismatic_arm.variants import (
     MAX_EPISODE_STEPS,
     PAPER_I_C3,
@@ -135,16 +136,98 @@ def test_docstring_states_the_coded_defaults() -> None:
         assert f"±{lim:.1f}" in doc
     assert f"{MAX_EPISODE_STEPS} steps" in doc
     # Start and target: the coded defaults (the env's and the vector env's, one validation).
-    env_sig = inspect.signature(PrismaticArmEnv).parameters
-    settings_sig = inspect.signature(EnvSettings.from_kwargs).parameters
+    settings_sig = inspect.signature(EnvSettings).parameters
     for name in ("start", "target"):
-        default = env_sig[name].default
-        assert settings_sig[name].default == default == "random"
+        default = settings_sig[name].default
+        assert default == "random"
         assert f'`{name}="{default}"` (default)' in doc
     assert f"{task.EFFORT_WEIGHT}" in doc
     for v in task.VELOCITY_BOUNDS:
         assert f"| {-v:g}" in doc and f"| {v:g}" in doc
     assert f"q3_max = {ArmParams().q3_max}" in doc
+
+
+def test_docstring_lists_exactly_the_arguments() -> None:
+    # The Arguments section names every setting (EnvSettings' fields, the env's kwargs), the
+    # render mode and make's horizon, each once, and nothing else.
+    doc = (PrismaticArmEnv.__doc__ or "").split("## Arguments", 1)[1].split("\n    ## ", 1)[0]
+    listed = re.findall(r"^    \* `(\w+)`(?:, `(\w+)`)?", doc, flags=re.M)
+    names = [n for pair in listed for n in pair if n]
+    assert sorted(names) == sorted({*SETTINGS_NAMES, "render_mode", "max_episode_steps"})
+    assert len(names) == len(set(names))
+    for name in SETTINGS_NAMES:  # and the defaults it states are the coded ones
+        default = inspect.signature(EnvSettings).parameters[name].default
+        if isinstance(default, (int, float)) and not isinstance(default, bool):
+            item = doc.split(f"* `{name}`", 1)[1].split("\n    * ", 1)[0]
+            assert f"default {default:g}" in item or f"default {default}" in item, name
+
+
+def test_settings_are_read_only_views_on_the_env() -> None:
+    env = PrismaticArmEnv(action_mode="residual", residual_scale=0.5, n_substeps=2, alive_bonus=2.0)
+    s = env.settings
+    assert (env.action_mode, env.residual_scale, env.n_substeps, env.alive_bonus) == (
+        "residual",
+        0.5,
+        2,
+        2.0,
+    )
+    assert env.effort_limits is s.effort_limits == (4.0, 1.5, 5.0)
+    assert (env.start, env.target_mode, env.controller, env.gains) == (
+        s.start,
+        s.target,
+        s.controller,
+        s.gains,
+    )
+    for name in (
+        "settings",
+        "params",
+        "dt",
+        "action_mode",
+        "controller",
+        "gains",
+        "effort_limits",
+        "residual_scale",
+        "n_substeps",
+        "alive_bonus",
+        "start",
+        "target_mode",
+    ):
+        with pytest.raises(AttributeError):
+            setattr(env, name, getattr(env, name))
+    with pytest.raises(TypeError):  # a tuple: nothing (PDBaseline's divisor) can change in place
+        env.effort_limits[0] = 1.0  # type: ignore[index]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        s.alive_bonus = 5.0  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        PrismaticArmEnv(0.05)  # type: ignore[misc]  # keyword arguments only
+
+
+def test_settings_normalize_and_compare() -> None:
+    a = EnvSettings(I_C3=[0, 0.15], gains={"c1": 0.2}, effort_limits=np.array([4, 1.5, 5]))  # type: ignore[arg-type]
+    assert a.I_C3 == (0.0, 0.15) and a.I_C3_range == (0.0, 0.15) and a.params.I_C3 == 0.0
+    assert a.gains == dataclasses.replace(EnvSettings().gains, c1=0.2)
+    assert a.effort_limits == (4.0, 1.5, 5.0) and all(type(v) is float for v in a.effort_limits)
+    assert EnvSettings(I_C3=np.float64(0.05)).I_C3 == 0.05 and EnvSettings().I_C3_range is None
+    assert EnvSettings(n_substeps=np.int64(3)).n_substeps == 3
+    assert EnvSettings(start="paper") == EnvSettings(start="paper") != EnvSettings()
+    assert tuple(f.name for f in dataclasses.fields(EnvSettings) if f.init) == SETTINGS_NAMES
+
+
+def test_bearing_length_reaches_the_arm() -> None:
+    default = ArmParams().bearing_length
+    assert PrismaticArmEnv().params.bearing_length == default
+    env = PrismaticArmEnv(I_C3=0.1, friction="bearing", bearing_length=0.04)
+    assert env.params == ArmParams(I_C3=0.1, friction="bearing", bearing_length=0.04)
+    np.testing.assert_array_equal(env._P[0], env.params.packed())
+    env.reset(seed=0)
+    env.step(ZERO)
+    assert env.params.bearing_length == 0.04  # a reset keeps it (RandomIC3 replaces I_C3 only)
+    rand = PrismaticArmEnv(I_C3=(0.0, 0.15), bearing_length=0.05)
+    rand.reset(seed=0)
+    assert rand.params.bearing_length == 0.05 and rand.params.I_C3 > 0.0
+    for bad in (0.0, -0.01, math.nan, "long", True):
+        with pytest.raises(ValueError, match="bearing_length"):
+            PrismaticArmEnv(bearing_length=bad)
 
 
 # ---- Gymnasium and SB3 checkers ----

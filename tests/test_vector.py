@@ -23,6 +23,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 import prismatic_arm
 from prismatic_arm import dynamics, task
 from prismatic_arm.env import INFO_KEYS, EpisodeMetrics, PrismaticArmEnv
+from prismatic_arm.params import P_IC3
 from prismatic_arm.scenario import PAPER_START, PAPER_TARGET
 from prismatic_arm.variants import MAX_EPISODE_STEPS, PAPER_MANOEUVRE
 from prismatic_arm.vector import DRAW_BLOCK, STATUS_CODES, PrismaticArmVectorEnv, make_vec
@@ -524,6 +525,25 @@ def test_make_vec_uses_the_registered_kwargs_and_horizon(vid: str) -> None:
     assert isinstance(make_vec(f"prismatic_arm:{vid}", 1), PrismaticArmVectorEnv)
     with pytest.raises(ValueError, match="prismatic-arm"):
         make_vec("CartPole-v1", 1)
+
+
+def test_params_report_each_sub_envs_own_i_c3() -> None:
+    # RandomIC3: every sub-env draws its I_C3 at every reset; what the env reports is what runs.
+    venv = make_vec("PrismaticArm-RandomIC3-v0", 4, bearing_length=0.05)
+    assert not hasattr(venv, "params")  # no one value for all sub-envs: none of its own
+    _, infos = venv.reset(seed=3)
+    for _ in range(2):
+        params = venv.get_attr("params")
+        assert [p.I_C3 for p in params] == infos["I_C3"].tolist() == venv._P[:, P_IC3].tolist()
+        assert len({p.I_C3 for p in params}) == 4
+        for p, row in zip(params, venv._P, strict=True):
+            np.testing.assert_array_equal(p.packed(), row)  # the whole arm, bearing included
+        _, infos = venv.reset(seed=4)
+    with pytest.raises(AttributeError):
+        venv.set_attr("params", params[0])
+    with pytest.raises(AttributeError):
+        venv.settings = venv.settings  # type: ignore[misc]
+    assert venv.get_attr("effort_limits") == ((4.0, 1.5, 5.0),) * 4
 
 
 def test_memory_accounting() -> None:

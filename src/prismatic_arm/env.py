@@ -9,12 +9,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
-from typing import Any, SupportsFloat, cast
+from typing import Any, SupportsFloat
 
 import gymnasium
 import numpy as np
-from gymnasium import spaces
 from numpy.typing import NDArray
 
 from prismatic_arm import metrics, task
@@ -37,16 +35,12 @@ from prismatic_arm.integrate import (
     O_STUCK,
 )
 from prismatic_arm.law import PDGains, pack_law
-from prismatic_arm.params import FRIC_COULOMB, N_PARAMS, P_FRIC, ArmParams
+from prismatic_arm.params import FRIC_COULOMB, N_PARAMS, P_FRIC, ArmParams, check_number
 from prismatic_arm.render import FRAME_SIZE, HumanViewer, display_available, render_frame
+from prismatic_arm.scenario import DT
+from prismatic_arm.settings import EnvSettings
 
-ACTION_MODES: tuple[str, ...] = ("effort", "residual")
-CONTROLLERS: tuple[str, ...] = ("exact", "paper")
-START_MODES: tuple[str, ...] = ("paper", "random")
 RESET_OPTIONS: tuple[str, ...] = ("state", "target", "I_C3")
-#: Largest ``alive_bonus`` accepted: the float64 reward then still resolves the task's terms to
-#: about 1e-10 (alive_bonus times 2**-52), and a return stays finite over any horizon.
-MAX_ALIVE_BONUS = 1e6
 
 #: ``info["status"]`` (int8) of the env and the vector env: the kernel's status code of the step.
 #: 0 ("ok") on every step that does not terminate and at every reset; any other code terminates
@@ -131,36 +125,9 @@ def wrap_angles(v: NDArray[np.float64]) -> None:
             v[j] = r - _TWO_PI if r >= math.pi else r
 
 
-def _positive_triple(name: str, value: Any) -> NDArray[np.float64]:
-    try:
-        arr = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be 3 positive finite numbers, got {value!r}") from None
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)) or not np.all(arr > 0.0):
-        raise ValueError(f"{name} must be 3 positive finite numbers, got {value!r}")
-    return arr
-
-
-def _real(name: str, value: Any, unit: str, *, low: float, strict: bool) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{name} must be a real number ({unit}), got {value!r}")
-    v = float(value)
-    if not math.isfinite(v) or (v <= low if strict else v < low):
-        raise ValueError(
-            f"{name} must be finite and {'>' if strict else '>='} {low:g} {unit}, got {value!r}"
-        )
-    return v
-
-
-def _choice(name: str, value: Any, allowed: tuple[str, ...]) -> str:
-    if not isinstance(value, str) or value not in allowed:
-        raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
-    return value
-
-
 def check_i_c3_option(value: Any) -> float:
     """``options["I_C3"]`` of ``reset``, validated: a finite number >= 0 kg·m²."""
-    return _real("options['I_C3']", value, "kg·m²", low=0.0, strict=False)
+    return check_number("options['I_C3']", value, "kg·m²", 0.0, False)
 
 
 def check_state_option(
@@ -205,138 +172,6 @@ def check_reset_options(options: Any, q3_min: float, q3_max: float) -> dict[str,
         if name in opts:
             opts[name] = check_state_option(name, opts[name], n, q3_min, q3_max)
     return opts
-
-
-@dataclass(frozen=True, eq=False)
-class EnvSettings:
-    """The validated constructor arguments of the env, shared by :class:`PrismaticArmEnv` and
-    :class:`prismatic_arm.vector.PrismaticArmVectorEnv` (one validation for both).
-
-    Build it with :meth:`from_kwargs`, which raises ``ValueError`` naming the first invalid
-    argument. ``params.I_C3`` is the range's low end where ``I_C3_range`` is set.
-    """
-
-    params: ArmParams
-    I_C3_range: tuple[float, float] | None  # kg·m², drawn uniformly at every reset
-    action_mode: str
-    controller: str
-    gains: PDGains
-    effort_limits: NDArray[np.float64]  # (3,) N·m, N·m, N at action ±1
-    residual_scale: float
-    n_substeps: int
-    start: str
-    target: str
-    alive_bonus: float
-
-    @classmethod
-    def from_kwargs(
-        cls,
-        I_C3: float | tuple[float, float] = 0.0,
-        kinematics: str = "chain",
-        friction: str = "coulomb",
-        action_mode: str = "effort",
-        controller: str = "exact",
-        gains: PDGains | Mapping[str, float] | None = None,
-        effort_limits: tuple[float, float, float] = task.DEFAULT_EFFORT_LIMITS,
-        residual_scale: float = 1.0,
-        n_substeps: int = 1,
-        start: str = "random",
-        target: str = "random",
-        alive_bonus: float = task.ALIVE_BONUS,
-    ) -> EnvSettings:
-        """Validate the env's keyword arguments (see :class:`PrismaticArmEnv`)."""
-        action_mode = _choice("action_mode", action_mode, ACTION_MODES)
-        controller = _choice("controller", controller, CONTROLLERS)
-        if gains is None:
-            pd_gains = PDGains()
-        elif isinstance(gains, PDGains):
-            pd_gains = gains
-        elif isinstance(gains, Mapping):
-            try:
-                pd_gains = PDGains(**gains)  # validates each gain, naming it
-            except TypeError:
-                raise ValueError(
-                    f"gains must be a PDGains or a mapping of c1 .. c6, got {gains!r}"
-                ) from None
-        else:
-            raise ValueError(f"gains must be a PDGains or a mapping of c1 .. c6, got {gains!r}")
-        start = _choice("start", start, START_MODES)
-        target = _choice("target", target, START_MODES)
-        if (
-            isinstance(n_substeps, bool)
-            or not isinstance(n_substeps, (int, np.integer))
-            or (n_substeps < 1)
-        ):
-            raise ValueError(f"n_substeps must be an integer >= 1, got {n_substeps!r}")
-        limits = _positive_triple("effort_limits", effort_limits)
-        scale = _real("residual_scale", residual_scale, "1", low=0.0, strict=True)
-        bonus = _real("alive_bonus", alive_bonus, "reward units", low=0.0, strict=False)
-        if bonus > MAX_ALIVE_BONUS:
-            raise ValueError(
-                f"alive_bonus must be at most {MAX_ALIVE_BONUS:g} (larger values drown the task's "
-                f"reward terms in the float64 reward), got {alive_bonus!r}"
-            )
-        I_C3_range: tuple[float, float] | None = None
-        if isinstance(I_C3, (tuple, list)):
-            if len(I_C3) != 2:
-                raise ValueError(f"I_C3 must be a number or a (low, high) pair, got {I_C3!r}")
-            lo = _real("I_C3", I_C3[0], "kg·m²", low=0.0, strict=False)
-            hi = _real("I_C3", I_C3[1], "kg·m²", low=0.0, strict=False)
-            if hi < lo:
-                raise ValueError(f"I_C3 range must have low <= high, got {I_C3!r}")
-            I_C3_range = (lo, hi)
-            I_C3 = lo
-        # ArmParams validates I_C3, kinematics and friction, naming them.
-        params = ArmParams(I_C3=I_C3, kinematics=kinematics, friction=friction)  # type: ignore[arg-type]
-        return cls(
-            params=params,
-            I_C3_range=I_C3_range,
-            action_mode=action_mode,
-            controller=controller,
-            gains=pd_gains,
-            effort_limits=limits,
-            residual_scale=scale,
-            n_substeps=int(n_substeps),
-            start=start,
-            target=target,
-            alive_bonus=bonus,
-        )
-
-    @property
-    def law(self) -> str:
-        """The in-the-loop law the kernel runs: the controller in residual mode, else "none"."""
-        return self.controller if self.action_mode == "residual" else "none"
-
-    def single_action_space(self) -> spaces.Space[NDArray[np.float32]]:
-        """``Box(-1, 1, (3,), float32)``: the normalized efforts."""
-        box = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
-        return cast("spaces.Space[NDArray[np.float32]]", box)
-
-    def single_observation_space(self) -> spaces.Space[NDArray[np.float32]]:
-        """``Box(low, high, (11,), float32)`` with ``task.observation_bounds`` of the travel."""
-        low, high = task.observation_bounds(self.params.q3_min, self.params.q3_max)
-        return cast("spaces.Space[NDArray[np.float32]]", spaces.Box(low, high, dtype=np.float32))
-
-    def config(self) -> NDArray[np.float64]:
-        """The task's ``cfg`` vector (``task.make_config``) for these settings."""
-        low, high = task.observation_bounds(self.params.q3_min, self.params.q3_max)
-        residual = self.action_mode == "residual"
-        return task.make_config(
-            n_substeps=self.n_substeps,
-            effort_scale=self.effort_limits * (self.residual_scale if residual else 1.0),
-            alive_bonus=self.alive_bonus,
-            obs_low=low,
-            obs_high=high,
-        )
-
-    def reset_spec(self) -> NDArray[np.float64]:
-        """The task's reset spec (``task.make_reset_spec``): what a reset draws, and from where."""
-        return task.make_reset_spec(
-            I_C3=self.params.I_C3,
-            I_C3_range=self.I_C3_range,
-            start=self.start,
-            target=self.target,
-        )
 
 
 class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
@@ -425,7 +260,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     `start="random"` (default): `q1, q2 ~ U[0, π/2]`, `q3 ~ U[0.01, 0.1] m`, at rest;
     `start="paper"`: the paper's `q(0) = (π/6, π/4, 0.01 m)` at rest.
     `target="random"` (default): `q1f, q2f ~ U[π/6, π/2]`, `q3f ~ U[0.02, 0.1] m`;
-    `target="paper"`: `(π/3, π/3, 0.1 m)` (`task.START_RANGE`, `task.TARGET_RANGE`; the
+    `target="paper"`: `(π/3, π/3, 0.1 m)` (`scenario.START_RANGE`, `scenario.TARGET_RANGE`; the
     continuous exact baseline settles in every drawn test episode of every id:
     `results/baseline_variants.md`). Draws come from the env's `np_random`, seeded through
     `reset(seed=...)`, in the order I_C3 (if random), start, target; only what is random is
@@ -507,12 +342,19 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     env = gym.make("PrismaticArm-v0", I_C3=0.05, action_mode="residual")
     ```
 
+    Keyword arguments only; all but `render_mode` are the fields of
+    `prismatic_arm.settings.EnvSettings`, which validates them (a `ValueError` names the first
+    invalid one) and which the env's read-only attributes of the same names show.
+
     * `I_C3`: slider inertia, kg·m² (default 0.0), or a `(low, high)` pair: drawn uniformly at
       every reset.
     * `kinematics`: `"chain"` (default; link 2 hangs from the moving joint A) or `"paper"` (eq.
       14 read literally; reproduces Table 1).
-    * `friction`: `"coulomb"` (default; with stiction), `"paper"` (eq. 17 as printed) or
-      `"none"`.
+    * `friction`: `"coulomb"` (default; with stiction), `"bearing"` (Coulomb on the two contact
+      lines of a bearing of length `bearing_length`: friction grows once the reaction's
+      application point `p` leaves the bearing), `"paper"` (eq. 17 as printed) or `"none"`.
+    * `bearing_length`: length of the slider's bearing on link 2, m (default 0.026, > 0); it
+      changes the friction only under `friction="bearing"`.
     * `action_mode`: `"effort"` (default) or `"residual"`.
     * `controller`: the in-the-loop law of residual mode, `"exact"` (default; exact gravity and
       friction compensation with break-away) or `"paper"` (eq. 19 as printed).
@@ -547,71 +389,32 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
 
     metadata: dict[str, Any] = {
         "render_modes": ["human", "rgb_array"],
-        "render_fps": round(1.0 / task.DT),
+        "render_fps": round(1.0 / DT),
     }
 
-    def __init__(
-        self,
-        I_C3: float | tuple[float, float] = 0.0,
-        kinematics: str = "chain",
-        friction: str = "coulomb",
-        action_mode: str = "effort",
-        controller: str = "exact",
-        gains: PDGains | Mapping[str, float] | None = None,
-        effort_limits: tuple[float, float, float] = task.DEFAULT_EFFORT_LIMITS,
-        residual_scale: float = 1.0,
-        n_substeps: int = 1,
-        start: str = "random",
-        target: str = "random",
-        alive_bonus: float = task.ALIVE_BONUS,
-        render_mode: str | None = None,
-    ) -> None:
-        settings = EnvSettings.from_kwargs(
-            I_C3=I_C3,
-            kinematics=kinematics,
-            friction=friction,
-            action_mode=action_mode,
-            controller=controller,
-            gains=gains,
-            effort_limits=effort_limits,
-            residual_scale=residual_scale,
-            n_substeps=n_substeps,
-            start=start,
-            target=target,
-            alive_bonus=alive_bonus,
-        )
+    def __init__(self, *, render_mode: str | None = None, **kwargs: Any) -> None:
+        # The keyword arguments are EnvSettings' fields, declared and validated there once.
+        settings = EnvSettings(**kwargs)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be None or one of {tuple(self.metadata['render_modes'])}, "
                 f"got {render_mode!r}"
             )
-        self.settings = settings
+        self._settings = settings
         self.render_mode = render_mode
-        self.action_mode = settings.action_mode
-        self.controller = settings.controller
-        self.gains = settings.gains
-        self.start = settings.start
-        self.target_mode = settings.target
-        self.n_substeps = settings.n_substeps
-        self.effort_limits = settings.effort_limits
-        self.residual_scale = settings.residual_scale
-        self.alive_bonus = settings.alive_bonus
-        self._I_C3_range = settings.I_C3_range
-        self.params = settings.params
-        self._params0 = self.params
-        self.dt = task.DT
+        # The episode's parameters: the settings' arm, with the episode's I_C3 (set at reset).
+        self._params = settings.params
 
         self.action_space = settings.single_action_space()
         self.observation_space = settings.single_observation_space()
         self._cfg = settings.config()
         self._R = settings.reset_spec()
         self._how = task.reset_how(self._R)  # what a reset without options draws
-        self._law = settings.law
-        self._P = self.params.packed().reshape(1, N_PARAMS)
+        self._P = self._params.packed().reshape(1, N_PARAMS)
         x0 = self._R[task.R_X0 : task.R_X0 + 6].copy()
         tgt = self._R[task.R_TGT : task.R_TGT + 3].copy()
         # The law's row; reset only rewrites its target entries.
-        self._C = pack_law(self._law, self.gains, target=tgt).reshape(1, N_CONTROL)  # type: ignore[arg-type]
+        self._C = pack_law(settings.law, settings.gains, target=tgt).reshape(1, N_CONTROL)  # type: ignore[arg-type]
         self._X = x0.reshape(1, 6)
         self._S = np.zeros((1, task.N_MEM))
         self._Y = np.zeros((1, task.N_Y))
@@ -619,11 +422,68 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._running = False
         self._outputs_stale = True
         self._not_running = "call reset() before step()"
-        self._I_C3 = np.float64(self.params.I_C3)
+        self._I_C3 = np.float64(self._params.I_C3)
         # "human": the window opens at the first frame; without a display, render() warns once
         # and shows nothing (so that the env can be made and checked headless).
         self._viewer: HumanViewer | None = None
         self._headless_warned = False
+
+    # ---- Read-only views of the settings (set at construction, read by the kernel's rows) ----
+
+    @property
+    def settings(self) -> EnvSettings:
+        """The validated keyword arguments the env was made with."""
+        return self._settings
+
+    @property
+    def params(self) -> ArmParams:
+        """The arm of the current episode: the settings' ``params`` with the episode's I_C3."""
+        return self._params
+
+    @property
+    def dt(self) -> float:
+        """Control period, s."""
+        return DT
+
+    @property
+    def action_mode(self) -> str:
+        return self._settings.action_mode
+
+    @property
+    def controller(self) -> str:
+        return self._settings.controller
+
+    @property
+    def gains(self) -> PDGains:
+        return self._settings.gains
+
+    @property
+    def effort_limits(self) -> tuple[float, float, float]:
+        """Efforts at action ±1 (M_c01 N·m, M_c12 N·m, F_c23 N), an immutable tuple."""
+        return self._settings.effort_limits
+
+    @property
+    def residual_scale(self) -> float:
+        return self._settings.residual_scale
+
+    @property
+    def n_substeps(self) -> int:
+        return self._settings.n_substeps
+
+    @property
+    def alive_bonus(self) -> float:
+        return self._settings.alive_bonus
+
+    @property
+    def start(self) -> str:
+        """How a reset places the start: ``"random"`` or ``"paper"``."""
+        return self._settings.start
+
+    @property
+    def target_mode(self) -> str:
+        """How a reset places the target: ``"random"`` or ``"paper"`` (``target`` is the
+        episode's target itself)."""
+        return self._settings.target
 
     # ---- Public views of the state ----
 
@@ -650,9 +510,9 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         I_C3 = opts.get("I_C3", I_C3)
         x0 = opts.get("state", x0)
         tgt = opts.get("target", tgt)
-        if I_C3 != self.params.I_C3:
-            self.params = self._params0.replace(I_C3=I_C3)
-            self._P[0] = self.params.packed()
+        if I_C3 != self._params.I_C3:
+            self._params = self._settings.params.replace(I_C3=I_C3)
+            self._P[0] = self._params.packed()
         self._C[0, C_Q1F : C_Q3F + 1] = tgt
         self._X[0] = x0
         self._S[0, task.S_MODE] = initial_mode(self.params, x0[5])
@@ -719,7 +579,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         """
         overshoot = np.empty(3)
         settling = np.empty(3)
-        metrics.finalize(self._S[0, task.S_ACC :], self.dt, overshoot, settling)
+        metrics.finalize(self._S[0, task.S_ACC :], DT, overshoot, settling)
         return {
             "overshoot": overshoot,
             "settling_time": settling,

@@ -48,7 +48,6 @@ from prismatic_arm.dynamics import C_Q1F, C_Q3F, STATUS_OK, initial_mode
 from prismatic_arm.env import (
     INFO_KEYS,
     STATUS_CODES,
-    EnvSettings,
     PrismaticArmEnv,
     check_action,
     check_reset_options,
@@ -66,7 +65,8 @@ from prismatic_arm.integrate import (
 from prismatic_arm.law import pack_law
 from prismatic_arm.params import FRIC_COULOMB, P_FRIC, P_IC3
 from prismatic_arm.render import FRAME_SIZE, render_frame
-from prismatic_arm.scenario import MAX_EPISODE_STEPS
+from prismatic_arm.scenario import DT, MAX_EPISODE_STEPS
+from prismatic_arm.settings import EnvSettings, check_integer
 from prismatic_arm.variants import ENTRY_POINT
 
 AUTORESET_MODES: dict[str, AutoresetMode] = {
@@ -473,9 +473,10 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
       it (also when that step terminates, as Gymnasium's `TimeLimit` does).
     * `num_threads`: numba threads that step the rows (default 1; at most
       `numba.config.NUMBA_NUM_THREADS`).
-    * `I_C3`, `kinematics`, `friction`, `action_mode`, `controller`, `gains`, `effort_limits`,
-      `residual_scale`, `n_substeps`, `start`, `target`, `alive_bonus`: as for the single env,
-      validated by the same code. An `I_C3` range is drawn per sub-env at every reset.
+    * every keyword argument of the single env but `render_mode` (the fields of
+      `prismatic_arm.settings.EnvSettings`, validated by the same code; `settings` holds them).
+      An `I_C3` range is drawn per sub-env at every reset: `get_attr("params")` gives each
+      sub-env's arm, with its episode's I_C3.
     * `render_mode`: None or `"rgb_array"` (`render()` returns one frame per sub-env).
 
     ## Spaces
@@ -531,7 +532,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
 
     metadata: dict[str, Any] = {
         "render_modes": ["rgb_array"],
-        "render_fps": round(1.0 / task.DT),
+        "render_fps": round(1.0 / DT),
         "autoreset_mode": AutoresetMode.NEXT_STEP,
     }
 
@@ -545,12 +546,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         render_mode: str | None = None,
         **env_kwargs: Any,
     ) -> None:
-        if (
-            isinstance(num_envs, bool)
-            or not isinstance(num_envs, (int, np.integer))
-            or num_envs < 1
-        ):
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        n = check_integer("num_envs", num_envs)
         mode: AutoresetMode | None = None
         if isinstance(autoreset_mode, AutoresetMode):
             mode = autoreset_mode
@@ -560,40 +556,26 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             raise ValueError(
                 f"autoreset_mode must be one of {tuple(AUTORESET_MODES)}, got {autoreset_mode!r}"
             )
-        if (
-            isinstance(max_episode_steps, bool)
-            or not isinstance(max_episode_steps, (int, np.integer))
-            or max_episode_steps < 1
-        ):
-            raise ValueError(
-                f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}"
-            )
+        horizon = check_integer("max_episode_steps", max_episode_steps)
         max_threads = int(nb.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
-        if (
-            isinstance(num_threads, bool)
-            or not isinstance(num_threads, (int, np.integer))
-            or not 1 <= num_threads <= max_threads
-        ):
-            raise ValueError(
-                f"num_threads must be an integer in [1, {max_threads}], got {num_threads!r}"
-            )
+        threads = check_integer("num_threads", num_threads, 1, max_threads)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be None or one of {tuple(self.metadata['render_modes'])}, "
                 f"got {render_mode!r}"
             )
-        settings = EnvSettings.from_kwargs(**env_kwargs)
+        settings = EnvSettings(**env_kwargs)
 
-        n = int(num_envs)
         self.num_envs = n
-        self.settings = settings
+        self._settings = settings
         self.autoreset_mode = mode
         self.metadata = {**self.metadata, "autoreset_mode": mode}
-        self.max_episode_steps = int(max_episode_steps)
-        self.num_threads = int(num_threads)
+        self.max_episode_steps = horizon
+        self.num_threads = threads
         self.render_mode = render_mode
-        self.params = settings.params
-        self.dt = task.DT
+        # No `params` of the vector env's own: the sub-envs' I_C3 differ where it is drawn
+        # (get_attr("params") gives each one's). What the rows share (the friction model, the
+        # travel, the links) is settings.params'.
 
         self.single_action_space = settings.single_action_space()
         self.single_observation_space = settings.single_observation_space()
@@ -661,7 +643,8 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         if "state" in opts:
             v = opts["state"]
             self._X[rows] = v[rows] if v.ndim == 2 else v
-            modes = np.array([float(initial_mode(self.params, v3)) for v3 in self._X[rows, 5]])
+            arm = self.settings.params  # the friction mode does not depend on I_C3
+            modes = np.array([float(initial_mode(arm, v3)) for v3 in self._X[rows, 5]])
         else:
             modes = np.full(rows.shape[0], self._mode0)
         if "target" in opts:
@@ -809,7 +792,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         ``"state"`` (6,), ``"target"`` (3,) and ``"params"`` (:class:`ArmParams`) differ between
         sub-envs; ``"action_space"`` / ``"observation_space"`` are the single spaces;
         ``"metadata"`` the single env's; ``"target_mode"`` and the fields of
-        :class:`~prismatic_arm.env.EnvSettings` (``"action_mode"``, ``"n_substeps"``, ...) the
+        :class:`~prismatic_arm.settings.EnvSettings` (``"action_mode"``, ``"n_substeps"``, ...) the
         shared settings; any other attribute of this vector env (``"dt"``, ``"render_mode"``,
         ``"settings"``, one set by :meth:`set_attr`) is shared. Raises ``AttributeError`` else.
         """
@@ -819,7 +802,8 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         if name == "target":
             return tuple(self._C[i, C_Q1F : C_Q3F + 1].copy() for i in range(n))
         if name == "params":
-            return tuple(self.params.replace(I_C3=float(v)) for v in self._P[:, P_IC3])
+            arm = self.settings.params
+            return tuple(arm.replace(I_C3=float(v)) for v in self._P[:, P_IC3])
         if name == "action_space":
             return (self.single_action_space,) * n
         if name == "observation_space":
@@ -894,7 +878,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             return None
         if self._last_Y is None:
             raise RuntimeError("call reset() before render()")
-        p = self.params
+        p = self.settings.params  # the links and the travel: the same for every sub-env
         Y = self._last_Y
         return tuple(
             render_frame(
@@ -912,6 +896,16 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         )
 
     # ---- Views and accounting ----
+
+    @property
+    def settings(self) -> EnvSettings:
+        """The validated keyword arguments every sub-env was made with."""
+        return self._settings
+
+    @property
+    def dt(self) -> float:
+        """Control period, s (every sub-env's)."""
+        return DT
 
     @property
     def states(self) -> NDArray[np.float64]:
@@ -968,7 +962,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         """Reset options validated by the single env's checks; "state" (N, 6), "target" (N, 3)
         and "I_C3" (N,) are checked row by row."""
         n = self.num_envs
-        lo, hi = self.params.q3_min, self.params.q3_max
+        lo, hi = self.settings.params.q3_min, self.settings.params.q3_max
         if not isinstance(options, Mapping):
             return check_reset_options(options, lo, hi)  # None, or the error naming options
         opts = dict(options)
@@ -1019,7 +1013,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         """Sub-env i's metrics of its episode so far (``PrismaticArmEnv.episode_metrics``)."""
         overshoot = np.empty(3)
         settling = np.empty(3)
-        metrics.finalize(self._S[i, task.S_ACC :], self.dt, overshoot, settling)
+        metrics.finalize(self._S[i, task.S_ACC :], DT, overshoot, settling)
         return {
             "overshoot": overshoot,
             "settling_time": settling,
