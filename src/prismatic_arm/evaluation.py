@@ -41,6 +41,7 @@ from numpy.typing import NDArray
 
 import prismatic_arm  # noqa: F401  (registers the ids)
 from prismatic_arm.env import PrismaticArmEnv, termination_reason
+from prismatic_arm.settings import check_integer
 
 #: Names of the three coordinates in flat rows and summaries.
 COORDS: tuple[str, str, str] = ("q1", "q2", "q3")
@@ -185,8 +186,7 @@ def evaluate(
     * ``record``: keep the per-step trajectory in each :class:`EpisodeRecord` (metrics are kept
       either way).
     """
-    if isinstance(n_episodes, bool) or not isinstance(n_episodes, int) or n_episodes < 1:
-        raise ValueError(f"n_episodes must be an integer >= 1, got {n_episodes!r}")
+    n_episodes = check_integer("n_episodes", n_episodes)
     kwargs = dict(env_kwargs or {})
     make_kw: dict[str, Any] = dict(kwargs)
     if max_episode_steps is not None:

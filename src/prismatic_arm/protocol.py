@@ -43,6 +43,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from prismatic_arm.bounds import bang_bang_bound
 from prismatic_arm.scenario import DT, MAX_EPISODE_STEPS, SETTLING_BAND
+from prismatic_arm.settings import check_integer
 from prismatic_arm.variants import PAPER_I_C3
 
 #: Reset seeds of each split: [first, end).
@@ -79,10 +80,7 @@ def split_seeds(split: str, n_episodes: int = N_EPISODES) -> list[int]:
     if split not in SPLITS:
         raise ValueError(f"split must be one of {tuple(SPLITS)}, got {split!r}")
     first, end = SPLITS[split]
-    if isinstance(n_episodes, bool) or not isinstance(n_episodes, int):
-        raise ValueError(f"n_episodes must be an integer, got {n_episodes!r}")
-    if not 1 <= n_episodes <= end - first:
-        raise ValueError(f"n_episodes must be in [1, {end - first}], got {n_episodes}")
+    n_episodes = check_integer("n_episodes", n_episodes, 1, end - first)
     return list(range(first, first + n_episodes))
 
 
