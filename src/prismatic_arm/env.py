@@ -344,7 +344,9 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
 
     Keyword arguments only; all but `render_mode` are the fields of
     `prismatic_arm.settings.EnvSettings`, which validates them (a `ValueError` names the first
-    invalid one) and which the env's read-only attributes of the same names show.
+    invalid one). The env's `settings` holds them; `params` (the episode's arm), `action_mode`,
+    `controller`, `gains`, `effort_limits`, `residual_scale`, `n_substeps`, `alive_bonus`,
+    `start` and `target_mode` (the setting `target`) are read-only views of them.
 
     * `I_C3`: slider inertia, kg·m² (default 0.0), or a `(low, high)` pair: drawn uniformly at
       every reset.
