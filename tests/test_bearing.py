@@ -15,9 +15,9 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from prismatic_arm import bearing
 from prismatic_arm import dynamics as d
 from prismatic_arm import integrate as it
-from prismatic_arm.controllers import PAPER_START
 from prismatic_arm.env import PrismaticArmEnv
 from prismatic_arm.params import ArmParams
+from prismatic_arm.scenario import PAPER_START
 from prismatic_arm.vector import PrismaticArmVectorEnv
 
 READINGS = ("chain", "paper")

@@ -36,10 +36,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from prismatic_arm import dynamics
-from prismatic_arm.controllers import PDBaseline, PDGains
+from prismatic_arm.controllers import PDBaseline
 from prismatic_arm.evaluation import EpisodeRecord, evaluate
+from prismatic_arm.law import PDGains
 from prismatic_arm.params import ArmParams
-from prismatic_arm.task import DEFAULT_EFFORT_LIMITS, DT
+from prismatic_arm.scenario import DEFAULT_EFFORT_LIMITS, DT
 from prismatic_arm.variants import PAPER_I_C3, PAPER_MANOEUVRE
 
 Progress = Callable[[str], None]
