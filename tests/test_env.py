@@ -1090,3 +1090,19 @@ def test_gymnasiums_wrappers_run_on_the_env_and_see_the_same_episodes() -> None:
             ends += 1
             env.reset()
     assert ends >= 5
+
+
+def test_constructors_show_the_settings_as_their_signature() -> None:
+    """Both envs take the settings as keyword arguments; help() and editors see them."""
+    import dataclasses
+    import inspect
+
+    from prismatic_arm.settings import EnvSettings
+    from prismatic_arm.vector import PrismaticArmVectorEnv
+
+    names = [f.name for f in dataclasses.fields(EnvSettings) if f.init]
+    for cls in (PrismaticArmEnv, PrismaticArmVectorEnv):
+        params = inspect.signature(cls).parameters
+        assert [n for n in params if n in names] == names
+        assert params["bearing_length"].default == 0.026
+        assert params["bearing_length"].kind is inspect.Parameter.KEYWORD_ONLY

@@ -40,7 +40,7 @@ from prismatic_arm.law import PDGains, pack_law
 from prismatic_arm.params import FRIC_COULOMB, N_PARAMS, P_FRIC, ArmParams, check_number
 from prismatic_arm.render import FRAME_SIZE, HumanViewer, display_available, render_frame
 from prismatic_arm.scenario import DT
-from prismatic_arm.settings import EnvSettings
+from prismatic_arm.settings import EnvSettings, with_settings_signature
 
 RESET_OPTIONS: tuple[str, ...] = ("state", "target", "I_C3")
 
@@ -400,6 +400,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         "render_fps": round(1.0 / DT),
     }
 
+    @with_settings_signature
     def __init__(self, *, render_mode: str | None = None, **kwargs: Any) -> None:
         # The keyword arguments are EnvSettings' fields, declared and validated there once.
         settings = EnvSettings(**kwargs)

@@ -12,8 +12,9 @@ views, so that no setting is kept in two places.
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import MISSING, dataclass, field, fields
 from typing import Any, Literal, cast
 
 import numpy as np
@@ -214,3 +215,25 @@ class EnvSettings:
 
 #: The keyword arguments EnvSettings takes, in order (its init fields).
 SETTINGS_NAMES: tuple[str, ...] = tuple(f.name for f in fields(EnvSettings) if f.init)
+
+
+def with_settings_signature(init: Callable[..., None]) -> Callable[..., None]:
+    """Give an ``__init__(..., **kwargs)`` that forwards ``kwargs`` to :class:`EnvSettings` the
+    signature it really has: the settings' fields as keyword-only arguments with their defaults,
+    for ``help()``, ``inspect.signature`` and editors."""
+    sig = inspect.signature(init)
+    kept = [p for p in sig.parameters.values() if p.kind is not inspect.Parameter.VAR_KEYWORD]
+    for f in fields(EnvSettings):
+        if not f.init:
+            continue
+        default: Any = f.default
+        if default is MISSING:
+            factory: Any = f.default_factory
+            default = inspect.Parameter.empty if factory is MISSING else factory()
+        kept.append(
+            inspect.Parameter(
+                f.name, inspect.Parameter.KEYWORD_ONLY, default=default, annotation=f.type
+            )
+        )
+    init.__signature__ = sig.replace(parameters=kept)  # type: ignore[attr-defined]
+    return init

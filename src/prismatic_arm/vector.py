@@ -68,7 +68,7 @@ from prismatic_arm.law import pack_law
 from prismatic_arm.params import FRIC_COULOMB, P_FRIC, P_IC3
 from prismatic_arm.render import FRAME_SIZE, render_frame
 from prismatic_arm.scenario import DT, MAX_EPISODE_STEPS
-from prismatic_arm.settings import EnvSettings, check_integer
+from prismatic_arm.settings import EnvSettings, check_integer, with_settings_signature
 from prismatic_arm.variants import ENTRY_POINT
 
 AUTORESET_MODES: dict[str, AutoresetMode] = {
@@ -538,6 +538,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         "autoreset_mode": AutoresetMode.NEXT_STEP,
     }
 
+    @with_settings_signature
     def __init__(
         self,
         num_envs: int,
