@@ -169,3 +169,18 @@ def test_evaluate_command_prints_the_summary(capsys: pytest.CaptureFixture[str])
     drawn = json.loads(capsys.readouterr().out)
     assert drawn["n_episodes"] == 2 and drawn["success_rate"] == 1.0
     assert drawn["settling_time_q2"] != summary["settling_time_q2"]
+
+
+def test_readme_bearing_paragraph_is_generated_from_the_committed_tables() -> None:
+    from prismatic_arm import bearing
+
+    def rows(name: str) -> list[dict[str, str]]:
+        path = ROOT / "results" / f"bearing_{name}.csv"
+        return list(csv.DictReader(path.open(encoding="utf-8")))
+
+    text = bearing.summary_markdown(
+        rows("manoeuvre"), rows("lengths"), rows("speeds"), rows("painleve")
+    )
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    block = readme.split("<!-- bearing-summary -->")[1].split("<!-- /bearing-summary -->")[0]
+    assert " ".join(block.split()) == " ".join(text.split())

@@ -484,3 +484,66 @@ def bearing_markdown(
         "",
     ]
     return "\n".join(lines)
+
+
+def summary_markdown(
+    manoeuvre: Sequence[dict[str, Any]],
+    lengths: Sequence[dict[str, Any]],
+    speeds: Sequence[dict[str, Any]],
+    painleve: Sequence[dict[str, Any]],
+    limit: float = DEFAULT_EFFORT_LIMITS[2],
+) -> str:
+    """The README's paragraph on the bearing, from the rows of the four ``bearing_*.csv`` tables
+    (values may be the CSV's strings): every number in it is read from them."""
+
+    def f(row: dict[str, Any], key: str) -> float:
+        return float(row[key])
+
+    top = max(manoeuvre, key=lambda r: f(r, "I_C3"))
+    ic3 = f(top, "I_C3")
+    edge = [r for r in manoeuvre if f(r, "time_outside_s") > 0.0]
+    shortest = min(f(r, "bearing_length_m") for r in lengths)
+    short = next(r for r in lengths if f(r, "bearing_length_m") == shortest and f(r, "I_C3") == ic3)
+    longest_ts: dict[float, set[float]] = {}
+    for r in lengths:
+        longest_ts.setdefault(f(r, "I_C3"), set()).add(f(r, "max_settling_time_s"))
+    same_ts = all(len(v) == 1 for v in longest_ts.values())
+    over = sorted(
+        f(r, "s") for r in speeds if r["friction"] == "bearing" and f(r, "peak_F23_N") > limit
+    )
+    fastest = max(f(r, "s") for r in speeds)
+    at_fast = {r["friction"]: r for r in speeds if f(r, "s") == fastest}
+    pb = next(r for r in painleve if f(r, "I_C3") == ic3)
+    parts = [
+        f"With the default bearing (l = {_mm(f(top, 'bearing_length_m'))} mm) the paper's "
+        "manoeuvre edge-loads it at I_C3 = "
+        + " and ".join(f"{f(r, 'I_C3'):g} ({f(r, 'time_outside_s'):.2f} s)" for r in edge)
+        + f" kg·m²; at I_C3 = {ic3:g} the peak friction is "
+        f"{f(top, 'peak_friction_bearing_N'):.3f} N against "
+        f"{f(top, 'peak_friction_coulomb_N'):.3f} N under Coulomb friction, and the energy "
+        f"lost to friction {f(top, 'friction_energy_bearing_J'):.4f} J against "
+        f"{f(top, 'friction_energy_coulomb_J'):.4f} J.",
+        f"A {_mm(shortest)} mm bearing at the same I_C3 is edge-loaded for "
+        f"{f(short, 'time_outside_s'):.2f} s, "
+        f"with a peak friction of {f(short, 'peak_friction_N'):.2f} N and "
+        f"{f(short, 'friction_energy_J'):.3f} J lost.",
+        (
+            "The settling times do not change with l: the `exact` law compensates the friction "
+            "it meets."
+            if same_ts
+            else "The settling times change with l."
+        ),
+        (
+            f"Run faster (the speed sweep's gains), the baseline needs more than the slider's "
+            f"{limit:g} N actuator limit from s = {over[0]:.3g} on; at s = {fastest:.3g} the "
+            f"friction peaks at {f(at_fast['bearing'], 'peak_friction_N'):.1f} N "
+            f"(Coulomb: {f(at_fast['coulomb'], 'peak_friction_N'):.2f} N)."
+            if over
+            else f"Up to s = {fastest:.3g} the baseline stays within {limit:g} N on the slider."
+        ),
+        f"Friction without compensation (effort mode) has a Painlevé case from μ = "
+        f"{f(pb, 'mu_star'):.3f} at I_C3 = {ic3:g} kg·m² (plain Coulomb: "
+        f"{f(pb, 'mu_star_coulomb'):.1f}), or at the default μ = {f(pb, 'mu'):g} for bearings "
+        f"shorter than {_mm(f(pb, 'length_star_m_at_mu'))} mm; under the paper reading never.",
+    ]
+    return " ".join(parts)

@@ -46,7 +46,11 @@ and the moment balance of the slider about C3 puts it at p = q3 + I_C3 a2 / N (e
 Because N depends on the accelerations and friction depends on N, the two are solved together:
 with F = beta N the equations give N = N0 / (1 - kappa beta), kappa = k . M^-1 e3. For Coulomb
 friction beta depends on the sign of N; both signs are tried and the consistent solution kept.
-When none or both are consistent (the Painlevé paradox, mu |kappa| >= 1) the kernel reports it
+Bearing friction ("bearing", a bearing of length l) feels the load |N1| + |N2| = max(|N|, 2|M|/l)
+of the bearing's two contacts, M = I_C3 a2 = N (p - q3) the couple they carry (N1, N2 from
+:func:`contact_forces`); with X = 2M/l = X0 + omega F the four linear cases R = +-N, +-X are
+tried (Coulomb friction is the case X = 0). When none or several are consistent (the Painlevé
+paradox, mu max(|kappa|, |omega|) >= 1: ``prismatic_arm.bearing`` maps it) the kernel reports it
 through its status instead of picking one.
 """
 
@@ -83,7 +87,7 @@ from prismatic_arm.params import (
     ArmParams,
 )
 
-# ---- In-the-loop control laws (see controllers.py for the policies built on them) ----
+# ---- In-the-loop control laws (law.py packs them; controllers.py builds the baseline on them) ----
 LAW_NONE, LAW_PAPER, LAW_EXACT = 0, 1, 2
 C_LAW, C_C1, C_C2, C_C3, C_C4, C_C5, C_C6, C_Q1F, C_Q2F, C_Q3F, C_DEADBAND = range(11)
 N_CONTROL = 11
@@ -431,7 +435,7 @@ def forward_dynamics(
     """Accelerations, N, p and friction at state (q, v) under efforts (M_c01, M_c12, F_c23).
 
     ``mode`` is the Coulomb friction state (+1, -1 sliding, 0 stuck); by default it follows
-    sign(v3). ``control`` is a packed in-the-loop law (see controllers.py) whose efforts are added.
+    sign(v3). ``control`` is a packed in-the-loop law (``law.pack_law``) whose efforts are added.
     """
     qa, va, ua = _as3(q, "q"), _as3(v, "v"), _as3(efforts, "efforts")
     P = params.packed()
