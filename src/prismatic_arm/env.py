@@ -392,6 +392,8 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
       pass explicitly. The info holds the same flat numeric keys at every step and reset
       (`reward_*` terms, an int8 `status` code; the nested `reward_terms` and the `termination`
       string are gone: `prismatic_arm.env.termination_reason(info)` decodes the reason).
+      Added without changing any default: `friction="bearing"` with `bearing_length`, and the
+      bearing's contact forces `"N1"`, `"N2"` in the info.
     * v0 (initial release): the paper's manoeuvre by default, 2500 steps.
     """
 
