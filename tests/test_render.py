@@ -110,6 +110,10 @@ def test_env_and_vector_env_draw_the_contact_forces_under_bearing_friction() -> 
     vec = PrismaticArmVectorEnv(1, **kw)  # type: ignore[arg-type]
     env.reset(seed=4)
     vec.reset(seed=4)
+    # Right after a reset both draw the forces at the initial state, through one path.
+    first = env.render()
+    assert first is not None and _contact_pixels(first).sum() > 10
+    np.testing.assert_array_equal(first, vec.render()[0])
     env.step(ZERO)
     vec.step(ZERO[None])
     frame = env.render()

@@ -431,7 +431,6 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._Y = np.zeros((1, task.N_Y))
         self._Y[0, O_P] = math.nan
         self._running = False
-        self._outputs_stale = True
         self._not_running = "call reset() before step()"
         self._I_C3 = np.float64(self._params.I_C3)
         # "human": the window opens at the first frame; without a display, render() warns once
@@ -529,7 +528,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._S[0, task.S_MODE] = initial_mode(self.params, x0[5])
         obs = np.empty((1, task.OBS_DIM), dtype=np.float32)
         task.reset_batch(self._C, self._X, self._S, self._Y, obs, self._cfg)
-        self._outputs_stale = True  # N, p in _Y are the last episode's until the first step
+        self._Y[0, : task.Y_ERR] = 0.0  # no step yet: no kernel outputs, no commanded efforts
         self._running = True
         self._I_C3 = np.float64(I_C3)  # the episode's, in every step's info
         stuck = self._S[0, task.S_MODE] == 0.0 and self._P[0, P_FRIC] == FRIC_COULOMB
@@ -552,7 +551,6 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
             >= 0
         ):
             raise ValueError(f"action must be finite, got {a.tolist()}")
-        self._outputs_stale = False
         y = self._Y[0].copy()  # fresh: the info's arrays are views of it
         if y[O_P_DEFINED] != 1.0:
             zero_undefined_outputs(y)
@@ -607,25 +605,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
                 "'human' to the constructor (or gymnasium.make)."
             )
             return None
-        if self._outputs_stale:
-            self._initial_outputs()
-        y = self._Y[0]
-        frame = render_frame(
-            self._X[0],
-            L1=self.params.L1,
-            L2=self.params.L2,
-            q3_min=self.params.q3_min,
-            q3_max=self.params.q3_max,
-            N=float(y[O_N]),
-            p=float(y[O_P]),
-            target=self._C[0, C_Q1F : C_Q3F + 1],
-            size=FRAME_SIZE,
-            bearing=(
-                (self.params.bearing_length, float(y[O_N1]), float(y[O_N2]))
-                if self.params.friction == "bearing"
-                else None
-            ),
-        )
+        frame = draw_arm(self.params, self._X[0], self._S[0, task.S_MODE], self._C[0], self._Y[0])
         if self.render_mode == "rgb_array":
             return frame
         if self._viewer is None:
@@ -649,23 +629,42 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
 
     # ---- Helpers ----
 
-    def _initial_outputs(self) -> None:
-        """The kernel's outputs (N, p, friction, efforts) at the current state, into _Y."""
-        x = self._X[0]
-        d = forward_dynamics(
-            self.params, x[:3], x[3:], mode=self._S[0, task.S_MODE], control=self._C[0]
-        )
-        y = self._Y[0]
-        y[O_N], y[O_P], y[O_P_DEFINED] = d.N, d.p, float(d.p_defined)
-        y[O_FRICTION], y[O_STUCK] = d.friction_force, float(d.stuck)
-        y[O_N1], y[O_N2] = d.contact_forces
-        y[O_M01 : O_F23 + 1] = d.efforts
-        self._outputs_stale = False
-
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
         state["_viewer"] = None  # a window does not travel
         return state
+
+
+def draw_arm(
+    params: ArmParams,
+    x: NDArray[np.float64],
+    mode: float,
+    control: NDArray[np.float64],
+    y: NDArray[np.float64],
+) -> NDArray[np.uint8]:
+    """The frame of one (sub-)env: the arm at state ``x`` and the forces the kernel gives there
+    (N at p, and under bearing friction the contact forces N1, N2) under the law ``control`` and
+    the efforts commanded on the step that led here (``y[Y_U:]`` of its output row; zero right
+    after a reset), in friction mode ``mode``. The single env and the vector env draw through it,
+    after a step and after a reset alike."""
+    d = forward_dynamics(
+        params, x[:3], x[3:], y[task.Y_U : task.Y_U + 3], mode=int(mode), control=control
+    )
+    bearing = None
+    if params.friction == "bearing":
+        bearing = (params.bearing_length, float(d.contact_forces[0]), float(d.contact_forces[1]))
+    return render_frame(
+        x,
+        L1=params.L1,
+        L2=params.L2,
+        q3_min=params.q3_min,
+        q3_max=params.q3_max,
+        N=d.N,
+        p=d.p,
+        target=control[C_Q1F : C_Q3F + 1],
+        size=FRAME_SIZE,
+        bearing=bearing,
+    )
 
 
 def zero_undefined_outputs(y: NDArray[np.float64]) -> None:

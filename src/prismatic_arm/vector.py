@@ -51,6 +51,7 @@ from prismatic_arm.env import (
     PrismaticArmEnv,
     check_action,
     check_reset_options,
+    draw_arm,
 )
 from prismatic_arm.integrate import (
     _N_CHUNKS,
@@ -66,7 +67,6 @@ from prismatic_arm.integrate import (
 )
 from prismatic_arm.law import pack_law
 from prismatic_arm.params import FRIC_COULOMB, P_FRIC, P_IC3
-from prismatic_arm.render import FRAME_SIZE, render_frame
 from prismatic_arm.scenario import DT, MAX_EPISODE_STEPS
 from prismatic_arm.settings import EnvSettings, check_integer, with_settings_signature
 from prismatic_arm.variants import ENTRY_POINT
@@ -881,25 +881,10 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             return None
         if self._last_Y is None:
             raise RuntimeError("call reset() before render()")
-        p = self.settings.params  # the links and the travel: the same for every sub-env
         Y = self._last_Y
+        arms = self.get_attr("params")
         return tuple(
-            render_frame(
-                self._X[i],
-                L1=p.L1,
-                L2=p.L2,
-                q3_min=p.q3_min,
-                q3_max=p.q3_max,
-                N=float(Y[O_N, i]),
-                p=float(Y[O_P, i]),
-                target=self._C[i, C_Q1F : C_Q3F + 1],
-                size=FRAME_SIZE,
-                bearing=(
-                    (p.bearing_length, float(Y[O_N1, i]), float(Y[O_N2, i]))
-                    if p.friction == "bearing"
-                    else None
-                ),
-            )
+            draw_arm(arms[i], self._X[i], self._S[i, task.S_MODE], self._C[i], Y[:, i])
             for i in range(self.num_envs)
         )
 
@@ -1010,7 +995,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         The reward (of a same-step autoreset's final step) and the errors are left as they are."""
         if rows.size == 0:
             return
-        Y[: task.Y_U, rows] = 0.0
+        Y[: task.Y_ERR, rows] = 0.0  # no kernel outputs, no commanded efforts
         Y[O_STUCK, rows] = (self._S[rows, task.S_MODE] == 0.0) & (
             self._P[rows, P_FRIC] == FRIC_COULOMB
         )
