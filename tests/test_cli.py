@@ -184,3 +184,33 @@ def test_readme_bearing_paragraph_is_generated_from_the_committed_tables() -> No
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     block = readme.split("<!-- bearing-summary -->")[1].split("<!-- /bearing-summary -->")[0]
     assert " ".join(block.split()) == " ".join(text.split())
+
+
+def _md_tables(text: str) -> list[list[str]]:
+    tables: list[list[str]] = []
+    current: list[str] = []
+    for line in [*text.splitlines(), ""]:
+        if line.startswith("|"):
+            current.append(line.rstrip())
+        elif current:
+            tables.append(current)
+            current = []
+    return tables
+
+
+def test_readme_tables_copied_from_results_are_the_results() -> None:
+    """A README table with the header of a generated table (results/*.md, agents' results) holds
+    that table's rows, unchanged: whole, or a selection of its rows."""
+    generated: dict[str, list[list[str]]] = {}
+    sources = [*(ROOT / "results").glob("*.md"), *(ROOT / "agents" / "results").glob("*.md")]
+    for path in sources:
+        for table in _md_tables(path.read_text(encoding="utf-8")):
+            generated.setdefault(table[0], []).append(table)
+    checked = 0
+    for table in _md_tables((ROOT / "README.md").read_text(encoding="utf-8")):
+        if table[0] not in generated:
+            continue
+        rows = set(table[2:])
+        assert any(rows <= set(g[2:]) for g in generated[table[0]]), table[0]
+        checked += 1
+    assert checked >= 6  # Table 1 twice, the variants, the application point, the sweep, agents

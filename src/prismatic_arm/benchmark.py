@@ -8,8 +8,8 @@ Everything runs through the env and :func:`prismatic_arm.evaluation.evaluate` wi
 I_C3 of the paper (ids ``PrismaticArm-IC3-*-v0`` with ``make`` kwargs) and two horizons:
 
 * the *paper horizon* ``PAPER_HORIZON_S = 16 s``: one on which the paper's 15.34 s holds (the
-  I_C3 = 0.15 kg·m² response re-exits the band near 17.5 s, so any run ending before about 16.7 s
-  reproduces the printed value);
+  I_C3 = 0.15 kg·m² response re-exits the band later, so a run this long reproduces the printed
+  value: ``results/table1.md`` gives the re-exit time, read off the long run);
 * the *long horizon* ``LONG_HORIZON_S = 40 s``: the long-horizon column of Table 1, where the
   I_C3 = 0.15 kg·m² response, past its re-exit, settles for good (ts2 = 18.45 s in the paper's
   setting). 40 s is more than twice the slowest settling time (19.45 s, any coordinate and
@@ -57,12 +57,13 @@ from prismatic_arm.evaluation import COORDS, EpisodeRecord, evaluate
 from prismatic_arm.law import Law, PDGains
 from prismatic_arm.params import ArmParams
 from prismatic_arm.protocol import Outcome
-from prismatic_arm.scenario import DEFAULT_EFFORT_LIMITS, DT, MAX_EPISODE_STEPS
+from prismatic_arm.scenario import DEFAULT_EFFORT_LIMITS, DT, MAX_EPISODE_STEPS, SETTLING_BAND
 from prismatic_arm.variants import PAPER_I_C3, PAPER_MANOEUVRE, VARIANT_IDS
 
 Progress = Callable[[str], None]
 
-#: Horizon on which the paper's Table 1 holds (its last cell needs a run ending before ~16.7 s), s.
+#: Horizon on which the paper's Table 1 holds (its last cell needs a run ending before the
+#: re-exit that results/table1.md reports), s.
 PAPER_HORIZON_S = 16.0
 #: Long horizon: over twice the slowest settling time; see the module docstring, s.
 LONG_HORIZON_S = 40.0
@@ -80,6 +81,7 @@ SUMMARY_SPEEDS: tuple[float, ...] = (0.25, 1.0, 4.0, 8.0)
 SUMMARY_I_C3 = 0.15
 #: Horizon of a sweep run at s = 1 (s); a run at speed s lasts SWEEP_HORIZON_S / s.
 SWEEP_HORIZON_S = 30.0
+E20 = SETTLING_BAND[1]  # the paper's e20, rad: the band of q2's settling time
 
 
 def table1_id(I_C3: float) -> str:
@@ -363,26 +365,113 @@ def settings_table_markdown(cells: Sequence[Table1Cell], settings: Sequence[Sett
     return "\n".join(lines)
 
 
+def _reexit(cell_short: Table1Cell, cell_long: Table1Cell) -> tuple[float, float]:
+    """(t, t_peak): when |e2| of the long run first rises back to the band's edge after the short
+    run's settling time, and when it peaks after that, s (NaN if it never does)."""
+    ep = cell_long.episode
+    e2 = np.abs(ep.errors[:, 1])
+    i0 = int(round(cell_short.ts2 / DT)) if math.isfinite(cell_short.ts2) else len(e2)
+    out = np.nonzero(e2[i0:] >= E20)[0]
+    if out.size == 0:
+        return math.nan, math.nan
+    return float(ep.t[i0 + out[0]]), float(ep.t[i0 + int(np.argmax(e2[i0:]))])
+
+
+def _range(values: Sequence[float], fmt: str) -> str:
+    """ "lo–hi" (or one value where they print the same), with typographic minus signs."""
+    lo, hi = format(min(values), fmt), format(max(values), fmt)
+    return (lo if lo == hi else f"{lo}–{hi}").replace("-", "−")
+
+
+def _sci(x: float) -> str:
+    """1e-3 rather than 0.001 or 1e-03."""
+    mant, exp = f"{x:.0e}".split("e")
+    return f"{mant}e{int(exp)}"
+
+
+def _setting_notes(cells: Sequence[Table1Cell], used: Sequence[Setting]) -> list[str]:
+    """Why each setting's numbers differ from the paper's, with the figures read off its runs."""
+    lh = LONG_HORIZON_S
+    keys = {s.key for s in used}
+    notes = []
+    if "paper-frictionless" in keys:
+        notes.append(
+            "* `paper-frictionless` equals the paper's setting: with the law in the loop the "
+            "printed friction compensation +μN sign(q̇3) cancels the printed friction "
+            "−μN sign(q̇3) at every instant, so μ has no effect on the printed results."
+        )
+    if "paper-sampled" in keys:
+        eps = [_cell(cells, "paper-sampled", lh, ic3).episode for ic3 in PAPER_I_C3]
+        ended = [DT * e.length for e in eps if e.terminated]
+        when = (
+            f"within {_range(ended, '.2f')} s (the episodes terminate, "
+            f"{', '.join(sorted({str(e.termination) for e in eps if e.terminated}))})"
+            if len(ended) == len(eps)
+            else f"in {len(ended)} of the {len(eps)} runs"
+        )
+        notes.append(
+            "* `paper-sampled`: held over 0.01 s, the compensation μ N_k sign(q̇3_k) of the "
+            "sample instant no longer cancels the model's −μ N sign(q̇3) inside the step; near "
+            "q̇3 = 0 the discontinuous sign chatters, and the slider is driven out of its travel "
+            f"{when}."
+        )
+    if "paper-frictionless-sampled" in keys and PAPER.key in keys:
+        rises = [
+            _cell(cells, "paper-frictionless-sampled", lh, ic3).e2max
+            / _cell(cells, PAPER.key, lh, ic3).e2max
+            - 1.0
+            for ic3 in PAPER_I_C3
+            if ic3 > 0.0
+        ]
+        notes.append(
+            "* `paper-frictionless-sampled` is the sampled version of the paper's setting: "
+            "holding the efforts over each 0.01 s step delays the feedback by about half a step "
+            f"and raises the overshoot by {_range([100 * r for r in rises], '.1f')} % (I_C3 > 0). "
+            "A real effect of sampling, not the paper's setting."
+        )
+    if "chain" in keys:
+        notes.append(
+            "* `chain`: with the joint A moving with link 1 (the physically consistent arm), link "
+            "1's motion couples into link 2 and the slider: with I_C3 > 0, q2 overshoots more and "
+            "settles later than in the paper's reading (with I_C3 = 0 it settles sooner); the "
+            "exact law gives M_c01 its missing gravity term g L1 (m2 + m3) cos q1 and compensates "
+            "Coulomb friction with |N| and a break-away term."
+        )
+    if "chain-printed-law" in keys:
+        sag = [
+            math.degrees(_cell(cells, "chain-printed-law", lh, ic3).episode.q[-1, 0])
+            for ic3 in PAPER_I_C3
+        ]
+        notes.append(
+            "* `chain-printed-law`: eq. 19 as printed lacks that term; with the paper's small "
+            f"gains link 1 sags (to q1 = {_range(sag, '.1f')}° at the end of the {lh:g} s run) "
+            "and never reaches q1f, and the slider does not settle either; q2 still settles "
+            "since its own gravity term is exact."
+        )
+    return notes
+
+
 def table1_markdown(cells: Sequence[Table1Cell]) -> str:
-    """The whole ``table1.md``."""
+    """The whole ``table1.md``; every number in its prose is read off ``cells``."""
     used = [s for s in SETTINGS if any(c.setting.key == s.key for c in cells)]
     ph, lh = PAPER_HORIZON_S, LONG_HORIZON_S
     p15 = _cell(cells, PAPER.key, ph, 0.15)
     l15 = _cell(cells, PAPER.key, lh, 0.15)
+    t_out, t_peak = _reexit(p15, l15)
     parts = [
         "# Table 1 of the paper, reproduced through the env",
         "",
         "Generated by `prismatic-arm benchmark` (`src/prismatic_arm/benchmark.py`); every run goes "
         "through `gymnasium.make` and `prismatic_arm.evaluation.evaluate` with the `PDBaseline` "
         "policy. `e2max`: the largest overshoot of q2 past q2f = π/3 rad; `ts2`: the first output "
-        "time from which |e2| stays below 1e-3 rad to the end of the run (0.01 s grid). Both "
-        "from the env's `info['episode_metrics']` (`prismatic_arm.metrics`).",
+        f"time from which |e2| stays below {_sci(E20)} rad to the end of the run ({DT:g} s grid). "
+        "Both from the env's `info['episode_metrics']` (`prismatic_arm.metrics`).",
         "",
         "## The paper's setting",
         "",
         "Paper reading of eq. 14, paper friction (eq. 17 with sign(0) = 0), eq. 19 as printed "
         "with targets q_if, evaluated inside the integrator at every RK4 stage (continuous time), "
-        "outputs every 0.01 s. The paper horizon is a run of "
+        f"outputs every {DT:g} s. The paper horizon is a run of "
         f"{ph:g} s, the long horizon {lh:g} s.",
         "",
         paper_table_markdown(cells),
@@ -390,9 +479,9 @@ def table1_markdown(cells: Sequence[Table1Cell]) -> str:
         f"* The last overshoot comes out {p15.e2max:.4f}; the paper prints "
         f"{PAPER_E2MAX[-1]}, a truncation (rounding would give {p15.e2max:.3f}).",
         f"* The last settling time depends on the horizon: |e2| of the I_C3 = 0.15 kg·m² run "
-        f"rises back above 1e-3 rad near 17.5 s, so a run ending before about 16.7 s gives "
-        f"{_fmt_time(p15.ts2)} s (the printed value) and a long run {_fmt_time(l15.ts2)} s. The "
-        "paper's table was computed on a short horizon.",
+        f"rises back to {_sci(E20)} rad at {t_out:.2f} s (and peaks at {t_peak:.2f} s), so a run "
+        f"ending before {t_out:.2f} s gives {_fmt_time(p15.ts2)} s (the printed value) and a long "
+        f"run {_fmt_time(l15.ts2)} s. The paper's table was computed on a short horizon.",
         "",
         "## Every setting",
         "",
@@ -405,24 +494,7 @@ def table1_markdown(cells: Sequence[Table1Cell]) -> str:
         "",
         "Why the numbers differ from the paper's:",
         "",
-        "* `paper-frictionless` equals the paper's setting: with the law in the loop the printed "
-        "friction compensation +μN sign(q̇3) cancels the printed friction −μN sign(q̇3) at every "
-        "instant, so μ has no effect on the printed results.",
-        "* `paper-sampled`: held over 0.01 s, the compensation μ N_k sign(q̇3_k) of the sample "
-        "instant no longer cancels the model's −μ N sign(q̇3) inside the step; near q̇3 = 0 the "
-        "discontinuous sign chatters, and the slider is driven out of its travel within about a "
-        "second (the episode terminates).",
-        "* `paper-frictionless-sampled` is the sampled version of the paper's setting: holding "
-        "the efforts over each 0.01 s step delays the feedback by about half a step and raises "
-        "the overshoot by several percent. A real effect of sampling, not the paper's setting.",
-        "* `chain`: with the joint A moving with link 1 (the physically consistent arm), link 1's "
-        "motion couples into link 2 and the slider: with I_C3 > 0, q2 overshoots more and settles "
-        "later than in the paper's reading (with I_C3 = 0 it settles sooner); the exact law gives "
-        "M_c01 its missing gravity term g L1 (m2 + m3) cos q1 and compensates Coulomb friction "
-        "with |N| and a break-away term.",
-        "* `chain-printed-law`: eq. 19 as printed lacks that term; with the paper's small gains "
-        "link 1 sags (to about −78° at the end of the run) and never reaches q1f, and the "
-        "slider does not settle either; q2 still settles since its own gravity term is exact.",
+        *_setting_notes(cells, used),
         "",
     ]
     return "\n".join(parts)
