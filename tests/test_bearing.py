@@ -305,3 +305,17 @@ class _FakeEpisode:
 def test_paper_start_is_inside_the_travel() -> None:  # the manoeuvre runs use it
     p = ArmParams()
     assert p.q3_min <= PAPER_START[2] <= p.q3_max
+
+
+def test_gymnasium_checks_pass_under_bearing_friction() -> None:
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make("PrismaticArm-IC3-0.15-v0", friction="bearing", bearing_length=0.012)
+    check_env(env.unwrapped, skip_render_check=True)
+    obs, info = env.reset(seed=0)
+    assert {"N1", "N2"} <= set(info)
+    for _ in range(50):
+        obs, _, term, trunc, info = env.step(env.action_space.sample())
+        assert info["N1"] + info["N2"] == pytest.approx(info["N"], abs=1e-12)
+        if term or trunc:
+            break
