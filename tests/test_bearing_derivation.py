@@ -23,6 +23,7 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 import sympy as sp
+from sampling import random_state, stable_seed
 from symbolic_models import arm_model, arm_param_vector, bearing_model, bearing_param_vector
 
 from prismatic_arm import dynamics as d
@@ -41,19 +42,6 @@ kins = pytest.mark.parametrize("kinematics", KINEMATICS)
 
 
 # ---- seeded sampling (the ranges and the seeding idiom of tests/test_derivation.py) ----------
-
-
-def _stable(keys: tuple) -> int:
-    s = "|".join(map(str, keys))
-    return sum((i + 1) * ord(c) for i, c in enumerate(s)) + 12345
-
-
-def _random_state(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    q = np.array(
-        [rng.uniform(-math.pi, math.pi), rng.uniform(-math.pi, math.pi), rng.uniform(0.0, 0.125)]
-    )
-    v = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-1, 1)])
-    return q, v
 
 
 def _log_uniform(rng: np.random.Generator, lo: float, hi: float) -> float:
@@ -95,10 +83,10 @@ def _params(case: str, rng: np.random.Generator, kinematics: str) -> ArmParams:
 
 def _samples(kinematics: str, case: str, tag: str, n: int = N_STATES) -> Iterator:
     """n seeded (params, q, v, efforts) samples; random cases draw new parameters every state."""
-    rng = np.random.default_rng(_stable((kinematics, case, tag)))
+    rng = np.random.default_rng(stable_seed((kinematics, case, tag)))
     for _ in range(n):
         p = _params(case, rng, kinematics)
-        q, v = _random_state(rng)
+        q, v = random_state(rng)
         e = rng.uniform(-5, 5, 3)
         yield p, q, v, e, rng
 

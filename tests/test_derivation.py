@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 import pytest
+from sampling import random_state, stable_seed
 from symbolic_models import arm_model, arm_param_vector, rp_chain_model, rp_param_vector
 
 from prismatic_arm import dynamics as d
@@ -28,20 +29,6 @@ RTOL = 1e-10
 
 
 # ---- seeded sampling ------------------------------------------------------------------------
-
-
-def _stable(keys: tuple) -> int:
-    # Python's hash() of str is salted per process; build a reproducible seed instead.
-    s = "|".join(map(str, keys))
-    return sum((i + 1) * ord(c) for i, c in enumerate(s)) + 12345
-
-
-def _random_state(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    q = np.array(
-        [rng.uniform(-math.pi, math.pi), rng.uniform(-math.pi, math.pi), rng.uniform(0.0, 0.125)]
-    )
-    v = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-1, 1)])
-    return q, v
 
 
 def _random_arm_params(rng: np.random.Generator, kinematics: str, **kw: object) -> ArmParams:
@@ -68,10 +55,10 @@ def _params(case: str, rng: np.random.Generator, kinematics: str, **kw: object) 
 
 def _samples(kinematics: str, case: str, tag: str, n: int = N_STATES, **kw: object):
     """n seeded (params, q, v) triples; under "random" every state has its own parameters."""
-    rng = np.random.default_rng(_stable((kinematics, case, tag)))
+    rng = np.random.default_rng(stable_seed((kinematics, case, tag)))
     for _ in range(n):
         p = _params(case, rng, kinematics, **kw)
-        q, v = _random_state(rng)
+        q, v = random_state(rng)
         yield p, q, v, rng
 
 
@@ -139,12 +126,12 @@ def test_bias_plus_gravity_matches_kane_forcing(kinematics: str, case: str) -> N
 @kins
 def test_generalized_forces_match_kane(kinematics: str) -> None:
     ref = arm_model(kinematics)
-    rng = np.random.default_rng(_stable((kinematics, "Q")))
+    rng = np.random.default_rng(stable_seed((kinematics, "Q")))
     p = ArmParams(kinematics=kinematics)
     P = arm_param_vector(p)
     worst = 0.0
     for _ in range(N_STATES):
-        q, v = _random_state(rng)
+        q, v = random_state(rng)
         e = rng.uniform(-5, 5, 3)
         Q_ref = ref.forcing(P, q, v, e) - ref.forcing(P, q, v)
         Q_k = d.generalized_forces(e)
@@ -220,7 +207,7 @@ def test_paper_friction_satisfies_kane(kinematics: str, case: str) -> None:
     ref = arm_model(kinematics)
     worst_a = worst_N = worst_F = 0.0
     n_nonzero = 0
-    rng_mu = np.random.default_rng(_stable((kinematics, case, "mu")))
+    rng_mu = np.random.default_rng(stable_seed((kinematics, case, "mu")))
     for p, q, v, rng in _samples(kinematics, case, "fric", friction="paper"):
         p = p.replace(mu=float(rng_mu.uniform(0.1, 1.0)))
         if abs(v[2]) < 1e-3:
@@ -360,7 +347,7 @@ def _random_rp_params(rng: np.random.Generator) -> RPChainParams:
 @pytest.mark.parametrize("case", ("defaults", "random"))
 def test_rp_chain_matches_lagrange(case: str) -> None:
     ref = rp_chain_model()
-    rng = np.random.default_rng(_stable(("rp", case)))
+    rng = np.random.default_rng(stable_seed(("rp", case)))
     worst_a = worst_lam = worst_p = worst_bal = 0.0
     n_p = 0
     for _ in range(N_STATES):
@@ -401,7 +388,7 @@ def test_rp_chain_matches_lagrange(case: str) -> None:
 
 def test_rp_as_arm_dummy_link_is_decoupled() -> None:
     """Under the paper reading, link 1's state and torques do not touch (q2, q3)."""
-    rng = np.random.default_rng(_stable(("rp", "dummy")))
+    rng = np.random.default_rng(stable_seed(("rp", "dummy")))
     arm = RPChainParams(I_C2=0.05, friction="none").as_arm()
     for _ in range(20):
         phi, r = rng.uniform(-math.pi, math.pi), rng.uniform(0, 0.125)
