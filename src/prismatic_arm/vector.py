@@ -32,7 +32,7 @@ import copy
 import importlib
 import math
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import gymnasium
 import numba as nb
@@ -95,136 +95,129 @@ _jit_layer: Any = jit(fastmath=False, _nrt=False, inline="always")
 
 
 # ---- Compiled batch functions ----
+#
+# Their arguments travel in three named bundles, so that no call passes two dozen arrays of the
+# same types by position: the rows' arm (P, C, X, S), what a reset draws from, and how the rows'
+# episodes end. Numba compiles a NamedTuple of arrays into a plain struct: no cost per access.
+
+
+class Arm(NamedTuple):
+    """The rows' packed parameters P (n, N_PARAMS), laws C (n, N_CONTROL), states X (n, 6) and
+    task states S (n, N_S): every array a step reads and updates per row."""
+
+    P: NDArray[np.float64]
+    C: NDArray[np.float64]
+    X: NDArray[np.float64]
+    S: NDArray[np.float64]
+
+
+class Resets(NamedTuple):
+    """What a reset draws from: the task config, the reset spec R and ``how``, the pre-drawn
+    uniforms U (n, k) with each row's read position ``ptr``, and the initial friction mode."""
+
+    cfg: NDArray[np.float64]
+    R: NDArray[np.float64]
+    how: NDArray[np.float64]
+    U: NDArray[np.float64]
+    ptr: NDArray[np.int64]
+    mode0: float
+
+
+class Ends(NamedTuple):
+    """How the rows' episodes end: the autoreset mode and time limit in, ``pending`` (a row ended
+    on the previous step, reset on this one) in and out, the step's flags, final observations
+    and errors (same-step autoreset) and episode metrics out."""
+
+    same_step: bool
+    max_steps: int
+    pending: NDArray[np.bool_]
+    term: NDArray[np.bool_]
+    trunc: NDArray[np.bool_]
+    reset_now: NDArray[np.bool_]
+    final_obs: NDArray[np.float32]
+    final_err: NDArray[np.float64]
+    m_over: NDArray[np.float64]
+    m_settle: NDArray[np.float64]
+    m_ret: NDArray[np.float64]
+    m_len: NDArray[np.int64]
 
 
 @_jit
-def _reset_one(i, P, C, X, S, e, obs, cfg, R, how, U, ptr, mode0):  # type: ignore[no-untyped-def]
-    """Start an episode on row i: draw (or set) its initial conditions, then ``task.reset_row``."""
-    ptr[i] += task.draw_initial_row(R, how, U[i, ptr[i] :], P[i], C[i], X[i])
+def _reset_one(i, arm, resets, e, obs, mode0):  # type: ignore[no-untyped-def]
+    """Start an episode on row i: draw (or set) its initial conditions, then ``task.reset_row``;
+    its initial errors go to ``e`` (3,)."""
+    P, C, X, S = arm
+    ptr = resets.ptr
+    ptr[i] += task.draw_initial_row(resets.R, resets.how, resets.U[i, ptr[i] :], P[i], C[i], X[i])
     S[i, task.S_MODE] = mode0
-    task.reset_row(C[i], X[i], S[i], e, obs[i], cfg)
+    task.reset_row(C[i], X[i], S[i], e, obs[i], resets.cfg)
 
 
 @_jit
-def _reset_rows(rows, P, C, X, S, Y, obs, cfg, R, how, U, ptr, modes):  # type: ignore[no-untyped-def]
+def _reset_rows(rows, arm, resets, Y, obs, modes):  # type: ignore[no-untyped-def]
     """Reset the given rows (int array); ``modes`` (len(rows),) their friction modes."""
     for k in range(rows.shape[0]):
         i = rows[k]
-        _reset_one(
-            i, P, C, X, S, Y[i, task.Y_ERR : task.Y_ERR + 3], obs, cfg, R, how, U, ptr, modes[k]
-        )
+        _reset_one(i, arm, resets, Y[i, task.Y_ERR : task.Y_ERR + 3], obs, modes[k])
 
 
 @_jit_layer
-def _row(
-    i,
-    P,
-    C,
-    X,
-    S,
-    A,
-    Y,
-    obs,
-    cfg,
-    R,
-    how,
-    U,
-    ptr,
-    mode0,
-    pending,
-    same_step,
-    max_steps,
-    term,
-    trunc,
-    reset_now,
-    final_obs,
-    final_err,
-    m_over,
-    m_settle,
-    m_ret,
-    m_len,
-    B,
-    lane,
-):  # type: ignore[no-untyped-def]  # noqa: E501
+def _row(i, arm, resets, A, Y, obs, ends, B, lane):  # type: ignore[no-untyped-def]
+    """One step of row i (its action A[i], outputs Y[i], observation obs[i]), from lane ``lane``
+    of the block B where the vectorized step could take it, else by the scalar path."""
+    P, C, X, S = arm
     y = Y[i]
-    if pending[i] and not same_step:
+    e = y[task.Y_ERR : task.Y_ERR + 3]
+    if ends.pending[i] and not ends.same_step:
         # Next-step autoreset: this row ended on the previous step; its action is ignored.
-        _reset_one(i, P, C, X, S, y[task.Y_ERR : task.Y_ERR + 3], obs, cfg, R, how, U, ptr, mode0)
+        _reset_one(i, arm, resets, e, obs, resets.mode0)
         for j in range(task.Y_ERR):
             y[j] = math.nan
         for j in range(task.Y_R_ERROR, task.Y_STATUS):
             y[j] = 0.0
         y[task.Y_STATUS] = STATUS_OK
         y[task.Y_TERMINATED] = 0.0
-        pending[i] = False
-        term[i] = False
-        trunc[i] = False
-        reset_now[i] = True
+        ends.pending[i] = False
+        ends.term[i] = False
+        ends.trunc[i] = False
+        ends.reset_now[i] = True
         return
     if B[integrate.B_VALID * integrate.LANES + lane] == 1.0:
-        task.step_row_from_block(C[i], X[i], S[i], A[i], y, obs[i], cfg, B, lane)
+        task.step_row_from_block(C[i], X[i], S[i], A[i], y, obs[i], resets.cfg, B, lane)
     else:
-        task.step_row(P[i], C[i], X[i], S[i], A[i], y, obs[i], cfg)
+        task.step_row(P[i], C[i], X[i], S[i], A[i], y, obs[i], resets.cfg)
     s = S[i]
     done = y[task.Y_TERMINATED] != 0.0
     # The time limit, as gymnasium's TimeLimit counts it (truncated also on a terminating step).
-    late = s[task.S_STEPS] >= max_steps
-    term[i] = done
-    trunc[i] = late
-    reset_now[i] = False
+    late = s[task.S_STEPS] >= ends.max_steps
+    ends.term[i] = done
+    ends.trunc[i] = late
+    ends.reset_now[i] = False
     if done or late:
-        metrics.finalize(s[task.S_ACC :], cfg[task.CFG_DT], m_over[i], m_settle[i])
-        m_ret[i] = s[task.S_RETURN]
-        m_len[i] = int(s[task.S_STEPS])
-        if same_step:
+        metrics.finalize(s[task.S_ACC :], resets.cfg[task.CFG_DT], ends.m_over[i], ends.m_settle[i])
+        ends.m_ret[i] = s[task.S_RETURN]
+        ends.m_len[i] = int(s[task.S_STEPS])
+        if ends.same_step:
             for j in range(task.OBS_DIM):
-                final_obs[i, j] = obs[i, j]
+                ends.final_obs[i, j] = obs[i, j]
             for j in range(3):
-                final_err[i, j] = y[task.Y_ERR + j]
-            _reset_one(
-                i, P, C, X, S, y[task.Y_ERR : task.Y_ERR + 3], obs, cfg, R, how, U, ptr, mode0
-            )
-            reset_now[i] = True
+                ends.final_err[i, j] = y[task.Y_ERR + j]
+            _reset_one(i, arm, resets, e, obs, resets.mode0)
+            ends.reset_now[i] = True
         else:
-            pending[i] = True
+            ends.pending[i] = True
 
 
 @_jit
-def _rows(
-    lo,
-    hi,
-    P,
-    C,
-    X,
-    S,
-    A,
-    Y,
-    obs,
-    cfg,
-    R,
-    how,
-    U,
-    ptr,
-    mode0,
-    pending,
-    same_step,
-    max_steps,
-    term,
-    trunc,
-    reset_now,
-    final_obs,
-    final_err,
-    m_over,
-    m_settle,
-    m_ret,
-    m_len,
-    BB,
-    chunk,
-):  # type: ignore[no-untyped-def]  # noqa: E501
+def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-untyped-def]
     """Rows lo..hi-1, in blocks of integrate.LANES: the block's rows that step go through the
     vectorized speculative step first (in scratch BB[chunk]); the rows it could not step (an
     event, a failure) and blocks of fewer than MIN_BLOCK_ROWS stepping rows take the scalar
     path."""
+    P, C, X, S = arm
+    cfg = resets.cfg
+    pending = ends.pending
+    same_step = ends.same_step
     B = BB[chunk]
     L = integrate.LANES
     dt = cfg[task.CFG_DT]
@@ -249,36 +242,7 @@ def _rows(
                     integrate.copy_lane(B, first, lane)
             integrate.speculate_block(B, dt, n_sub)
         for i in range(b0, b1):
-            _row(
-                i,
-                P,
-                C,
-                X,
-                S,
-                A,
-                Y,
-                obs,
-                cfg,
-                R,
-                how,
-                U,
-                ptr,
-                mode0,
-                pending,
-                same_step,
-                max_steps,
-                term,
-                trunc,
-                reset_now,
-                final_obs,
-                final_err,
-                m_over,
-                m_settle,
-                m_ret,
-                m_len,
-                B,
-                i - b0,
-            )
+            _row(i, arm, resets, A, Y, obs, ends, B, i - b0)
 
 
 @_jit
@@ -303,146 +267,34 @@ def _first_bad_action(A, pending, same_step):  # type: ignore[no-untyped-def]
 # parallel=True shares one cache entry, and the threaded step silently loaded the serial code.
 
 
-def _step_serial_py(
-    P,
-    C,
-    X,
-    S,
-    A,
-    Y,
-    obs,
-    cfg,
-    R,
-    how,
-    U,
-    ptr,
-    mode0,
-    pending,
-    same_step,
-    max_steps,
-    term,
-    trunc,
-    reset_now,
-    final_obs,
-    final_err,
-    m_over,
-    m_settle,
-    m_ret,
-    m_len,
-    BB,
-):  # type: ignore[no-untyped-def]  # noqa: E501
+def _step_serial_py(arm, resets, A, Y, obs, ends, BB):  # type: ignore[no-untyped-def]
     """One step of every row. Returns -1, or the first row (that steps) whose action is not
     finite; then nothing has changed."""
-    bad = _first_bad_action(A, pending, same_step)
+    bad = _first_bad_action(A, ends.pending, ends.same_step)
     if bad >= 0:
         return bad
-    _rows(
-        0,
-        X.shape[0],
-        P,
-        C,
-        X,
-        S,
-        A,
-        Y,
-        obs,
-        cfg,
-        R,
-        how,
-        U,
-        ptr,
-        mode0,
-        pending,
-        same_step,
-        max_steps,
-        term,
-        trunc,
-        reset_now,
-        final_obs,
-        final_err,
-        m_over,
-        m_settle,
-        m_ret,
-        m_len,
-        BB,
-        0,
-    )
+    _rows(0, arm.X.shape[0], arm, resets, A, Y, obs, ends, BB, 0)
     return -1
 
 
-def _step_parallel_py(
-    P,
-    C,
-    X,
-    S,
-    A,
-    Y,
-    obs,
-    cfg,
-    R,
-    how,
-    U,
-    ptr,
-    mode0,
-    pending,
-    same_step,
-    max_steps,
-    term,
-    trunc,
-    reset_now,
-    final_obs,
-    final_err,
-    m_over,
-    m_settle,
-    m_ret,
-    m_len,
-    BB,
-):  # type: ignore[no-untyped-def]  # noqa: E501
+def _step_parallel_py(arm, resets, A, Y, obs, ends, BB):  # type: ignore[no-untyped-def]
     """:func:`_step_serial_py` on numba's threads, in contiguous chunks of whole blocks of rows.
 
     Each chunk goes to a function without reference counting: passing the arrays to _row from
     inside the parallel loop updated their shared reference counts from every thread at once,
     and that contention cancelled the second thread's gain.
     """
-    bad = _first_bad_action(A, pending, same_step)
+    bad = _first_bad_action(A, ends.pending, ends.same_step)
     if bad >= 0:
         return bad
-    n = X.shape[0]
+    n = arm.X.shape[0]
     n_chunks = _n_chunks(n)
     n_blocks = (n + integrate.LANES - 1) // integrate.LANES
     for c in nb.prange(n_chunks):
         # Whole blocks of LANES rows per chunk, so that no chunk splits a block.
-        _rows(
-            min(n, ((c * n_blocks) // n_chunks) * integrate.LANES),
-            min(n, (((c + 1) * n_blocks) // n_chunks) * integrate.LANES),
-            P,
-            C,
-            X,
-            S,
-            A,
-            Y,
-            obs,
-            cfg,
-            R,
-            how,
-            U,
-            ptr,
-            mode0,
-            pending,
-            same_step,
-            max_steps,
-            term,
-            trunc,
-            reset_now,
-            final_obs,
-            final_err,
-            m_over,
-            m_settle,
-            m_ret,
-            m_len,
-            BB,
-            c,
-        )
+        lo = min(n, ((c * n_blocks) // n_chunks) * integrate.LANES)
+        hi = min(n, (((c + 1) * n_blocks) // n_chunks) * integrate.LANES)
+        _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, c)
     return -1
 
 
@@ -661,10 +513,8 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             task.observation_batch(self._X, self._C, self._cfg, obs)
             if self._last_Y is not None:
                 Y[:, ~mask] = self._last_Y[:, ~mask]
-        _reset_rows(
-            rows, self._P, self._C, self._X, self._S, Y.T, obs, self._cfg, self._R, how,
-            self._U, self._ptr, modes,
-        )  # fmt: skip
+        resets = Resets(self._cfg, self._R, how, self._U, self._ptr, self._mode0)
+        _reset_rows(rows, self._arm, resets, Y.T, obs, modes)
         self._refill(rows, self._k)
         self._pending[rows] = False
         self._ended[rows] = False
@@ -714,6 +564,11 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             final_err = np.zeros((n, 3))
         else:
             final_obs, final_err = _NO_FINAL_OBS, _NO_FINAL_ERR
+        resets = Resets(self._cfg, self._R, self._how, self._U, self._ptr, self._mode0)
+        ends = Ends(
+            same, self.max_episode_steps, self._pending, term, trunc, reset_now, final_obs,
+            final_err, m_over, m_settle, m_ret, m_len,
+        )  # fmt: skip
         if self.num_threads > 1:
             chunks = _n_chunks(n)
             if self._B.shape[0] < chunks:
@@ -721,21 +576,11 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             previous = nb.get_num_threads()
             nb.set_num_threads(self.num_threads)
             try:
-                bad = _step_parallel(
-                    self._P, self._C, self._X, self._S, A, Y.T, obs, self._cfg, self._R,
-                    self._how, self._U, self._ptr, self._mode0, self._pending, same,
-                    self.max_episode_steps, term, trunc, reset_now, final_obs, final_err,
-                    m_over, m_settle, m_ret, m_len, self._B,
-                )  # fmt: skip
+                bad = _step_parallel(self._arm, resets, A, Y.T, obs, ends, self._B)
             finally:
                 nb.set_num_threads(previous)
         else:
-            bad = _step_serial(
-                self._P, self._C, self._X, self._S, A, Y.T, obs, self._cfg, self._R,
-                self._how, self._U, self._ptr, self._mode0, self._pending, same,
-                self.max_episode_steps, term, trunc, reset_now, final_obs, final_err,
-                m_over, m_settle, m_ret, m_len, self._B,
-            )  # fmt: skip
+            bad = _step_serial(self._arm, resets, A, Y.T, obs, ends, self._B)
         if bad >= 0:
             raise ValueError(f"actions[{bad}] must be finite, got {A[bad].tolist()}")
         if disabled:
@@ -889,6 +734,11 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         )
 
     # ---- Views and accounting ----
+
+    @property
+    def _arm(self) -> Arm:
+        """The rows' arrays as the compiled step takes them (built per call: never stale)."""
+        return Arm(self._P, self._C, self._X, self._S)
 
     @property
     def settings(self) -> EnvSettings:
