@@ -22,13 +22,26 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import VecNormalize
 
 from agents.common import ALGOS, evaluation_env_kwargs, load_config, wrapper_specs
-from agents.wrappers import error_features, gain_residual
+from agents.wrappers import (
+    SPEED,
+    error_features,
+    gain_offset,
+    gain_residual,
+    motion_history,
+    travel_direction,
+)
 from prismatic_arm import task
 
 #: Observation transforms of the wrappers that change the observation (name -> function).
 OBSERVATION_WRAPPERS: dict[str, Callable[[NDArray[Any]], NDArray[np.float32]]] = {
     "agents.wrappers.ErrorFeatures": error_features,
 }
+#: The observation wrappers with state (the episode's direction of travel; the last step's
+#: speed change and residual), applied after the others, in their order: see
+#: :meth:`TrainedPolicy.preprocess`.
+DIRECTION_WRAPPER = "agents.wrappers.TravelDirection"
+HISTORY_WRAPPER = "agents.wrappers.MotionHistory"
+STATEFUL_WRAPPERS = (DIRECTION_WRAPPER, HISTORY_WRAPPER)
 #: Wrappers that leave the observation alone (reward shaping, time limits).
 #: Wrappers that turn the network's action into the env's (applied after the network).
 ACTION_WRAPPERS = ("agents.wrappers.GainActions",)
@@ -44,8 +57,12 @@ def observation_pipeline(
 ) -> list[Callable[[NDArray[Any]], NDArray[np.float32]]]:
     """The observation transforms of a run's ``env_wrapper`` list, innermost first."""
     out = []
-    for name, kwargs in wrapper_specs(env_wrapper):
-        if name in OBSERVATION_WRAPPERS:
+    specs = wrapper_specs(env_wrapper)
+    for k, (name, kwargs) in enumerate(specs):
+        if name in STATEFUL_WRAPPERS:
+            if any(n in OBSERVATION_WRAPPERS for n, _ in specs[k + 1 :]):
+                raise ValueError(f"{name} must come after the observation wrappers")
+        elif name in OBSERVATION_WRAPPERS:
             out.append(functools.partial(OBSERVATION_WRAPPERS[name], **kwargs))
         elif name not in OTHER_WRAPPERS and name not in ACTION_WRAPPERS:
             raise ValueError(f"unknown wrapper {name!r}: is it an observation wrapper?")
@@ -76,6 +93,15 @@ class TrainedPolicy:
         self.name = name
         #: Efforts at residual action ±1 when the network outputs gains (GainActions), else None.
         self.gain_scale: NDArray[np.float64] | None = None
+        #: GainActions' offset of the gains (6), with gain actions.
+        self.gain_offset: NDArray[np.float64] = np.zeros(6)
+        #: The stateful observation wrappers (``STATEFUL_WRAPPERS``) in their order, and their
+        #: state per batch row: the direction of travel (set where an episode starts), the last
+        #: observation's speeds and the last residual action (set by :meth:`predict`).
+        self.stateful: list[str] = []
+        self._direction: NDArray[np.float32] | None = None
+        self._speeds: NDArray[np.float32] | None = None
+        self._residual: NDArray[np.float32] | None = None
 
     def use_gain_actions(self) -> None:
         """The network outputs the 6 gains of ``agents.wrappers.GainActions``; ``predict``
@@ -85,11 +111,38 @@ class TrainedPolicy:
         )
         self.gain_scale = limits * float(self.env_kwargs.get("residual_scale", 1.0))
 
-    def preprocess(self, observation: NDArray[Any]) -> NDArray[np.float32]:
-        """The network's input for env observations (11,) or (n, 11)."""
+    def preprocess(
+        self, observation: NDArray[Any], episode_start: Any = None
+    ) -> NDArray[np.float32]:
+        """The network's input for env observations (11,) or (n, 11).
+
+        With stateful wrappers (:attr:`stateful`: ``agents.wrappers.TravelDirection``,
+        ``agents.wrappers.MotionHistory``) the input ends with their features, from each row's
+        state, which starts over where ``episode_start`` is true (and on the first call, or when
+        the batch size changes); pass ``episode_start`` as ``prismatic_arm.protocol`` and
+        ``prismatic_arm.evaluation`` do."""
         x = np.asarray(observation, dtype=np.float32)
         for f in self.transforms:
             x = f(x)
+        now = np.asarray(observation, dtype=np.float32)
+        rows: Any = None  # the rows where an episode starts
+        if self._direction is None or self._direction.shape != now[..., :3].shape:
+            rows = np.ones(now.shape[:-1], dtype=np.bool_)
+            self._direction = np.zeros(now[..., :3].shape, dtype=np.float32)
+            self._speeds = now[..., SPEED].copy()
+            self._residual = np.zeros(now[..., :3].shape, dtype=np.float32)
+        elif episode_start is not None:
+            rows = np.asarray(episode_start, dtype=np.bool_).reshape(now.shape[:-1])
+        assert self._speeds is not None and self._residual is not None
+        if rows is not None:
+            self._direction[rows] = travel_direction(now)[rows]
+            self._speeds[rows] = now[..., SPEED][rows]
+            self._residual[rows] = 0.0
+        for name in self.stateful:
+            if name == DIRECTION_WRAPPER:
+                x = np.concatenate([x, self._direction], axis=-1)
+            else:
+                x = motion_history(x, self._speeds, self._residual)
         if self.vec_normalize is not None:
             x = self.vec_normalize.normalize_obs(x)
         return np.asarray(x, dtype=np.float32)
@@ -102,13 +155,17 @@ class TrainedPolicy:
         deterministic: bool = True,
     ) -> tuple[NDArray[np.float32], Any]:
         action, state = self.model.predict(
-            self.preprocess(observation),
+            self.preprocess(observation, episode_start),
             state=state,
             episode_start=episode_start,
             deterministic=deterministic,
         )
         if self.gain_scale is not None:
-            action = gain_residual(observation, action, self.gain_scale)
+            action = gain_residual(observation, action, self.gain_scale, self.gain_offset)
+        if HISTORY_WRAPPER in self.stateful:
+            # What MotionHistory shows on the next step: these speeds, this residual.
+            self._speeds = np.asarray(observation, dtype=np.float32)[..., SPEED].copy()
+            self._residual = np.asarray(action, dtype=np.float32).copy()
         return np.asarray(action, dtype=np.float32), state
 
 
@@ -155,6 +212,9 @@ def make_policy(
         evaluation_env_kwargs(cfg.get("env_kwargs", {})),
         name=name,
     )
-    if any(n in ACTION_WRAPPERS for n, _ in wrapper_specs(wrappers)):
-        policy.use_gain_actions()
+    for n, kwargs in wrapper_specs(wrappers):
+        if n in ACTION_WRAPPERS:
+            policy.use_gain_actions()
+            policy.gain_offset = gain_offset(kwargs.get("offset", 0.0))
+    policy.stateful = [n for n, _ in wrapper_specs(wrappers) if n in STATEFUL_WRAPPERS]
     return policy

@@ -3,7 +3,8 @@
 ``prismatic_arm.sb3.NativeVecEnv`` steps every sub-env in one compiled call, so the per-env
 Gymnasium wrappers of a hyperparameter entry's ``env_wrapper`` list cannot wrap it; this module
 builds the same pipeline from ``VecEnvWrapper``s: ``VecMonitor`` (the env's own rewards),
-:class:`VecOvershootPenalty`, :class:`agents.wrappers.VecErrorFeatures`.
+:class:`VecOvershootPenalty`, :class:`agents.wrappers.VecErrorFeatures`,
+:class:`agents.wrappers.VecTravelDirection`, :class:`agents.wrappers.VecMotionHistory`.
 """
 
 from __future__ import annotations
@@ -20,7 +21,10 @@ from agents.wrappers import (
     ERR,
     SPEED,
     VecErrorFeatures,
+    VecMotionHistory,
+    VecTravelDirection,
     effort_scale,
+    gain_offset,
     gain_residual,
     overshoot_penalty,
     penalty_settings,
@@ -44,10 +48,11 @@ class VecOvershootPenalty(VecEnvWrapper):
         horizon: float = 0.0,
         margin: float | list[float] = 0.0,
         cap: float = 10.0,
+        allowance: float | list[float] = 0.0,
     ) -> None:
         super().__init__(venv)
         self.weight, self.horizon, self.margin, self.cap = penalty_settings(
-            weight, horizon, margin, cap
+            weight, horizon, margin, cap, allowance
         )
         self._direction = np.zeros((venv.num_envs, 3))
 
@@ -102,8 +107,9 @@ class VecGainActions(VecEnvWrapper):
     """:class:`agents.wrappers.GainActions` for every sub-env of a ``VecEnv`` whose innermost
     env is the native vector env (its settings give the effort scale)."""
 
-    def __init__(self, venv: VecEnv) -> None:
+    def __init__(self, venv: VecEnv, offset: float | list[float] = 0.0) -> None:
         super().__init__(venv, action_space=spaces.Box(-1.0, 1.0, shape=(6,), dtype=np.float32))
+        self.offset = gain_offset(offset)
         inner: Any = venv
         while not hasattr(inner, "settings"):
             inner = inner.venv
@@ -117,7 +123,7 @@ class VecGainActions(VecEnvWrapper):
 
     def step_async(self, actions: NDArray[Any]) -> None:
         assert self._obs is not None, "call reset() before step()"
-        self.venv.step_async(gain_residual(self._obs, actions, self._scale))
+        self.venv.step_async(gain_residual(self._obs, actions, self._scale, self.offset))
 
     def step_wait(self) -> Any:
         obs, rewards, dones, infos = self.venv.step_wait()
@@ -130,6 +136,8 @@ VEC_WRAPPERS = {
     "agents.wrappers.OvershootPenalty": VecOvershootPenalty,
     "agents.wrappers.PrecisionBonus": VecPrecisionBonus,
     "agents.wrappers.ErrorFeatures": VecErrorFeatures,
+    "agents.wrappers.TravelDirection": VecTravelDirection,
+    "agents.wrappers.MotionHistory": VecMotionHistory,
 }
 
 

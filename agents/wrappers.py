@@ -99,11 +99,190 @@ class VecErrorFeatures(VecEnvWrapper):
         return error_features(obs, self.horizon), rewards, dones, infos
 
 
+def travel_direction(obs: NDArray[np.floating]) -> NDArray[np.float32]:
+    """The direction of travel ``d_i = -sign(e_i)`` (-1, 0 or 1 per coordinate) of observations
+    (..., >= 11) taken at the start of an episode: the side of the target the arm comes from,
+    which :class:`OvershootPenalty` calls "short of" the target."""
+    return (-np.sign(np.asarray(obs, dtype=np.float32)[..., ERR])).astype(np.float32)
+
+
+def _with_direction(obs: NDArray[np.floating], direction: NDArray[np.floating]) -> Any:
+    o = np.asarray(obs, dtype=np.float32)
+    return np.concatenate([o, np.asarray(direction, dtype=np.float32)], axis=-1)
+
+
+class TravelDirection(gym.Wrapper):  # type: ignore[type-arg]
+    """Appends the episode's direction of travel (:func:`travel_direction` of its first
+    observation: 3 values in {-1, 0, 1}, constant over the episode) to the observation.
+
+    Which side of the target counts as "past" it (the overshoot of ``prismatic_arm.metrics``,
+    what :class:`OvershootPenalty` charges) is fixed by the sign of each error at the start;
+    once the arm is near its target at rest the observation no longer tells, so without this
+    the penalty is not a function of what the policy sees. The wrapper has state (the
+    direction): it must be the last of the observation wrappers, and
+    ``agents.policy.TrainedPolicy`` keeps the same state per batch row, set on
+    ``episode_start``."""
+
+    def __init__(self, env: gym.Env) -> None:  # type: ignore[type-arg]
+        super().__init__(env)
+        space = env.observation_space
+        assert isinstance(space, spaces.Box)
+        one = np.ones(3, dtype=np.float32)
+        self.observation_space = spaces.Box(
+            _with_direction(space.low, -one), _with_direction(space.high, one), dtype=np.float32
+        )
+        self._direction = np.zeros(3, dtype=np.float32)
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self._direction = travel_direction(obs)
+        return _with_direction(obs, self._direction), info
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        return _with_direction(obs, self._direction), reward, terminated, truncated, info
+
+
+class VecTravelDirection(VecEnvWrapper):
+    """:class:`TravelDirection` for a ``VecEnv``: each sub-env's direction is set from its
+    first observation after every (auto-)reset; a terminal observation keeps its episode's."""
+
+    def __init__(self, venv: VecEnv) -> None:
+        space = venv.observation_space
+        assert isinstance(space, spaces.Box)
+        one = np.ones(3, dtype=np.float32)
+        box = spaces.Box(
+            _with_direction(space.low, -one), _with_direction(space.high, one), dtype=np.float32
+        )
+        super().__init__(venv, observation_space=box)
+        self._direction = np.zeros((venv.num_envs, 3), dtype=np.float32)
+
+    def reset(self) -> NDArray[np.float32]:
+        obs = self.venv.reset()
+        self._direction = travel_direction(obs)
+        return _with_direction(obs, self._direction)
+
+    def step_wait(self) -> Any:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        for i, info in enumerate(infos):
+            if dones[i]:
+                if "terminal_observation" in info:
+                    info["terminal_observation"] = _with_direction(
+                        info["terminal_observation"], self._direction[i]
+                    )
+                self._direction[i] = travel_direction(obs[i])
+        return _with_direction(obs, self._direction), rewards, dones, infos
+
+
+def _history_space(space: spaces.Box) -> spaces.Box:
+    # Speed changes over one step lie within twice the speed bounds; the residual in [-1, 1].
+    reach = 2.0 * np.asarray(space.high, dtype=np.float32)[SPEED]
+    one = np.ones(3, dtype=np.float32)
+    lo = np.concatenate([np.asarray(space.low, dtype=np.float32), -reach, -one])
+    hi = np.concatenate([np.asarray(space.high, dtype=np.float32), reach, one])
+    return spaces.Box(lo, hi, dtype=np.float32)
+
+
+def motion_history(
+    obs: NDArray[np.floating], last_speeds: NDArray[np.floating], last_residual: NDArray[Any]
+) -> NDArray[np.float32]:
+    """``obs`` followed by the change of the speeds over the last step (``dq(t) - dq(t - dt)``,
+    3) and the residual action applied on that step (3, in [-1, 1]); zeros on an episode's
+    first observation (``last_speeds`` = its speeds, ``last_residual`` = 0)."""
+    o = np.asarray(obs, dtype=np.float32)
+    dv = o[..., SPEED] - np.asarray(last_speeds, dtype=np.float32)
+    return np.concatenate([o, dv, np.asarray(last_residual, dtype=np.float32)], axis=-1)
+
+
+class MotionHistory(gym.Wrapper):  # type: ignore[type-arg]
+    """Appends :func:`motion_history` (6 values) to the observation: how the speeds answered
+    the last residual action. The inertia of link 2 and the slider ranges over 11x across the
+    RandomIC3 draws of I_C3 (0.0145 to 0.1645 kg·m²), which the observation does not show and
+    which sets how far the arm runs on before it can stop; a speed change for a known effort
+    shows it. The network's action is the gains of :class:`GainActions` (which must be the
+    innermost wrapper): the residual is recomputed from them and the previous observation, as
+    ``GainActions`` does. The wrapper has state: it must be the last of the observation
+    wrappers; ``agents.policy.TrainedPolicy`` keeps the same state per batch row."""
+
+    def __init__(self, env: gym.Env) -> None:  # type: ignore[type-arg]
+        super().__init__(env)
+        assert isinstance(env.observation_space, spaces.Box)
+        self.observation_space = _history_space(env.observation_space)
+        self._scale = effort_scale(env.unwrapped)
+        inner: Any = env
+        while not isinstance(inner, GainActions):
+            inner = inner.env  # AttributeError: no GainActions inside
+        self._offset = inner.offset
+        self._obs = np.zeros(env.observation_space.shape, dtype=np.float32)
+        self._residual = np.zeros(3, dtype=np.float32)
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self._obs = np.asarray(obs, dtype=np.float32)
+        self._residual = np.zeros(3, dtype=np.float32)
+        return motion_history(obs, self._obs[SPEED], self._residual), info
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        residual = gain_residual(self._obs[:11], np.asarray(action), self._scale, self._offset)
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        out = motion_history(obs, self._obs[SPEED], residual)
+        self._obs = np.asarray(obs, dtype=np.float32)
+        return out, reward, terminated, truncated, info
+
+
+class VecMotionHistory(VecEnvWrapper):
+    """:class:`MotionHistory` for a ``VecEnv`` whose innermost env is the native vector env
+    (its settings give the effort scale); reset per sub-env at every (auto-)reset."""
+
+    def __init__(self, venv: VecEnv) -> None:
+        assert isinstance(venv.observation_space, spaces.Box)
+        super().__init__(venv, observation_space=_history_space(venv.observation_space))
+        inner: Any = venv
+        offset: Any = None
+        while not hasattr(inner, "settings"):
+            if offset is None and hasattr(inner, "offset"):
+                offset = inner.offset  # agents.vec.VecGainActions
+            inner = inner.venv
+        self._scale = effort_scale(inner.settings)
+        self._offset = np.zeros(6) if offset is None else offset
+        n = venv.num_envs
+        self._obs = np.zeros((n, *venv.observation_space.shape), dtype=np.float32)
+        self._residual = np.zeros((n, 3), dtype=np.float32)
+        self._actions = np.zeros((n, GainActions.ACTION_DIM), dtype=np.float32)
+
+    def reset(self) -> NDArray[np.float32]:
+        obs = np.asarray(self.venv.reset(), dtype=np.float32)
+        self._obs = obs.copy()
+        self._residual = np.zeros_like(self._residual)
+        return motion_history(obs, obs[:, SPEED], self._residual)
+
+    def step_async(self, actions: NDArray[Any]) -> None:
+        self._actions = np.asarray(actions, dtype=np.float32)
+        self.venv.step_async(actions)
+
+    def step_wait(self) -> Any:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        obs = np.asarray(obs, dtype=np.float32)
+        prev = self._obs
+        residual = gain_residual(prev[:, :11], self._actions, self._scale, self._offset)
+        out = motion_history(obs, prev[:, SPEED], residual)
+        for i, info in enumerate(infos):
+            if dones[i]:
+                if "terminal_observation" in info:
+                    info["terminal_observation"] = motion_history(
+                        info["terminal_observation"], prev[i, SPEED], residual[i]
+                    )
+                out[i, -6:] = 0.0  # the next episode's first observation
+        self._obs = obs.copy()
+        return out, rewards, dones, infos
+
+
 class OvershootPenalty(gym.Wrapper):  # type: ignore[type-arg]
     """Training-time shaping against overshoot: ``reward - sum_i p_i`` with, per coordinate,
 
         p_i = w_i * (1 + min(o_i / b_i, cap))   if o_i > 0,   else 0,
-        o_i = max(0, d_i (e_i + horizon * de_i/dt) + margin_i * b_i),   d_i = -sign(e_i(0))
+        o_i = max(0, d_i (e_i + horizon * de_i/dt) + (margin_i - allowance_i) b_i),
+        d_i = -sign(e_i(0))
 
     ``d_i`` is the direction of travel and ``o_i`` the excursion past the point ``margin_i b_i``
     short of the target of the error extrapolated ``horizon`` seconds ahead at the current speed;
@@ -119,8 +298,16 @@ class OvershootPenalty(gym.Wrapper):  # type: ignore[type-arg]
     short of it), the linear part grades larger ones; the margin (a fraction of the band) keeps
     the arm's resting point that far on the start's side, so that small errors of the policy do
     not put it past the target (where stiction can then hold the slider). ``b_i`` is the
-    settling band; ``weight`` and ``margin`` are one number or one per coordinate (q1, q2, q3);
-    ``horizon`` in s. The env's own reward is kept in ``info["env_reward"]``.
+    settling band; ``weight``, ``margin`` and ``allowance`` are one number or one per coordinate
+    (q1, q2, q3); ``horizon`` in s. The env's own reward is kept in ``info["env_reward"]``.
+
+    ``allowance`` (in bands, the opposite of the margin) leaves excursions up to ``allowance_i
+    b_i`` past the target unpenalized, as the target's criterion does (an overshoot of at most
+    half a band, or the baseline's, passes): with ``allowance = 0`` a coordinate that comes to
+    rest a hair past its target (0.1 band, inside the quarter band of "on target") pays ``w_i``
+    on every remaining step of the episode, and which side is "past" depends on the sign of
+    ``e_i(0)``, which the policy does not observe once the arm is at rest, so that constant part
+    is noise to the policy; with an allowance it pays for the excursions the criterion counts.
     """
 
     def __init__(
@@ -130,10 +317,11 @@ class OvershootPenalty(gym.Wrapper):  # type: ignore[type-arg]
         horizon: float = 0.0,
         margin: float | list[float] = 0.0,
         cap: float = 10.0,
+        allowance: float | list[float] = 0.0,
     ) -> None:
         super().__init__(env)
         self.weight, self.horizon, self.margin, self.cap = penalty_settings(
-            weight, horizon, margin, cap
+            weight, horizon, margin, cap, allowance
         )
         self._direction = np.zeros(3)
 
@@ -157,17 +345,25 @@ class OvershootPenalty(gym.Wrapper):  # type: ignore[type-arg]
 
 
 def penalty_settings(
-    weight: float | list[float], horizon: float, margin: float | list[float], cap: float
+    weight: float | list[float],
+    horizon: float,
+    margin: float | list[float],
+    cap: float,
+    allowance: float | list[float] = 0.0,
 ) -> tuple[NDArray[np.float64], float, NDArray[np.float64], float]:
-    """(weight (3,), horizon, margin (3,), cap) of an overshoot penalty, validated (all >= 0)."""
+    """(weight (3,), horizon, offset (3,), cap) of an overshoot penalty, validated (all >= 0):
+    the offset is ``margin - allowance`` per coordinate, in bands."""
     w = np.broadcast_to(np.asarray(weight, dtype=np.float64), (3,)).copy()
     m = np.broadcast_to(np.asarray(margin, dtype=np.float64), (3,)).copy()
-    if not (np.all(w >= 0.0) and np.all(m >= 0.0) and cap >= 0.0 and horizon >= 0.0):
+    a = np.broadcast_to(np.asarray(allowance, dtype=np.float64), (3,)).copy()
+    if not (
+        np.all(w >= 0.0) and np.all(m >= 0.0) and np.all(a >= 0.0) and cap >= 0.0 and horizon >= 0
+    ):
         raise ValueError(
-            f"weight, horizon, margin and cap must be >= 0, got {weight!r}, {horizon!r}, "
-            f"{margin!r}, {cap!r}"
+            f"weight, horizon, margin, cap and allowance must be >= 0, got {weight!r}, "
+            f"{horizon!r}, {margin!r}, {cap!r}, {allowance!r}"
         )
-    return w, float(horizon), m, float(cap)
+    return w, float(horizon), m - a, float(cap)
 
 
 def overshoot_penalty(
@@ -180,7 +376,8 @@ def overshoot_penalty(
     cap: float,
 ) -> float:
     """``sum_i p_i`` of :class:`OvershootPenalty` for errors, speeds and directions of travel
-    (3,) each; ``weight``, ``margin`` (3,), ``horizon`` in s, ``cap``."""
+    (3,) each; ``weight``, ``margin`` (3,: the margin less the allowance, in bands, as
+    :func:`penalty_settings` returns it), ``horizon`` in s, ``cap``."""
     ahead = np.asarray(errors, dtype=np.float64) + horizon * np.asarray(speeds, dtype=np.float64)
     past = direction * ahead + np.where(direction != 0.0, margin * _BAND, 0.0)
     graded = 1.0 + np.minimum(past / _BAND, cap)
@@ -231,7 +428,10 @@ GAIN_DECADES = 1.5
 
 
 def gain_residual(
-    obs: NDArray[np.floating], u: NDArray[np.floating], effort_scale: NDArray[np.float64]
+    obs: NDArray[np.floating],
+    u: NDArray[np.floating],
+    effort_scale: NDArray[np.float64],
+    offset: Any = 0.0,
 ) -> NDArray[np.float32]:
     """The env's residual action for the network's gains ``u`` (..., 6) at observation ``obs``
     (..., 11): efforts ``-kp e - kd de/dt`` per actuator and coordinate (M_c01 with q1, M_c12
@@ -243,9 +443,12 @@ def gain_residual(
     the target at rest, so the policy cannot hold the arm off its target with a bias (the PD law
     with exact gravity compensation has no steady-state error; an additive residual with a bias
     of 1e-4 of its range holds q1 0.16 band off it under the paper's gains).
+
+    ``offset`` (6, or one number; default 0) is added to the clipped ``u``: the gains at the
+    network's zero output, in the same units (``GainActions(offset=...)``).
     """
     o = np.asarray(obs, dtype=np.float64)
-    w = np.clip(np.asarray(u, dtype=np.float64), -1.0, 1.0)
+    w = np.clip(np.asarray(u, dtype=np.float64), -1.0, 1.0) + np.asarray(offset, dtype=np.float64)
     kp = KP_REF * 10.0 ** (GAIN_DECADES * w[..., :3])
     kd = KD_REF * 10.0 ** (GAIN_DECADES * w[..., 3:6])
     effort = -kp * o[..., ERR] - kd * o[..., SPEED]
@@ -259,18 +462,27 @@ def effort_scale(settings: Any) -> NDArray[np.float64]:
     return np.asarray(settings.effort_limits, dtype=np.float64) * float(settings.residual_scale)
 
 
+def gain_offset(offset: float | list[float]) -> NDArray[np.float64]:
+    """The 6 offsets of :func:`gain_residual` (kp1..kp3, kd1..kd3, in units of the network's
+    action: 1.5 decades each) from one number or six."""
+    return np.broadcast_to(np.asarray(offset, dtype=np.float64), (6,)).copy()
+
+
 class GainActions(gym.Wrapper):  # type: ignore[type-arg]
     """The policy's action is 6 gains in [-1, 1] (:func:`gain_residual`), turned into the env's
-    residual action from the latest observation. Part of the policy, not of the task:
-    ``agents.policy.TrainedPolicy`` applies the same map at evaluation."""
+    residual action from the latest observation; ``offset`` (one number or six) shifts the
+    gains the network's zero output means (``offset = 0.2`` on the kd: 2x ``KD_REF``). Part of
+    the policy, not of the task: ``agents.policy.TrainedPolicy`` applies the same map at
+    evaluation."""
 
     #: The size of the action the policy sends (``agents.common.preprocess`` sizes noise by it).
     ACTION_DIM = 6
 
-    def __init__(self, env: gym.Env) -> None:  # type: ignore[type-arg]
+    def __init__(self, env: gym.Env, offset: float | list[float] = 0.0) -> None:  # type: ignore[type-arg]
         super().__init__(env)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self.ACTION_DIM,), dtype=np.float32)
         self._scale = effort_scale(env.unwrapped)
+        self.offset = gain_offset(offset)
         self._obs: NDArray[np.float32] | None = None
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
@@ -281,7 +493,7 @@ class GainActions(gym.Wrapper):  # type: ignore[type-arg]
     def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
         if self._obs is None:
             raise RuntimeError("call reset() before step()")
-        a = gain_residual(self._obs, np.asarray(action), self._scale)
+        a = gain_residual(self._obs, np.asarray(action), self._scale, self.offset)
         obs, reward, terminated, truncated, info = self.env.step(a)
         self._obs = np.asarray(obs, dtype=np.float32)
         return obs, reward, terminated, truncated, info

@@ -27,7 +27,17 @@ pytest.importorskip("stable_baselines3")
 import prismatic_arm  # noqa: E402
 from agents import common, train  # noqa: E402
 from agents.policy import TrainedPolicy, load_policy  # noqa: E402
-from agents.wrappers import ErrorFeatures, OvershootPenalty, error_features  # noqa: E402
+from agents.wrappers import (  # noqa: E402
+    ErrorFeatures,
+    GainActions,
+    MotionHistory,
+    OvershootPenalty,
+    TravelDirection,
+    VecErrorFeatures,
+    VecMotionHistory,
+    VecTravelDirection,
+    error_features,
+)
 from prismatic_arm import protocol  # noqa: E402
 from prismatic_arm.bounds import bang_bang_bound  # noqa: E402
 from prismatic_arm.controllers import PDBaseline  # noqa: E402
@@ -108,6 +118,99 @@ def test_error_features_wrapper_keeps_observations_in_its_space() -> None:
             obs, _ = env.reset()
 
 
+def test_travel_direction_is_the_first_errors_sign_in_every_pipeline() -> None:
+    from prismatic_arm.sb3 import NativeVecEnv
+
+    env = TravelDirection(ErrorFeatures(gym.make("PrismaticArm-RandomIC3-v0", max_episode_steps=5)))
+    venv = VecTravelDirection(
+        VecErrorFeatures(NativeVecEnv("PrismaticArm-RandomIC3-v0", 2, 3, max_episode_steps=5))
+    )
+    vobs = venv.reset()
+    obs, info = env.reset(seed=3)  # sub-env 0 of the vector env resets with seed 3
+    np.testing.assert_array_equal(obs, vobs[0])
+    assert obs.shape == (17,) and env.observation_space.contains(obs)
+    np.testing.assert_array_equal(obs[-3:], -np.sign(info["errors"]))
+    zero = np.zeros((2, 3), dtype=np.float32)
+    for _ in range(5):  # up to the automatic reset at step 5
+        vobs, _, dones, infos = venv.step(zero)
+        if dones[0]:
+            terminal = infos[0]["terminal_observation"]
+            np.testing.assert_array_equal(terminal[-3:], obs[-3:])  # the ended episode's
+            np.testing.assert_array_equal(vobs[0, -3:], -np.sign(vobs[0, 8:11]))
+            break
+        obs, *_ = env.step(zero[0])
+        np.testing.assert_array_equal(obs, vobs[0])
+    assert dones[0]
+    # The policy keeps one direction per row, set where an episode starts.
+    policy = TrainedPolicy(None, [error_features])  # type: ignore[arg-type]
+    policy.stateful = ["agents.wrappers.TravelDirection"]
+    x = np.zeros((2, 11), dtype=np.float32)
+    x[:, 8:11] = [[0.1, -0.1, 0.0], [-0.2, 0.2, 0.01]]
+    first = policy.preprocess(x, np.ones(2, dtype=bool))[:, -3:]
+    np.testing.assert_array_equal(first, [[-1, 1, 0], [1, -1, -1]])
+    later = policy.preprocess(-x, np.array([False, True]))[:, -3:]
+    np.testing.assert_array_equal(later, [[-1, 1, 0], [-1, 1, 1]])
+
+
+def test_motion_history_is_the_same_in_training_and_in_the_policy() -> None:
+    # The Gymnasium wrapper, the VecEnv wrapper (on the native vector env) and TrainedPolicy
+    # give the network the same inputs, bit for bit, over an episode and its automatic reset,
+    # with GainActions' offset of the gains.
+    from agents.vec import VecGainActions
+    from prismatic_arm.sb3 import NativeVecEnv
+    from prismatic_arm.vector import make_vec
+
+    vid = "PrismaticArm-RandomIC3-v0"
+    kw = {"action_mode": "residual", "residual_scale": 0.35, "max_episode_steps": 8}
+    offset = [0.0, 0.0, 0.0, 0.2, 0.2, 0.2]
+    env = MotionHistory(ErrorFeatures(GainActions(gym.make(vid, **kw), offset), horizon=0.05))
+    venv = VecMotionHistory(
+        VecErrorFeatures(VecGainActions(NativeVecEnv(vid, 2, 3, **kw), offset), horizon=0.05),
+    )
+
+    class Gains:  # a "model" that returns given gains and keeps the input it saw
+        u = np.zeros((2, 6), dtype=np.float32)
+        x: np.ndarray
+
+        def predict(self, x, state=None, episode_start=None, deterministic=True):  # type: ignore[no-untyped-def]
+            self.x = x
+            return self.u, state
+
+    model = Gains()
+    policy = TrainedPolicy(
+        model,  # type: ignore[arg-type]
+        [lambda o: error_features(o, 0.05)],
+        env_kwargs={"residual_scale": 0.35},
+    )
+    policy.stateful = ["agents.wrappers.MotionHistory"]
+    policy.use_gain_actions()
+    policy.gain_offset = np.array(offset)
+    arm = make_vec(vid, 2, max_episode_steps=8, action_mode="residual", residual_scale=0.35)
+    obs_p, _ = arm.reset(seed=[3, 4])
+    obs_g, _ = env.reset(seed=3)
+    obs_v = venv.reset()
+    assert obs_g.shape == (23,) and env.observation_space.contains(obs_g)
+    np.testing.assert_array_equal(obs_g, obs_v[0])
+    np.testing.assert_array_equal(obs_g[-6:], 0.0)
+    rng = np.random.default_rng(1)
+    start = np.ones(2, dtype=bool)
+    for _ in range(8):
+        model.u = rng.uniform(-1, 1, (2, 6)).astype(np.float32)
+        action, _ = policy.predict(obs_p, episode_start=start)
+        start = np.zeros(2, dtype=bool)
+        np.testing.assert_array_equal(model.x, obs_v)
+        obs_g, *_ = env.step(model.u[0])
+        obs_v, _, dones, infos = venv.step(model.u)
+        obs_p, *_ = arm.step(action)
+        if dones[0]:
+            np.testing.assert_array_equal(infos[0]["terminal_observation"], obs_g)
+            np.testing.assert_array_equal(obs_v[0, -6:], 0.0)
+            break
+        np.testing.assert_array_equal(obs_g, obs_v[0])
+        assert env.observation_space.contains(obs_g)
+    assert dones[0]
+
+
 def test_overshoot_penalty_is_zero_before_the_target_and_positive_past_it() -> None:
     env = OvershootPenalty(gym.make("PrismaticArm-v0", action_mode="residual"), weight=0.5)
     _, info = env.reset(seed=0)
@@ -120,6 +223,21 @@ def test_overshoot_penalty_is_zero_before_the_target_and_positive_past_it() -> N
     for _ in range(200):
         _, r, _, _, info = env.step(np.zeros(3, dtype=np.float32))
         assert r == info["env_reward"]
+
+
+def test_overshoot_penalty_allowance_leaves_small_excursions_free() -> None:
+    env = OvershootPenalty(
+        gym.make("PrismaticArm-v0", action_mode="residual"), weight=0.5, allowance=0.25
+    )
+    _, info = env.reset(seed=0)
+    direction = -np.sign(info["errors"])
+    zero = np.zeros(3)
+    # A resting point 0.2 band past the target (on target, within the criterion's half band)
+    # costs nothing; past the allowance the penalty is graded from there.
+    assert env.penalty(direction * 2e-4, zero) == 0.0
+    assert env.penalty(direction * 2.25e-3, zero) == pytest.approx(3 * 0.5 * (1 + 2))
+    with pytest.raises(ValueError):
+        OvershootPenalty(gym.make("PrismaticArm-v0", action_mode="residual"), allowance=-0.1)
 
 
 def test_lower_bound_matches_a_hand_computation() -> None:
