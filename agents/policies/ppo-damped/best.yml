@@ -1,0 +1,14 @@
+timesteps: 700000.0
+time_s: 298.7
+success: 1.0
+meets: 0.7375
+on_target: 1.0
+target: 0.7375
+median_ratio: 0.12140007179147339
+median_settling_time: 1.3800000000000001
+median_bb_multiple: 3.64371070684816
+max_effort: 0.9506218650345607
+target_PrismaticArm-IC3-0.00-v0: 0.32
+target_PrismaticArm-IC3-0.05-v0: 0.83
+target_PrismaticArm-IC3-0.10-v0: 0.88
+target_PrismaticArm-IC3-0.15-v0: 0.92

@@ -1,0 +1,14 @@
+timesteps: 300000.0
+time_s: 142.6
+success: 0.98
+meets: 0.7075
+on_target: 0.98
+target: 0.7075
+median_ratio: 0.11842588951390906
+median_settling_time: 1.415
+median_bb_multiple: 3.7547230046258204
+max_effort: 0.9405165710175315
+target_PrismaticArm-IC3-0.00-v0: 0.31
+target_PrismaticArm-IC3-0.05-v0: 0.84
+target_PrismaticArm-IC3-0.10-v0: 0.84
+target_PrismaticArm-IC3-0.15-v0: 0.84

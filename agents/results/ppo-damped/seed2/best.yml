@@ -1,0 +1,14 @@
+timesteps: 1000000.0
+time_s: 365.5
+success: 0.95
+meets: 0.725
+on_target: 0.93
+target: 0.725
+median_ratio: 0.11926477020940329
+median_settling_time: 1.5150000000000001
+median_bb_multiple: 3.927213452872962
+max_effort: 0.9361011548952409
+target_PrismaticArm-IC3-0.00-v0: 0.1
+target_PrismaticArm-IC3-0.05-v0: 0.89
+target_PrismaticArm-IC3-0.10-v0: 0.95
+target_PrismaticArm-IC3-0.15-v0: 0.96

@@ -1,0 +1,14 @@
+timesteps: 1003520.0
+time_s: 382.0
+success: 0.8475
+meets: 0.6625
+on_target: 0.8475
+target: 0.6625
+median_ratio: 0.12096436823076982
+median_settling_time: 1.5
+median_bb_multiple: 4.057246620474443
+max_effort: 0.9344839568912021
+target_PrismaticArm-IC3-0.00-v0: 0.06
+target_PrismaticArm-IC3-0.05-v0: 0.82
+target_PrismaticArm-IC3-0.10-v0: 0.88
+target_PrismaticArm-IC3-0.15-v0: 0.89

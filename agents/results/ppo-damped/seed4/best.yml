@@ -1,0 +1,14 @@
+timesteps: 1000000.0
+time_s: 218.2
+success: 1.0
+meets: 0.6825
+on_target: 1.0
+target: 0.6825
+median_ratio: 0.10777288149910601
+median_settling_time: 1.34
+median_bb_multiple: 3.413609216319683
+max_effort: 0.9380136848792451
+target_PrismaticArm-IC3-0.00-v0: 0.53
+target_PrismaticArm-IC3-0.05-v0: 0.76
+target_PrismaticArm-IC3-0.10-v0: 0.73
+target_PrismaticArm-IC3-0.15-v0: 0.71
