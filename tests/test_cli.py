@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from prismatic_arm import benchmark as bm
-from prismatic_arm import protocol
+from prismatic_arm import protocol, results
 from prismatic_arm.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,7 +39,7 @@ def quick_out(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
     pytest.importorskip("matplotlib")
     out = tmp_path_factory.mktemp("results")
     lines: list[str] = []
-    written = bm.run_benchmark(out, quick=True, progress=lines.append)
+    written = results.run_benchmark(out, quick=True, progress=lines.append)
     assert sorted(p.name for p in written) == sorted(TABLES + FIGURES)
     return out, "\n".join(lines)
 
@@ -134,7 +134,7 @@ def test_figures_are_skipped_with_a_message_without_matplotlib(
 ) -> None:
     monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib -> ImportError
     lines: list[str] = []
-    assert bm.write_figures(tmp_path, [], [], progress=lines.append) == []
+    assert results.write_figures(tmp_path, [], [], progress=lines.append) == []
     assert "matplotlib is not installed" in lines[0] and "[plot]" in lines[0]
     assert not list(tmp_path.iterdir())
 

@@ -33,7 +33,7 @@ def _progress(quiet: bool) -> Any:
 
 
 def _benchmark(args: argparse.Namespace) -> int:
-    from prismatic_arm.benchmark import run_benchmark
+    from prismatic_arm.results import run_benchmark
 
     run_benchmark(
         out=args.out, quick=args.quick, figures=not args.no_figures, progress=_progress(args.quiet)
