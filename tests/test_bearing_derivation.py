@@ -23,7 +23,7 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 import sympy as sp
-from sampling import random_state, stable_seed
+from sampling import random_arm_params, random_state, stable_seed
 from symbolic_models import arm_model, arm_param_vector, bearing_model, bearing_param_vector
 
 from prismatic_arm import dynamics as d
@@ -56,20 +56,8 @@ def _random_arm_params(rng: np.random.Generator, kinematics: str, case: str) -> 
     else:
         mu, ell, ic3 = rng.uniform(0.1, 1.0), _log_uniform(rng, 0.005, 0.1), rng.uniform(0, 0.15)
     mu_s = mu * rng.uniform(1.0, 1.5)
-    return ArmParams(
-        L1=rng.uniform(0.05, 0.5),
-        L2=rng.uniform(0.05, 0.5),
-        m1=rng.uniform(0.1, 5),
-        m2=rng.uniform(0.1, 5),
-        m3=rng.uniform(0.1, 5),
-        I_C1=rng.uniform(0, 0.2),
-        I_C2=rng.uniform(0, 0.2),
-        I_C3=ic3,
-        mu=mu,
-        mu_s=mu_s,
-        bearing_length=ell,
-        kinematics=kinematics,
-        friction="bearing",
+    return random_arm_params(
+        rng, kinematics, I_C3=ic3, mu=mu, mu_s=mu_s, bearing_length=ell, friction="bearing"
     )
 
 

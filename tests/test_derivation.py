@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 import pytest
-from sampling import random_state, stable_seed
+from sampling import random_arm_params, random_state, stable_seed
 from symbolic_models import arm_model, arm_param_vector, rp_chain_model, rp_param_vector
 
 from prismatic_arm import dynamics as d
@@ -31,24 +31,9 @@ RTOL = 1e-10
 # ---- seeded sampling ------------------------------------------------------------------------
 
 
-def _random_arm_params(rng: np.random.Generator, kinematics: str, **kw: object) -> ArmParams:
-    return ArmParams(
-        L1=rng.uniform(0.05, 0.5),
-        L2=rng.uniform(0.05, 0.5),
-        m1=rng.uniform(0.1, 5),
-        m2=rng.uniform(0.1, 5),
-        m3=rng.uniform(0.1, 5),
-        I_C1=rng.uniform(0, 0.2),
-        I_C2=rng.uniform(0, 0.2),
-        I_C3=rng.uniform(0, 0.15),
-        kinematics=kinematics,
-        **kw,
-    )
-
-
 def _params(case: str, rng: np.random.Generator, kinematics: str, **kw: object) -> ArmParams:
     if case == "random":
-        return _random_arm_params(rng, kinematics, **kw)
+        return random_arm_params(rng, kinematics, **kw)
     ic3 = 0.0 if case == "paper_IC3_0" else 0.15
     return ArmParams(I_C3=ic3, kinematics=kinematics, **kw)
 
