@@ -419,19 +419,22 @@ def kernel_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str
         "mr": np.zeros(n),
         "ml": np.zeros(n, dtype=np.int64),
     }
-    from prismatic_arm.vector import _step_serial
+    from prismatic_arm.vector import Ends, Resets, _step_serial
+
+    resets = Resets(venv._cfg, venv._R, venv._how, venv._U, venv._ptr, venv._mode0)
+    b = bufs
+    ends = Ends(
+        same, venv.max_episode_steps, venv._pending, b["term"], b["trunc"], b["reset"], b["fo"],
+        b["fe"], b["mo"], b["ms"], b["mr"], b["ml"],
+    )  # fmt: skip
 
     def fused(k: int) -> None:
-        b = bufs
         for j in range(k):
             Y = np.empty((task.N_Y, n))
             obs = np.empty((n, task.OBS_DIM), dtype=np.float32)
             _step_serial(
-                venv._P, venv._C, venv._X, venv._S, acts[j % 16], Y.T, obs, venv._cfg,
-                venv._R, venv._how, venv._U, venv._ptr, venv._mode0, venv._pending, same,
-                venv.max_episode_steps, b["term"], b["trunc"], b["reset"], b["fo"], b["fe"],
-                b["mo"], b["ms"], b["mr"], b["ml"], venv._B,
-            )  # fmt: skip
+                tuple(venv._arm), tuple(resets), acts[j % 16], Y.T, obs, tuple(ends), venv._B
+            )
 
     cases.append(Case("fused compiled env step (task + kernel + autoreset)", fused, n, budget))
     whole = vector_case("whole vector env step (infos, fresh arrays)", make_vec(ARM, n), n, budget)

@@ -99,6 +99,10 @@ _jit_layer: Any = jit(fastmath=False, _nrt=False, inline="always")
 # Their arguments travel in three named bundles, so that no call passes two dozen arrays of the
 # same types by position: the rows' arm (P, C, X, S), what a reset draws from, and how the rows'
 # episodes end. Numba compiles a NamedTuple of arrays into a plain struct: no cost per access.
+# From Python the entry points (_reset_rows, _step_serial, _step_parallel) take the bundles as
+# plain tuples and name them again inside: numba's dispatcher types a NamedTuple argument in
+# Python, about 1 us per bundle and call (3-4 us a step, 15 % of a step at N = 1), a plain
+# tuple in C.
 
 
 class Arm(NamedTuple):
@@ -155,7 +159,9 @@ def _reset_one(i, arm, resets, e, obs, mode0):  # type: ignore[no-untyped-def]
 
 @_jit
 def _reset_rows(rows, arm, resets, Y, obs, modes):  # type: ignore[no-untyped-def]
-    """Reset the given rows (int array); ``modes`` (len(rows),) their friction modes."""
+    """Reset the given rows (int array); ``modes`` (len(rows),) their friction modes. ``arm``
+    and ``resets`` come as plain tuples (see above)."""
+    arm, resets = Arm(*arm), Resets(*resets)
     for k in range(rows.shape[0]):
         i = rows[k]
         _reset_one(i, arm, resets, Y[i, task.Y_ERR : task.Y_ERR + 3], obs, modes[k])
@@ -269,7 +275,8 @@ def _first_bad_action(A, pending, same_step):  # type: ignore[no-untyped-def]
 
 def _step_serial_py(arm, resets, A, Y, obs, ends, BB):  # type: ignore[no-untyped-def]
     """One step of every row. Returns -1, or the first row (that steps) whose action is not
-    finite; then nothing has changed."""
+    finite; then nothing has changed. ``arm``, ``resets`` and ``ends`` come as plain tuples."""
+    arm, resets, ends = Arm(*arm), Resets(*resets), Ends(*ends)
     bad = _first_bad_action(A, ends.pending, ends.same_step)
     if bad >= 0:
         return bad
@@ -284,6 +291,7 @@ def _step_parallel_py(arm, resets, A, Y, obs, ends, BB):  # type: ignore[no-unty
     inside the parallel loop updated their shared reference counts from every thread at once,
     and that contention cancelled the second thread's gain.
     """
+    arm, resets, ends = Arm(*arm), Resets(*resets), Ends(*ends)
     bad = _first_bad_action(A, ends.pending, ends.same_step)
     if bad >= 0:
         return bad
@@ -514,7 +522,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             if self._last_Y is not None:
                 Y[:, ~mask] = self._last_Y[:, ~mask]
         resets = Resets(self._cfg, self._R, how, self._U, self._ptr, self._mode0)
-        _reset_rows(rows, self._arm, resets, Y.T, obs, modes)
+        _reset_rows(rows, tuple(self._arm), tuple(resets), Y.T, obs, modes)
         self._refill(rows, self._k)
         self._pending[rows] = False
         self._ended[rows] = False
@@ -576,11 +584,13 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             previous = nb.get_num_threads()
             nb.set_num_threads(self.num_threads)
             try:
-                bad = _step_parallel(self._arm, resets, A, Y.T, obs, ends, self._B)
+                bad = _step_parallel(
+                    tuple(self._arm), tuple(resets), A, Y.T, obs, tuple(ends), self._B
+                )
             finally:
                 nb.set_num_threads(previous)
         else:
-            bad = _step_serial(self._arm, resets, A, Y.T, obs, ends, self._B)
+            bad = _step_serial(tuple(self._arm), tuple(resets), A, Y.T, obs, tuple(ends), self._B)
         if bad >= 0:
             raise ValueError(f"actions[{bad}] must be finite, got {A[bad].tolist()}")
         if disabled:
