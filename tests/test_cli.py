@@ -213,4 +213,5 @@ def test_readme_tables_copied_from_results_are_the_results() -> None:
         rows = set(table[2:])
         assert any(rows <= set(g[2:]) for g in generated[table[0]]), table[0]
         checked += 1
-    assert checked >= 6  # Table 1 twice, the variants, the application point, the sweep, agents
+    # Table 1 twice, the variants, the application point, the sweep, agents, speed twice.
+    assert checked >= 8
