@@ -48,6 +48,7 @@ from typing import Any  # noqa: E402
 import gymnasium as gym  # noqa: E402
 import numba  # noqa: E402
 import numpy as np  # noqa: E402
+from numpy.typing import NDArray  # noqa: E402
 
 import prismatic_arm  # noqa: E402, F401  (registers the ids)
 from prismatic_arm import dynamics, integrate, task  # noqa: E402
@@ -316,6 +317,34 @@ def _kernel_inputs(n: int, law: str, friction: str, rng: np.random.Generator) ->
     return {"P": P, "C": C, "X": X, "modes": modes}
 
 
+def fused_step(venv: Any, acts: list[NDArray[np.float64]]) -> Callable[[int], None]:
+    """``run(k)``: k steps of ``venv``'s compiled step alone (``vector._step_serial``: kernel,
+    task, autoreset; no Python infos), the actions cycling through ``acts``. It calls the vector
+    env's private step as the env does; ``tests/test_benchmark_scripts.py`` checks that it still
+    gives the env's states."""
+    from prismatic_arm.vector import Ends, Resets, _step_serial
+
+    n = venv.num_envs
+    resets = Resets(venv._cfg, venv._R, venv._how, venv._U, venv._ptr, venv._mode0)
+    ends = Ends(
+        False, venv.max_episode_steps, venv._pending, np.empty(n, dtype=np.bool_),
+        np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_),
+        np.zeros((0, task.OBS_DIM), dtype=np.float32), np.zeros((0, 3)), np.zeros((n, 3)),
+        np.zeros((n, 3)), np.zeros(n), np.zeros(n, dtype=np.int64),
+    )  # fmt: skip
+
+    def run(k: int) -> None:
+        for j in range(k):
+            Y = np.empty((task.N_Y, n))
+            obs = np.empty((n, task.OBS_DIM), dtype=np.float32)
+            _step_serial(
+                tuple(venv._arm), tuple(resets), acts[j % len(acts)], Y.T, obs, tuple(ends),
+                venv._B,
+            )  # fmt: skip
+
+    return run
+
+
 def kernel_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str]:
     n = 4096
     budget = 0.1 if quick else 0.3
@@ -407,35 +436,7 @@ def kernel_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str
     venv = make_vec(ARM, n)
     venv.reset(seed=0)
     acts = [venv.action_space.sample().astype(np.float64) for _ in range(16)]
-    same = False
-    bufs = {
-        "term": np.empty(n, dtype=np.bool_),
-        "trunc": np.empty(n, dtype=np.bool_),
-        "reset": np.empty(n, dtype=np.bool_),
-        "fo": np.zeros((0, task.OBS_DIM), dtype=np.float32),
-        "fe": np.zeros((0, 3)),
-        "mo": np.zeros((n, 3)),
-        "ms": np.zeros((n, 3)),
-        "mr": np.zeros(n),
-        "ml": np.zeros(n, dtype=np.int64),
-    }
-    from prismatic_arm.vector import Ends, Resets, _step_serial
-
-    resets = Resets(venv._cfg, venv._R, venv._how, venv._U, venv._ptr, venv._mode0)
-    b = bufs
-    ends = Ends(
-        same, venv.max_episode_steps, venv._pending, b["term"], b["trunc"], b["reset"], b["fo"],
-        b["fe"], b["mo"], b["ms"], b["mr"], b["ml"],
-    )  # fmt: skip
-
-    def fused(k: int) -> None:
-        for j in range(k):
-            Y = np.empty((task.N_Y, n))
-            obs = np.empty((n, task.OBS_DIM), dtype=np.float32)
-            _step_serial(
-                tuple(venv._arm), tuple(resets), acts[j % 16], Y.T, obs, tuple(ends), venv._B
-            )
-
+    fused = fused_step(venv, acts)
     cases.append(Case("fused compiled env step (task + kernel + autoreset)", fused, n, budget))
     whole = vector_case("whole vector env step (infos, fresh arrays)", make_vec(ARM, n), n, budget)
     cases.append(whole)
