@@ -11,6 +11,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
+from test_dynamics import NO_LAW, simulate, total_energy
 
 from prismatic_arm import bearing
 from prismatic_arm import dynamics as d
@@ -21,21 +22,6 @@ from prismatic_arm.scenario import PAPER_START
 from prismatic_arm.vector import PrismaticArmVectorEnv
 
 READINGS = ("chain", "paper")
-NO_LAW = np.zeros(d.N_CONTROL)
-
-
-def _simulate(p: ArmParams, x0, T: float, dt: float, u=(0.0, 0.0, 0.0)):  # type: ignore[no-untyped-def]
-    x = np.array(x0, dtype=np.float64)
-    mode = float(d.initial_mode(p, x[5]))
-    P = p.packed()
-    X, O, S = [x.copy()], [], []
-    out = np.zeros(it.N_OUT)
-    for _ in range(int(round(T / dt))):
-        mode, st = it.step(P, NO_LAW, x, mode, np.asarray(u, float), dt, 1, out)
-        X.append(x.copy())
-        O.append(out.copy())
-        S.append(st)
-    return np.array(X), np.array(O), np.array(S)
 
 
 # ---- Parameters ----
@@ -105,12 +91,12 @@ def test_bearing_friction_never_adds_energy_and_balances_its_work(kin: str) -> N
     )  # fmt: skip
     x0 = np.array([0.3, 0.9, 0.05, 2.0, -3.0, 0.4])
     dt = 1e-4
-    X, O, S = _simulate(p, x0, 3.0, dt)
+    X, O, S = simulate(p, x0, 3.0, dt=dt)
     assert np.all(S == d.STATUS_OK)
     N1, N2 = O[:, it.O_N1], O[:, it.O_N2]
     if kin == "chain":
         assert np.any(N1 * N2 < 0)  # the reaction leaves the bearing: the test is not vacuous
-    E = np.array([sum(d.energies(p, x[:3], x[3:])) for x in X])
+    E = total_energy(p, X)
     scale = d.energy_scale(p, x0[:3], x0[3:])
     assert np.diff(E).max() <= 1e-10 * scale
     power = np.concatenate([[0.0], O[:, it.O_FRICTION] * X[1:, 5]])
@@ -289,17 +275,16 @@ def test_episode_record_carries_the_contact_forces() -> None:
 
 
 def test_jam_speed_is_the_first_speed_needing_more_than_the_limit() -> None:
-    runs = [
-        bearing.BearingRun(0.15, "bearing", 0.026, s, _FakeEpisode(f))  # type: ignore[arg-type]
+    rows = [
+        {"s": s, "friction": friction, "peak_F23_N": f}
         for s, f in ((1.0, 2.0), (2.0, 6.0), (4.0, 12.0))
+        for friction in ("bearing", "coulomb")
     ]
-    assert bearing.jam_speed(runs, 5.0) == 2.0
-    assert math.isnan(bearing.jam_speed(runs, 20.0))
-
-
-class _FakeEpisode:
-    def __init__(self, f23: float) -> None:
-        self.efforts = np.array([[0.0, 0.0, f23], [0.0, 0.0, -1.0]])
+    rows += [{"s": 0.5, "friction": "coulomb", "peak_F23_N": 30.0}]  # Coulomb runs do not count
+    assert bearing.jam_speed(rows, 5.0) == 2.0
+    assert math.isnan(bearing.jam_speed(rows, 20.0))
+    # The CSV's strings read the same.
+    assert bearing.jam_speed([{k: str(v) for k, v in r.items()} for r in rows], 5.0) == 2.0
 
 
 def test_paper_start_is_inside_the_travel() -> None:  # the manoeuvre runs use it

@@ -246,12 +246,27 @@ def run_speeds(
     return runs
 
 
-def jam_speed(runs: Sequence[BearingRun], limit: float = DEFAULT_EFFORT_LIMITS[2]) -> float:
+def jam_speed(
+    speed_rows: Sequence[dict[str, Any]], limit: float = DEFAULT_EFFORT_LIMITS[2]
+) -> float:
     """The smallest speed factor whose bearing run needs |F_c23| above ``limit`` (the slider's
     actuator limit): from there the actuator cannot drive the slider through its bearing on this
-    manoeuvre. NaN if no speed does."""
-    over = [r.speed for r in runs if r.friction == "bearing" and r.peak_F23 > limit]
+    manoeuvre. NaN if no speed does. Reads :func:`speed_rows` (values may be the CSV's strings)."""
+    over = [
+        float(r["s"])
+        for r in speed_rows
+        if r["friction"] == "bearing" and float(r["peak_F23_N"]) > limit
+    ]
     return min(over) if over else math.nan
+
+
+def settling_changes_with_length(length_rows: Sequence[dict[str, Any]]) -> list[float]:
+    """The I_C3 whose largest settling time differs between the bearing lengths of
+    :func:`length_rows` (values may be the CSV's strings); empty if none does."""
+    times: dict[float, set[float]] = {}
+    for r in length_rows:
+        times.setdefault(float(r["I_C3"]), set()).add(float(r["max_settling_time_s"]))
+    return [ic3 for ic3, ts in sorted(times.items()) if len(ts) > 1]
 
 
 # ---- Tables ----
@@ -390,10 +405,7 @@ def bearing_markdown(
             f"{r['friction_energy_bearing_J']:.5f} / {r['friction_energy_coulomb_J']:.5f} | "
             f"{r['settling_time_bearing_s']:.2f} / {r['settling_time_coulomb_s']:.2f} |"
         )
-    by_ic3: dict[float, set[float]] = {}
-    for run in lengths:
-        by_ic3.setdefault(run.I_C3, set()).add(run.episode.max_settling_time)
-    same = [ic3 for ic3, ts in sorted(by_ic3.items()) if len(ts) == 1]
+    changed = settling_changes_with_length(length_rows(lengths))
     lines += [
         "",
         "## Against the bearing's length",
@@ -404,9 +416,9 @@ def bearing_markdown(
             "the `exact` law compensates the friction it meets while sliding and breaks the "
             "slider free with the same load, so the bearing costs the actuator effort and energy, "
             "not time."
-            if len(same) == len(by_ic3)
+            if not changed
             else "The settling time changes with the length for I_C3 = "
-            + ", ".join(f"{ic3:g}" for ic3 in sorted(set(by_ic3) - set(same)))
+            + ", ".join(f"{ic3:g}" for ic3 in changed)
             + " kg·m²."
         ),
         "",
@@ -423,7 +435,7 @@ def bearing_markdown(
             + (" (ended early)" if r["terminated"] else "")
             + " |"
         )
-    jam = jam_speed(speeds, limit)
+    jam = jam_speed(speed_rows(speeds), limit)
     ic3 = speeds[0].I_C3 if speeds else math.nan
     lines += [
         "",
@@ -504,13 +516,8 @@ def summary_markdown(
     edge = [r for r in manoeuvre if f(r, "time_outside_s") > 0.0]
     shortest = min(f(r, "bearing_length_m") for r in lengths)
     short = next(r for r in lengths if f(r, "bearing_length_m") == shortest and f(r, "I_C3") == ic3)
-    longest_ts: dict[float, set[float]] = {}
-    for r in lengths:
-        longest_ts.setdefault(f(r, "I_C3"), set()).add(f(r, "max_settling_time_s"))
-    same_ts = all(len(v) == 1 for v in longest_ts.values())
-    over = sorted(
-        f(r, "s") for r in speeds if r["friction"] == "bearing" and f(r, "peak_F23_N") > limit
-    )
+    same_ts = not settling_changes_with_length(lengths)
+    jam = jam_speed(speeds, limit)
     fastest = max(f(r, "s") for r in speeds)
     at_fast = {r["friction"]: r for r in speeds if f(r, "s") == fastest}
     pb = next(r for r in painleve if f(r, "I_C3") == ic3)
@@ -535,10 +542,10 @@ def summary_markdown(
         ),
         (
             f"Run faster (the speed sweep's gains), the baseline needs more than the slider's "
-            f"{limit:g} N actuator limit from s = {over[0]:.3g} on; at s = {fastest:.3g} the "
+            f"{limit:g} N actuator limit from s = {jam:.3g} on; at s = {fastest:.3g} the "
             f"friction peaks at {f(at_fast['bearing'], 'peak_friction_N'):.1f} N "
             f"(Coulomb: {f(at_fast['coulomb'], 'peak_friction_N'):.2f} N)."
-            if over
+            if math.isfinite(jam)
             else f"Up to s = {fastest:.3g} the baseline stays within {limit:g} N on the slider."
         ),
         f"Friction without compensation (effort mode) has a Painlevé case from μ = "
