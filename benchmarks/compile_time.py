@@ -3,19 +3,24 @@
     .venv/bin/python benchmarks/compile_time.py            # Reacher-v5 needs the bench extra
     .venv/bin/python benchmarks/compile_time.py --quick    # CI: one round, Reacher-v5 if installed
 
-Each figure comes from a fresh Python process, one after the other:
+Each figure comes from a fresh Python process, one after the other, each with an empty numba
+cache (a new temporary ``NUMBA_CACHE_DIR``) unless it says otherwise:
 
-1. PrismaticArm with an empty numba cache (a new temporary ``NUMBA_CACHE_DIR``): the first step of
-   ``gymnasium.make("PrismaticArm-v0")`` (make, reset, step), then the first step of a native
-   vector env of 64 sub-envs (what numba compiles for it on top);
-2. ``Reacher-v5`` and ``CartPole-v1``, the same make, reset and step, from cold;
-3. PrismaticArm again in a process that finds the cache the first one filled.
+1. PrismaticArm with the kernel compiled at install (``prismatic_arm._kernel``, the default): the
+   first step of ``gymnasium.make("PrismaticArm-v0")`` (make, reset, step), then the first step of
+   a native vector env of 64 sub-envs, then the first step of one with ``num_threads=2`` (numba
+   compiles the threaded step on first use);
+2. PrismaticArm without it (``PRISMATIC_ARM_KERNEL=jit``: numba compiles on first use, as where
+   the install had no C compiler), the same make, reset and steps, then again in a process that
+   finds the cache the first one filled;
+3. ``Reacher-v5`` and ``CartPole-v1``, the same make, reset and step, from cold.
 
 Import times (gymnasium, and the package or MuJoCo) are given apart. Wall-clock seconds, and
 the process's CPU seconds beside them (on a machine shared with other jobs the wall clock also
 counts the time the process waited for a core). ``--rounds`` repeats the whole sequence and
-reports medians. Exits non-zero if any process fails or prints no figures, or if a first step
-exceeds ``--max-single`` / ``--max-vector`` seconds.
+reports medians; without ``--quick`` the table goes to ``results/cold_start.md`` (``--out``).
+Exits non-zero if any process fails or prints no figures, if the first case did not run the
+kernel compiled at install, or if its first step exceeds ``--max-single`` / ``--max-vector``.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+from pathlib import Path
 
 ARM = """
 import json, time
@@ -34,6 +40,7 @@ import numpy as np
 w0, c0 = time.perf_counter(), time.process_time()
 import gymnasium as gym
 import prismatic_arm  # noqa: F401
+from prismatic_arm import _jit
 from prismatic_arm.vector import PrismaticArmVectorEnv
 w1, c1 = time.perf_counter(), time.process_time()
 env = gym.make("PrismaticArm-v0")
@@ -44,8 +51,13 @@ venv = PrismaticArmVectorEnv(64)
 venv.reset(seed=0)
 venv.step(np.zeros((64, 3)))
 w3, c3 = time.perf_counter(), time.process_time()
+tenv = PrismaticArmVectorEnv(64, num_threads=2)
+tenv.reset(seed=0)
+tenv.step(np.zeros((64, 3)))
+w4, c4 = time.perf_counter(), time.process_time()
 print(json.dumps({"import": [w1 - w0, c1 - c0], "single": [w2 - w1, c2 - c1],
-                  "vector": [w3 - w2, c3 - c2]}))
+                  "vector": [w3 - w2, c3 - c2], "threads": [w4 - w3, c4 - c3],
+                  "kernel": _jit.AOT_STATUS}))
 """
 
 PEER = """
@@ -61,8 +73,10 @@ w2, c2 = time.perf_counter(), time.process_time()
 print(json.dumps({{"import": [w1 - w0, c1 - c0], "single": [w2 - w1, c2 - c1]}}))
 """
 
+DEFAULT_OUT = Path(__file__).resolve().parents[1] / "results" / "cold_start.md"
 
-def _child(code: str, env: dict[str, str]) -> dict[str, list[float]]:
+
+def _child(code: str, env: dict[str, str]) -> dict:  # type: ignore[type-arg]
     proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     lines = proc.stdout.strip().splitlines()
     if proc.returncode != 0 or not lines:
@@ -84,6 +98,7 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=None, help="repeats (default 3, 1 with --quick)")
     ap.add_argument("--max-single", type=float, default=None, help="fail above (s, wall)")
     ap.add_argument("--max-vector", type=float, default=None, help="fail above (s, wall)")
+    ap.add_argument("--out", type=Path, default=None, help=f"table (default {DEFAULT_OUT})")
     args = ap.parse_args()
     rounds = args.rounds or (1 if args.quick else 3)
     peers = {"CartPole-v1": ""}
@@ -96,54 +111,110 @@ def main() -> None:
     else:
         print("Reacher-v5: MuJoCo is not installed (the bench extra); not measured")
 
+    # PRISMATIC_ARM_KERNEL is passed on: set to jit, the first case fails (it is not the kernel
+    # compiled at install) rather than measure something else under its name.
     base = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
-    runs: dict[str, list[dict[str, list[float]]]] = {"cold": [], "warm": []}
+    jit = dict(base, PRISMATIC_ARM_KERNEL="jit")
+    runs: dict[str, list[dict]] = {"aot": [], "jit": [], "warm": []}  # type: ignore[type-arg]
     runs.update({p: [] for p in peers})
     for _ in range(rounds):
         with tempfile.TemporaryDirectory() as cache:
-            env = dict(base, NUMBA_CACHE_DIR=cache)
-            runs["cold"].append(_child(ARM, env))
-            for peer, extra in peers.items():
-                runs[peer].append(_child(PEER.format(env_id=peer, extra_import=extra), base))
-            runs["warm"].append(_child(ARM, env))
+            runs["aot"].append(_child(ARM, dict(base, NUMBA_CACHE_DIR=cache)))
+        with tempfile.TemporaryDirectory() as cache:
+            runs["jit"].append(_child(ARM, dict(jit, NUMBA_CACHE_DIR=cache)))
+            runs["warm"].append(_child(ARM, dict(jit, NUMBA_CACHE_DIR=cache)))
+        for peer, extra in peers.items():
+            runs[peer].append(_child(PEER.format(env_id=peer, extra_import=extra), base))
+    status = runs["aot"][0]["kernel"]
+    if status != "loaded":
+        raise SystemExit(
+            f"compile_time.py: the kernel compiled at install is not used ({status}): "
+            "pip install -e . builds it (it needs a C compiler)"
+        )
 
     def med(label: str, key: str, i: int) -> float:
         return statistics.median(r[key][i] for r in runs[label])
 
     def fig(label: str, key: str) -> str:
-        return f"{med(label, key, 0):.2f} s (CPU {med(label, key, 1):.2f} s)"
-
-    print(f"medians of {rounds} round(s), wall clock (CPU of the process):")
-    names = {"cold": "PrismaticArm, empty numba cache", "warm": "PrismaticArm, cache filled"}
-    for label, name in names.items():
-        print(
-            f"{name}: import {fig(label, 'import')}, first single-env step {fig(label, 'single')},"
-            f" first vector-env step {fig(label, 'vector')} more"
-        )
+        return f"{med(label, key, 0):.3f} s (CPU {med(label, key, 1):.3f} s)"
 
     def total(label: str, i: int) -> float:
         return statistics.median(r["import"][i] + r["single"][i] for r in runs[label])
 
-    cold = med("cold", "single", 0)
-    print(
-        f"PrismaticArm, empty cache, from the start of the process to its first step: "
-        f"{total('cold', 0):.2f} s (CPU {total('cold', 1):.2f} s)"
-    )
+    names = {
+        "aot": "PrismaticArm, kernel compiled at install, empty numba cache",
+        "jit": "PrismaticArm, numba on first use (PRISMATIC_ARM_KERNEL=jit), empty numba cache",
+        "warm": "PrismaticArm, numba on first use, cache filled",
+    }
+    print(f"medians of {rounds} round(s), wall clock (CPU of the process):")
+    for label, name in names.items():
+        print(
+            f"{name}: import {fig(label, 'import')}, first single-env step {fig(label, 'single')},"
+            f" first vector-env step {fig(label, 'vector')} more, first threaded vector-env step "
+            f"{fig(label, 'threads')} more"
+        )
+    ref = next(iter(peers))
+    for label in ("aot", "jit"):
+        print(
+            f"{names[label]}, from the start of the process to its first step: "
+            f"{total(label, 0):.3f} s (CPU {total(label, 1):.3f} s)"
+        )
     for peer in peers:
         print(
             f"{peer}: import {fig(peer, 'import')}, first step {fig(peer, 'single')}, in all "
-            f"{total(peer, 0):.2f} s; PrismaticArm's cold start (import and first step) is "
-            f"{total('cold', 0) / total(peer, 0):.1f}x it ({total('cold', 1) / total(peer, 1):.1f}x"
-            " in CPU)"
+            f"{total(peer, 0):.3f} s; PrismaticArm's cold start (import and first step) is "
+            f"{total('aot', 0) / total(peer, 0):.1f}x it ({total('aot', 1) / total(peer, 1):.1f}x"
+            f" in CPU), {total('jit', 0) / total(peer, 0):.1f}x without the kernel compiled at "
+            "install"
         )
+    if not args.quick or args.out is not None:
+        out = args.out or DEFAULT_OUT
+        out.write_text(_table(runs, names, peers, ref, rounds), encoding="utf-8")
+        print(f"wrote {out}")
     failed = []
-    if args.max_single is not None and cold > args.max_single:
-        failed.append(f"first single-env step {cold:.2f} s > {args.max_single} s")
-    vector = med("cold", "vector", 0)
+    single = med("aot", "single", 0)
+    if args.max_single is not None and single > args.max_single:
+        failed.append(f"first single-env step {single:.2f} s > {args.max_single} s")
+    vector = med("aot", "vector", 0)
     if args.max_vector is not None and vector > args.max_vector:
         failed.append(f"first vector-env step {vector:.2f} s > {args.max_vector} s")
     if failed:
         raise SystemExit("compile_time.py: " + "; ".join(failed))
+
+
+def _table(runs, names, peers, ref, rounds):  # type: ignore[no-untyped-def]
+    """The cold-start table of the README: one row per kind of fresh process."""
+
+    def cell(label: str, key: str) -> str:
+        if key not in runs[label][0]:
+            return ""
+        wall = statistics.median(r[key][0] for r in runs[label])
+        cpu = statistics.median(r[key][1] for r in runs[label])
+        return f"{wall:.2f} s ({cpu:.2f} s)"
+
+    def total(label: str, i: int) -> float:
+        return statistics.median(r["import"][i] + r["single"][i] for r in runs[label])
+
+    lines = [
+        f"Cold start: each row from fresh processes, medians of {rounds} round(s); wall clock, "
+        "the process's CPU time in brackets (`benchmarks/compile_time.py`).",
+        "",
+        "| fresh process | import | first step (make, reset, step) | first vector-env step "
+        "(N = 64), on top | first threaded vector-env step, on top | import and first step, "
+        f"× {ref} |",
+        "|---|---|---|---|---|---|",
+    ]
+    labels = {
+        **{k: f"`PrismaticArm-v0`, {v.split(', ', 1)[1]}" for k, v in names.items()},
+        **{p: f"`{p}`" for p in peers},
+    }
+    for label, name in labels.items():
+        ratio = total(label, 0) / total(ref, 0)
+        lines.append(
+            f"| {name} | {cell(label, 'import')} | {cell(label, 'single')} | "
+            f"{cell(label, 'vector')} | {cell(label, 'threads')} | {ratio:.1f} |"
+        )
+    return "\n".join(lines) + "\n"
 
 
 if __name__ == "__main__":

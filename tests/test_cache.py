@@ -53,8 +53,12 @@ def _digest_here() -> str:
 
 
 def _env(**overrides: str) -> dict[str, str]:
+    """The workers' environment: numba compiles on first use (``PRISMATIC_ARM_KERNEL=jit``), as
+    where the install had no C compiler: the cache is what these tests try. This process runs
+    the kernel compiled at install, so each digest also checks that both give the same bits."""
     env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "PYTHONPATH")}
     env["PYTHONPATH"] = PACKAGE_PARENT
+    env[_jit.KERNEL_ENV] = "jit"
     env.update(overrides)
     return env
 

@@ -1,12 +1,13 @@
 """``benchmarks/compile_time.py --quick`` runs in CI: it measures the cold start, or fails loudly.
 
-Bounds: the cold first steps were 50 s (single env) and 145 s more (vector env) on the README's
-2-core machine before they were cut to about 5 s each; 30 s catches a return to minutes and
-leaves room for a CI machine several times slower or busier than that one.
+Bounds: with the kernel compiled at install the cold first steps take milliseconds (numba compiling
+on first use took 5-10 s each, and 50 s and 145 s before that); 5 s catches any compilation
+creeping back into a first step and leaves room for a CI machine far slower or busier.
 """
 
 from __future__ import annotations
 
+import os
 import re
 import subprocess
 import sys
@@ -15,29 +16,52 @@ from pathlib import Path
 SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "compile_time.py"
 
 
-def test_compile_time_quick_measures_the_cold_start_against_its_peers() -> None:
+def _figures(out: str, name: str) -> tuple[float, ...]:
+    m = re.search(
+        re.escape(name) + r": import [\d.]+ s \(CPU [\d.]+ s\), first single-env step "
+        r"([\d.]+) s \(CPU ([\d.]+) s\), first vector-env step ([\d.]+) s \(CPU [\d.]+ s\) "
+        r"more, first threaded vector-env step ([\d.]+) s",
+        out,
+    )
+    assert m, out
+    return tuple(float(g) for g in m.groups())
+
+
+def test_compile_time_quick_measures_the_cold_start_against_its_peers(tmp_path: Path) -> None:
+    table = tmp_path / "cold_start.md"
     proc = subprocess.run(
-        [sys.executable, str(SCRIPT), "--quick", "--max-single", "30", "--max-vector", "30"],
+        [sys.executable, str(SCRIPT), "--quick", "--max-single", "5", "--max-vector", "5"]
+        + ["--out", str(table)],
         capture_output=True,
         text=True,
         timeout=600,
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     out = proc.stdout
-    cold = re.search(
-        r"empty numba cache: import [\d.]+ s \(CPU [\d.]+ s\), first single-env step "
-        r"([\d.]+) s \(CPU ([\d.]+) s\), first vector-env step ([\d.]+) s",
-        out,
-    )
-    assert cold, out
-    single, single_cpu, vector = (float(g) for g in cold.groups())
-    assert 0.0 < single and 0.0 < single_cpu and 0.0 < vector
-    warm = re.search(
-        r"cache filled: import [\d.]+ s \(CPU [\d.]+ s\), first single-env step ([\d.]+)", out
-    )
-    assert warm, out
-    assert float(warm.group(1)) < single  # the cache is used
+    # numba compiling on first use takes seconds where the kernel compiled at install takes none
+    # (no cache either way); the cache filled by the first process is then used.
+    jit = _figures(out, "numba on first use (PRISMATIC_ARM_KERNEL=jit), empty numba cache")
+    single_jit, single_jit_cpu, vector_jit, _ = jit
+    assert single_jit > 0.5 and single_jit_cpu > 0.5 and vector_jit > 0.5
+    aot = _figures(out, "kernel compiled at install, empty numba cache")
+    assert aot[0] < single_jit and aot[2] < vector_jit
+    warm = _figures(out, "numba on first use, cache filled")
+    assert warm[0] < single_jit
     assert re.search(r"CartPole-v1: .* is [\d.]+x it", out), out
+    rows = [r for r in table.read_text().splitlines() if r.startswith("| `")]
+    assert len(rows) >= 4, rows
+
+
+def test_compile_time_fails_without_the_kernel_compiled_at_install() -> None:
+    proc = subprocess.run(
+        [sys.executable, str(SCRIPT), "--quick"],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PRISMATIC_ARM_KERNEL": "jit"},
+        timeout=600,
+    )
+    assert proc.returncode != 0
+    assert "the kernel compiled at install is not used (refused by" in proc.stderr
 
 
 def test_compile_time_fails_loudly_when_it_cannot_measure(tmp_path: Path) -> None:

@@ -467,14 +467,12 @@ def test_two_threads_give_bitwise_the_one_thread_result() -> None:
     assert _identical(one, two)
 
 
-def test_threaded_and_serial_steps_are_separate_compiled_functions() -> None:
+def test_one_function_is_compiled_with_one_set_of_options() -> None:
     # numba keys its on-disk cache by the Python function, not by the options it was compiled
-    # with: when both steps were one function compiled twice, the threaded step loaded the serial
-    # code from the cache and ran on one core. The package's decorator now refuses to compile one
-    # function with a second set of options.
-    from prismatic_arm import _jit, vector
-
-    assert vector._step_parallel.py_func is not vector._step_serial.py_func
+    # with: when the threaded step (then parallel=True) and the serial step were one function
+    # compiled twice, the threaded step loaded the serial code from the cache and ran on one
+    # core. The package's decorator refuses to compile one function with a second set of options.
+    from prismatic_arm import _jit
 
     def f(x: float) -> float:
         return x
@@ -483,6 +481,18 @@ def test_threaded_and_serial_steps_are_separate_compiled_functions() -> None:
     _jit.jit()(f)  # the same options again (a reloaded module) are harmless
     with pytest.raises(RuntimeError, match="already compiled with other options"):
         _jit.jit(parallel=True)(f)
+
+
+def test_a_threaded_vector_env_pickles_and_its_copy_steps_alike() -> None:
+    venv = PrismaticArmVectorEnv(40, num_threads=2, start="random", target="random")
+    venv.reset(seed=1)
+    actions = np.random.default_rng(8).uniform(-1, 1, (6, 40, 3))
+    venv.step(actions[0])  # the threads are started
+    clone = pickle.loads(pickle.dumps(venv))
+    for a in actions[1:]:
+        assert _identical(venv.step(a), clone.step(a))
+    venv.close()
+    clone.close()
 
 
 def test_pickle_round_trip_continues_identically() -> None:

@@ -21,11 +21,22 @@ index, each under a name derived from its key, so that processes that start cold
 
 Compiling on first use is not silent: the first compilation in a process says on stderr what is
 compiled, why, about how long it takes, and where it is cached.
+
+Ahead of time: the functions that Python calls (the *entry points*, declared with their types by
+:func:`entries` at the foot of each compiled module) are also compiled at install, by
+``setup.py`` with ``numba.pycc``, from this same source, into the extension module
+``prismatic_arm._kernel``. Where that module is present and was built from exactly these sources
+(it carries their hash), the entry points are its functions and nothing is compiled on first use;
+where it is missing (built without a C compiler), stale (a compiled source edited since the
+install) or refused (``PRISMATIC_ARM_KERNEL=jit``), they are the numba dispatchers above, and the
+announcement says why. The threaded vector step (``parallel=True``) is always compiled on first
+use: ``numba.pycc`` does not compile numba's threading.
 """
 
 from __future__ import annotations
 
 import hashlib
+import importlib
 import os
 import stat
 import sys
@@ -33,6 +44,7 @@ import tempfile
 import warnings
 from collections.abc import Callable
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numba
@@ -72,6 +84,67 @@ def _source_hash() -> str:
 
 SOURCE_HASH = _source_hash()
 _NAME = f"prismatic_arm-{SOURCE_HASH}"
+#: The hash as the integer that the ahead-of-time module returns from its ``source_hash()``.
+SOURCE_HASH_INT = int(SOURCE_HASH[:15], 16)
+
+#: The extension module that ``setup.py`` compiles the entry points into.
+AOT_MODULE = "prismatic_arm._kernel"
+#: The environment variable that refuses the ahead-of-time module (``jit``).
+KERNEL_ENV = "PRISMATIC_ARM_KERNEL"
+
+
+def _load_aot() -> tuple[Any, str]:
+    """(the ahead-of-time module or None, why: "loaded", or the reason it is not used)."""
+    choice = os.environ.get(KERNEL_ENV, "aot")
+    if choice not in ("aot", "jit"):
+        raise ValueError(f"{KERNEL_ENV} must be 'aot' or 'jit', got {choice!r}")
+    if choice == "jit":
+        return None, f"refused by {KERNEL_ENV}=jit"
+    if numba.config.DISABLE_JIT:  # type: ignore[attr-defined]
+        return None, "refused by NUMBA_DISABLE_JIT=1 (the kernel runs as Python)"
+    try:
+        module = importlib.import_module(AOT_MODULE)
+    except ImportError as exc:
+        return None, f"not built at install ({exc}); building it needs a C compiler"
+    if module.source_hash() != SOURCE_HASH_INT:
+        return None, (
+            "stale: a compiled source changed since it was built; "
+            "`pip install -e .` builds it again"
+        )
+    return module, "loaded"
+
+
+AOT, AOT_STATUS = _load_aot()
+
+#: Array types for the signatures given to :func:`entries` (numba's notation): contiguous
+#: vectors, C-ordered and Fortran-ordered (a transposed C array) matrices.
+F8 = "float64[::1]"
+F8_2 = "float64[:, ::1]"
+F8_2F = "float64[::1, :]"
+F4_2 = "float32[:, ::1]"
+I8 = "int64[::1]"
+B1 = "boolean[::1]"
+
+#: Every entry point, by its name in the ahead-of-time module: (numba dispatcher, signature).
+ENTRY_POINTS: dict[str, tuple[Any, str]] = {}
+
+
+def entries(namespace: dict[str, Any], **signatures: str) -> SimpleNamespace:
+    """The functions of a compiled module that Python calls, each with its one signature.
+
+    ``namespace`` is the module's ``globals()``; each keyword names one of its compiled
+    functions and gives its numba signature (the types Python passes: layouts included). Returns
+    a namespace of callables: the ahead-of-time compiled function where ``AOT`` is loaded, else
+    the dispatcher (compiled on first use). Compiled code keeps calling the dispatchers.
+    """
+    module = namespace["__name__"].rsplit(".", 1)[-1]
+    found: dict[str, Any] = {}
+    for name, signature in signatures.items():
+        dispatcher = namespace[name]
+        export = f"{module}__{name.lstrip('_')}"
+        ENTRY_POINTS[export] = (dispatcher, signature)
+        found[name] = getattr(AOT, export, dispatcher) if AOT is not None else dispatcher
+    return SimpleNamespace(**found)
 
 
 def _writable(path: Path) -> bool:
@@ -144,9 +217,14 @@ def _announce(label: str, qualname: str) -> None:
         if CACHE_DIR is not None
         else "not cached: no writable cache folder (set NUMBA_CACHE_DIR)"
     )
+    why = (
+        "it is not among the functions compiled at install"
+        if AOT is not None
+        else f"the kernel compiled at install is not used: {AOT_STATUS}"
+    )
     print(
         f"prismatic_arm: numba is compiling {what} ({qualname}) on its first use with this "
-        f"source: about {COMPILE_SECONDS[label]} s on a 2-core machine; {where}.",
+        f"source ({why}): about {COMPILE_SECONDS[label]} s on a 2-core machine; {where}.",
         file=sys.stderr,
         flush=True,
     )

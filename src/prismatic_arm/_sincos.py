@@ -18,7 +18,7 @@ from typing import Any
 
 from prismatic_arm._jit import jit
 
-_jit_inline: Any = jit(fastmath=False, forceinline=True)
+_jit_inline: Any = jit(fastmath=False, _nrt=False, forceinline=True)
 
 _INVPIO2 = 6.36619772367581382433e-01
 _TOINT = 1.5 / 2.220446049250313e-16  # 1.5 * 2^52: adding and subtracting it rounds to integer

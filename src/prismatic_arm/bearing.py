@@ -65,7 +65,7 @@ def painleve_coefficients(params: ArmParams, q: ArrayLike) -> tuple[float, float
     kappa = dynamics.normal_force(params, qa, z, col) - dynamics.normal_force(params, qa, z, z)
     if params.friction != "bearing":
         return float(kappa), 0.0
-    n1, n2 = dynamics.contact_forces(params.packed(), 0.0, col[1])
+    n1, n2 = dynamics.entry.contact_forces(params.packed(), 0.0, float(col[1]))
     return float(kappa), float(n2 - n1)
 
 

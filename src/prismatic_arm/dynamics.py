@@ -62,7 +62,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from prismatic_arm._jit import jit
+from prismatic_arm._jit import F8, entries, jit
 from prismatic_arm._sincos import sincos
 from prismatic_arm.params import (
     FRIC_COULOMB,
@@ -115,8 +115,8 @@ STATUS_NAMES = {
 N_EPS = 1e-12
 
 # Typed as Any: the compiled functions take scalars numba infers, not what mypy could check.
-_jit: Any = jit(fastmath=False)
-_jit_inline: Any = jit(fastmath=False, forceinline=True)
+_jit: Any = jit(fastmath=False, _nrt=False)
+_jit_inline: Any = jit(fastmath=False, _nrt=False, forceinline=True)
 
 
 @_jit_inline
@@ -413,7 +413,7 @@ def initial_mode(params: ArmParams, v3: float) -> int:
     """
     if params.friction not in STICTION_MODELS or params.mu_s == 0.0:  # packed as frictionless
         return 1
-    return int(_sign(float(v3)))
+    return int(entry._sign(float(v3)))
 
 
 def application_point(I_C3: float, q3: float, qdd2: float, N: float) -> tuple[float, bool]:
@@ -439,12 +439,12 @@ def forward_dynamics(
     """
     qa, va, ua = _as3(q, "q"), _as3(v, "v"), _as3(efforts, "efforts")
     P = params.packed()
-    C = np.zeros(N_CONTROL) if control is None else np.asarray(control, dtype=np.float64)
+    C = np.zeros(N_CONTROL) if control is None else np.ascontiguousarray(control, dtype=np.float64)
     m = initial_mode(params, va[2]) if mode is None else int(mode)
-    a1, a2, a3, N, F, e1, e2, e3, slack, st = _accel(P, C, *qa, *va, float(m), *ua)
+    a1, a2, a3, N, F, e1, e2, e3, slack, st = entry._accel(P, C, *qa, *va, float(m), *ua)
     p, p_ok = application_point(params.I_C3, qa[2], a2, N)
     stuck = bool(P[P_FRIC] == FRIC_COULOMB and m == 0)
-    N1, N2 = contact_forces(P, N, a2)
+    N1, N2 = entry.contact_forces(P, N, a2)
     return Dynamics(
         np.array([a1, a2, a3]),
         N,
@@ -463,19 +463,19 @@ def forward_dynamics(
 def mass_matrix(params: ArmParams, q: ArrayLike) -> NDArray[np.float64]:
     """M(q), (3, 3), in kg·m², kg·m, kg."""
     qa = _as3(q, "q")
-    M11, M12, M13, M22, M33 = _model(params.packed(), *qa, 0.0, 0.0, 0.0)[:5]
+    M11, M12, M13, M22, M33 = entry._model(params.packed(), *qa, 0.0, 0.0, 0.0)[:5]
     return np.array([[M11, M12, M13], [M12, M22, 0.0], [M13, 0.0, M33]])
 
 
 def bias_forces(params: ArmParams, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
     """Coriolis and centrifugal terms c(q, v) of M a + c + g = Q, (3,)."""
-    out = _model(params.packed(), *_as3(q, "q"), *_as3(v, "v"))
+    out = entry._model(params.packed(), *_as3(q, "q"), *_as3(v, "v"))
     return np.array(out[5:8])
 
 
 def gravity_forces(params: ArmParams, q: ArrayLike) -> NDArray[np.float64]:
     """Gravity terms g(q) of M a + c + g = Q, (3,): N·m, N·m, N."""
-    out = _model(params.packed(), *_as3(q, "q"), 0.0, 0.0, 0.0)
+    out = entry._model(params.packed(), *_as3(q, "q"), 0.0, 0.0, 0.0)
     return np.array(out[8:11])
 
 
@@ -489,7 +489,7 @@ def inverse_dynamics(
     params: ArmParams, q: ArrayLike, v: ArrayLike, qdd: ArrayLike
 ) -> NDArray[np.float64]:
     """Actuator efforts (M_c01, M_c12, F_c23) that give accelerations qdd without friction."""
-    out = _model(params.packed(), *_as3(q, "q"), *_as3(v, "v"))
+    out = entry._model(params.packed(), *_as3(q, "q"), *_as3(v, "v"))
     M11, M12, M13, M22, M33, c1, c2, c3, g1, g2, g3 = out[:11]
     a = _as3(qdd, "qdd")
     Q1 = M11 * a[0] + M12 * a[1] + M13 * a[2] + c1 + g1
@@ -500,7 +500,7 @@ def inverse_dynamics(
 
 def normal_force(params: ArmParams, q: ArrayLike, v: ArrayLike, qdd: ArrayLike) -> float:
     """N = m3 (a_C3 · j2) + m3 g cos q2 for given accelerations qdd, N."""
-    out = _model(params.packed(), *_as3(q, "q"), *_as3(v, "v"))
+    out = entry._model(params.packed(), *_as3(q, "q"), *_as3(v, "v"))
     k1, k2, n0 = out[11:14]
     a = _as3(qdd, "qdd")
     return float(k1 * a[0] + k2 * a[1] + n0)
@@ -508,7 +508,7 @@ def normal_force(params: ArmParams, q: ArrayLike, v: ArrayLike, qdd: ArrayLike) 
 
 def energies(params: ArmParams, q: ArrayLike, v: ArrayLike) -> tuple[float, float]:
     """(kinetic, potential) energy in J."""
-    T, V = _energies(params.packed(), *_as3(q, "q"), *_as3(v, "v"))
+    T, V = entry._energies(params.packed(), *_as3(q, "q"), *_as3(v, "v"))
     return float(T), float(V)
 
 
@@ -518,3 +518,17 @@ def energy_scale(params: ArmParams, q: ArrayLike, v: ArrayLike) -> float:
     p = params
     reach = p.m1 * p.L1 + p.m2 * (p.L1 + p.L2) + p.m3 * (p.L1 + max(abs(p.q3_min), abs(p.q3_max)))
     return T + p.g * reach
+
+
+#: The functions Python calls: compiled at install where current, else on first use
+#: (:func:`prismatic_arm._jit.entries`).
+_REALS6 = ", ".join(["float64"] * 6)
+_REALS9 = ", ".join(["float64"] * 9)
+entry = entries(
+    globals(),
+    _accel=f"Tuple(({_REALS9}, int64))({F8}, {F8}, {_REALS6}, float64, float64, float64, float64)",
+    _energies=f"UniTuple(float64, 2)({F8}, {_REALS6})",
+    _model=f"UniTuple(float64, 14)({F8}, {_REALS6})",
+    _sign="float64(float64)",
+    contact_forces=f"UniTuple(float64, 2)({F8}, float64, float64)",
+)

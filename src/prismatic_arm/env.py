@@ -527,7 +527,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._X[0] = x0
         self._S[0, task.S_MODE] = initial_mode(self.params, x0[5])
         obs = np.empty((1, task.OBS_DIM), dtype=np.float32)
-        task.reset_batch(self._C, self._X, self._S, self._Y, obs, self._cfg)
+        task.entry.reset_batch(self._C, self._X, self._S, self._Y, obs, self._cfg)
         self._Y[0, : task.Y_ERR] = 0.0  # no step yet: no kernel outputs, no commanded efforts
         self._running = True
         self._I_C3 = np.float64(I_C3)  # the episode's, in every step's info
@@ -545,7 +545,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         a = check_action(action, (3,))
         obs = np.empty((1, task.OBS_DIM), dtype=np.float32)
         if (
-            task.step_batch(
+            task.entry.step_batch(
                 self._P, self._C, self._X, self._S, a.reshape(1, 3), self._Y, obs, self._cfg
             )
             >= 0
@@ -590,7 +590,7 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         """
         overshoot = np.empty(3)
         settling = np.empty(3)
-        metrics.finalize(self._S[0, task.S_ACC :], DT, overshoot, settling)
+        metrics.entry.finalize(self._S[0, task.S_ACC :], DT, overshoot, settling)
         return {
             "overshoot": overshoot,
             "settling_time": settling,

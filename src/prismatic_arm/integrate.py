@@ -32,7 +32,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from prismatic_arm._jit import jit
+from prismatic_arm._jit import F8, entries, jit
 from prismatic_arm._sincos import sincos
 from prismatic_arm.dynamics import (
     N_CONTROL,
@@ -627,5 +627,15 @@ def step(
     out: NDArray[np.float64],
 ) -> tuple[float, int]:
     """One control period for one state (x is updated in place). Returns (mode, status)."""
-    m, st = control_step(P, C, x, float(mode), u, float(dt), int(n_sub), out, True)
+    m, st = entry.control_step(P, C, x, float(mode), u, float(dt), int(n_sub), out, True)
     return float(m), int(st)
+
+
+#: The functions Python calls: compiled at install where current, else on first use
+#: (:func:`prismatic_arm._jit.entries`).
+entry = entries(
+    globals(),
+    control_step=(
+        f"Tuple((float64, int64))({F8}, {F8}, {F8}, float64, {F8}, float64, int64, {F8}, boolean)"
+    ),
+)

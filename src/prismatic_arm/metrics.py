@@ -27,7 +27,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from prismatic_arm._jit import jit
+from prismatic_arm._jit import F8, F8_2, entries, jit
 from prismatic_arm.scenario import SETTLING_BAND
 
 # Accumulator layout for a 3-coordinate signal (the arm's q1, q2, q3).
@@ -37,7 +37,7 @@ ACC_LAST = 6  # (3) index of the last sample outside the band, -1 if none yet
 ACC_COUNT = 9  # number of samples folded so far
 N_ACC = 10
 
-_jit = jit(fastmath=False)
+_jit = jit(fastmath=False, _nrt=False)
 
 
 @_jit
@@ -101,8 +101,17 @@ def response_metrics(
     if not (math.isfinite(dt) and dt > 0.0):
         raise ValueError(f"dt must be a positive finite number of seconds, got {dt!r}")
     acc = np.zeros(N_ACC)
-    _fold_signal(e, b, acc)
+    entry._fold_signal(e, b, acc)
     overshoot = np.empty(3)
     settling = np.empty(3)
-    finalize(acc, float(dt), overshoot, settling)
+    entry.finalize(acc, float(dt), overshoot, settling)
     return overshoot, settling
+
+
+#: The functions Python calls: compiled at install where current, else on first use
+#: (:func:`prismatic_arm._jit.entries`).
+entry = entries(
+    globals(),
+    finalize=f"void({F8}, float64, {F8}, {F8})",
+    _fold_signal=f"void({F8_2}, {F8}, {F8})",
+)

@@ -51,7 +51,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from prismatic_arm._jit import jit
+from prismatic_arm._jit import F4_2, F8, F8_2, entries, jit
 from prismatic_arm._sincos import sincos
 from prismatic_arm.dynamics import C_Q1F, C_Q2F, C_Q3F, N_CONTROL, STATUS_OK
 from prismatic_arm.integrate import (
@@ -133,9 +133,8 @@ _TWO_PI = 2.0 * math.pi
 
 # No reference counting (_nrt=False), as in integrate.py: the row functions only index and slice
 # arrays they are given, and the refcount traffic of those slices cost as much as the task's own
-# arithmetic. Functions that allocate use _jit_alloc. Typed as Any for mypy.
+# arithmetic. Nothing here allocates. Typed as Any for mypy.
 _jit: Any = jit(fastmath=False, _nrt=False)
-_jit_alloc: Any = jit(fastmath=False)
 # Thin layers over the kernel, inlined by numba into their callers (see integrate.py: each
 # compiled layer would optimize and generate the whole kernel again).
 _jit_layer: Any = jit(fastmath=False, _nrt=False, inline="always")
@@ -249,7 +248,7 @@ def draw_initial(
     k = draw_count(how)
     u = rng.random(k) if k else _NO_DRAWS
     buf = np.full(N_PARAMS + N_CONTROL + 6, math.nan)  # p, c, x in one allocation
-    draw_initial_row(R, how, u, buf[:N_PARAMS], buf[N_PARAMS:-6], buf[-6:])
+    entry.draw_initial_row(R, how, u, buf[:N_PARAMS], buf[N_PARAMS:-6], buf[-6:])
     c = N_PARAMS + C_Q1F
     return float(buf[P_IC3]), buf[-6:], buf[c : c + 3].copy()
 
@@ -472,10 +471,20 @@ def reset_batch(C, X, S, Y, obs, cfg):  # type: ignore[no-untyped-def]
         reset_row(C[i], X[i], S[i], Y[i, Y_ERR : Y_ERR + 3], obs[i], cfg)
 
 
-@_jit_alloc
-def observation_batch(X, C, cfg, obs):  # type: ignore[no-untyped-def]
-    """obs (n, OBS_DIM) float32 for states X (n, 6) and the targets in C."""
-    e = np.empty(3)
+@_jit
+def observation_batch(X, C, cfg, obs, e):  # type: ignore[no-untyped-def]
+    """obs (n, OBS_DIM) float32 for states X (n, 6) and the targets in C; e (3,) is scratch."""
     for i in range(X.shape[0]):
         errors_row(X[i], C[i], e)
         observation_row(X[i], e, cfg, obs[i])
+
+
+#: The functions Python calls: compiled at install where current, else on first use
+#: (:func:`prismatic_arm._jit.entries`).
+entry = entries(
+    globals(),
+    step_batch=f"int64({F8_2}, {F8_2}, {F8_2}, {F8_2}, {F8_2}, {F8_2}, {F4_2}, {F8})",
+    reset_batch=f"void({F8_2}, {F8_2}, {F8_2}, {F8_2}, {F4_2}, {F8})",
+    draw_initial_row=f"int64({F8}, {F8}, {F8}, {F8}, {F8}, {F8})",
+    observation_batch=f"void({F8_2}, {F8_2}, {F8}, {F4_2}, {F8})",
+)

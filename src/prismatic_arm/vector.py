@@ -31,11 +31,12 @@ from __future__ import annotations
 import copy
 import importlib
 import math
+import os
 from collections.abc import Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any, NamedTuple
 
 import gymnasium
-import numba as nb
 import numpy as np
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
@@ -43,7 +44,7 @@ from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
 from prismatic_arm import integrate, metrics, task
-from prismatic_arm._jit import jit
+from prismatic_arm._jit import B1, F4_2, F8, F8_2, F8_2F, I8, entries, jit
 from prismatic_arm.dynamics import C_Q1F, C_Q3F, STATUS_OK, initial_mode
 from prismatic_arm.env import (
     INFO_KEYS,
@@ -54,7 +55,6 @@ from prismatic_arm.env import (
     draw_arm,
 )
 from prismatic_arm.integrate import (
-    _N_CHUNKS,
     O_F23,
     O_FRICTION,
     O_M01,
@@ -99,7 +99,7 @@ _jit_layer: Any = jit(fastmath=False, _nrt=False, inline="always")
 # Their arguments travel in three named bundles, so that no call passes two dozen arrays of the
 # same types by position: the rows' arm (P, C, X, S), what a reset draws from, and how the rows'
 # episodes end. Numba compiles a NamedTuple of arrays into a plain struct: no cost per access.
-# From Python the entry points (_reset_rows, _step_serial, _step_parallel) take the bundles as
+# From Python the entry points (_reset_rows, _step_serial, _step_chunk) take the bundles as
 # plain tuples and name them again inside: numba's dispatcher types a NamedTuple argument in
 # Python, about 1 us per bundle and call (3-4 us a step, 15 % of a step at N = 1), a plain
 # tuple in C.
@@ -251,10 +251,19 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
             _row(i, arm, resets, A, Y, obs, ends, B, i - b0)
 
 
-@_jit
-def _n_chunks(n):  # type: ignore[no-untyped-def]
-    """Chunks of whole blocks for the threaded step: at most _N_CHUNKS, at least one block each."""
-    return min(_N_CHUNKS, (n + integrate.LANES - 1) // integrate.LANES)
+#: Fewest rows for a chunk of the threaded step: below it, handing a chunk to a thread costs
+#: more than it saves (``benchmarks/speed.py``, its 2-thread cases at N = 64 and 1024).
+MIN_CHUNK_ROWS = 256
+
+
+def _chunks(n: int, k: int) -> list[tuple[int, int]]:
+    """Rows 0..n-1 in at most k contiguous chunks of whole blocks of LANES rows and at least
+    MIN_CHUNK_ROWS rows, one per thread of the threaded step (a block is never split: its rows
+    are stepped together)."""
+    n_blocks = (n + integrate.LANES - 1) // integrate.LANES
+    k = max(1, min(k, n // MIN_CHUNK_ROWS))
+    bounds = [min(n, ((c * n_blocks) // k) * integrate.LANES) for c in range(k + 1)]
+    return [(bounds[c], bounds[c + 1]) for c in range(k)]
 
 
 @_jit
@@ -268,12 +277,8 @@ def _first_bad_action(A, pending, same_step):  # type: ignore[no-untyped-def]
     return -1
 
 
-# The serial and the threaded step are two Python functions, not one compiled twice: numba keys
-# its on-disk cache by the Python function, so one function compiled with and without
-# parallel=True shares one cache entry, and the threaded step silently loaded the serial code.
-
-
-def _step_serial_py(arm, resets, A, Y, obs, ends, BB):  # type: ignore[no-untyped-def]
+@_jit
+def _step_serial(arm, resets, A, Y, obs, ends, BB):  # type: ignore[no-untyped-def]
     """One step of every row. Returns -1, or the first row (that steps) whose action is not
     finite; then nothing has changed. ``arm``, ``resets`` and ``ends`` come as plain tuples."""
     arm, resets, ends = Arm(*arm), Resets(*resets), Ends(*ends)
@@ -284,30 +289,31 @@ def _step_serial_py(arm, resets, A, Y, obs, ends, BB):  # type: ignore[no-untype
     return -1
 
 
-def _step_parallel_py(arm, resets, A, Y, obs, ends, BB):  # type: ignore[no-untyped-def]
-    """:func:`_step_serial_py` on numba's threads, in contiguous chunks of whole blocks of rows.
-
-    Each chunk goes to a function without reference counting: passing the arrays to _row from
-    inside the parallel loop updated their shared reference counts from every thread at once,
-    and that contention cancelled the second thread's gain.
-    """
-    arm, resets, ends = Arm(*arm), Resets(*resets), Ends(*ends)
-    bad = _first_bad_action(A, ends.pending, ends.same_step)
-    if bad >= 0:
-        return bad
-    n = arm.X.shape[0]
-    n_chunks = _n_chunks(n)
-    n_blocks = (n + integrate.LANES - 1) // integrate.LANES
-    for c in nb.prange(n_chunks):
-        # Whole blocks of LANES rows per chunk, so that no chunk splits a block.
-        lo = min(n, ((c * n_blocks) // n_chunks) * integrate.LANES)
-        hi = min(n, (((c + 1) * n_blocks) // n_chunks) * integrate.LANES)
-        _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, c)
-    return -1
+@jit(fastmath=False, _nrt=False, nogil=True)
+def _step_chunk(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-untyped-def]
+    """Rows lo..hi-1 of a step, in scratch BB[chunk], without the GIL: one thread's share of the
+    threaded step (the actions already checked by :func:`_first_bad_action`). Each chunk's rows
+    and scratch are its own, and the code holds no reference counts, so threads share nothing
+    they write."""
+    _rows(lo, hi, Arm(*arm), Resets(*resets), A, Y, obs, Ends(*ends), BB, chunk)
 
 
-_step_serial = jit(_nrt=False)(_step_serial_py)
-_step_parallel = jit(parallel=True)(_step_parallel_py)
+_ARM = f"UniTuple({F8_2}, 4)"
+_RESETS = f"Tuple(({F8}, {F8}, {F8}, {F8_2}, {I8}, float64))"
+_ENDS = (
+    f"Tuple((boolean, int64, {B1}, {B1}, {B1}, {B1}, {F4_2}, {F8_2}, {F8_2F}, {F8_2F}, {F8}, {I8}))"
+)
+#: The functions Python calls: compiled at install where current, else on first use
+#: (:func:`prismatic_arm._jit.entries`).
+entry = entries(
+    globals(),
+    _reset_rows=f"void({I8}, {_ARM}, {_RESETS}, {F8_2F}, {F4_2}, {F8})",
+    _step_serial=f"int64({_ARM}, {_RESETS}, {F8_2}, {F8_2F}, {F4_2}, {_ENDS}, {F8_2})",
+    _first_bad_action=f"int64({F8_2}, {B1}, boolean)",
+    _step_chunk=(
+        f"void(int64, int64, {_ARM}, {_RESETS}, {F8_2}, {F8_2F}, {F4_2}, {_ENDS}, {F8_2}, int64)"
+    ),
+)
 
 
 # ---- The vector env ----
@@ -333,8 +339,8 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
     * `max_episode_steps`: horizon (default `MAX_EPISODE_STEPS`, 3000); `truncated` is true on
       the step that reaches
       it (also when that step terminates, as Gymnasium's `TimeLimit` does).
-    * `num_threads`: numba threads that step the rows (default 1; at most
-      `numba.config.NUMBA_NUM_THREADS`).
+    * `num_threads`: threads that step the rows (default 1; at most `os.cpu_count()`), each a
+      contiguous chunk of them, in compiled code that runs without the GIL.
     * every keyword argument of the single env but `render_mode` (the fields of
       `prismatic_arm.settings.EnvSettings`, validated by the same code; `settings` holds them).
       An `I_C3` range is drawn per sub-env at every reset: `get_attr("params")` gives each
@@ -420,7 +426,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
                 f"autoreset_mode must be one of {tuple(AUTORESET_MODES)}, got {autoreset_mode!r}"
             )
         horizon = check_integer("max_episode_steps", max_episode_steps)
-        max_threads = int(nb.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
+        max_threads = os.cpu_count() or 1
         threads = check_integer("num_threads", num_threads, 1, max_threads)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
@@ -474,6 +480,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         self._running = False
         # Scratch of the vectorized block step: one block per chunk of rows (1 when serial).
         self._B = np.zeros((1, integrate.B_ROWS * integrate.LANES))
+        self._pool: ThreadPoolExecutor | None = None
 
     # ---- Gymnasium API ----
 
@@ -518,11 +525,11 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         if mask is not None:
             # The sub-envs not reset keep their observation (and their last outputs, drawn by
             # render()): computed from their state, as their last step computed it.
-            task.observation_batch(self._X, self._C, self._cfg, obs)
+            task.entry.observation_batch(self._X, self._C, self._cfg, obs, np.empty(3))
             if self._last_Y is not None:
                 Y[:, ~mask] = self._last_Y[:, ~mask]
         resets = Resets(self._cfg, self._R, how, self._U, self._ptr, self._mode0)
-        _reset_rows(rows, tuple(self._arm), tuple(resets), Y.T, obs, modes)
+        entry._reset_rows(rows, tuple(self._arm), tuple(resets), Y.T, obs, modes)
         self._refill(rows, self._k)
         self._pending[rows] = False
         self._ended[rows] = False
@@ -556,41 +563,17 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             )
         if same and self._draws_task:
             ended_task = (self._P[:, P_IC3].copy(), self.targets)
-        # One fresh block per dtype for this step's outputs; what is returned are views of them.
-        block = np.empty((task.N_Y + 7, n))
-        Y = block[: task.N_Y]  # every entry written by the step
-        block[task.N_Y :] = 0.0
-        m_over = block[task.N_Y : task.N_Y + 3].T
-        m_settle = block[task.N_Y + 3 : task.N_Y + 6].T
-        m_ret = block[task.N_Y + 6]
-        m_len = np.zeros(n, dtype=np.int64)
-        flags = np.empty((3, n), dtype=np.bool_)
-        term, trunc, reset_now = flags[0], flags[1], flags[2]
-        obs = np.empty((n, task.OBS_DIM), dtype=np.float32)
-        if same:
-            final_obs = np.zeros((n, task.OBS_DIM), dtype=np.float32)
-            final_err = np.zeros((n, 3))
-        else:
-            final_obs, final_err = _NO_FINAL_OBS, _NO_FINAL_ERR
-        resets = Resets(self._cfg, self._R, self._how, self._U, self._ptr, self._mode0)
-        ends = Ends(
-            same, self.max_episode_steps, self._pending, term, trunc, reset_now, final_obs,
-            final_err, m_over, m_settle, m_ret, m_len,
-        )  # fmt: skip
+        Y, obs, resets, ends = self._step_args(same)
+        term, trunc, reset_now = ends.term, ends.trunc, ends.reset_now
+        m_over, m_settle, m_ret, m_len = ends.m_over, ends.m_settle, ends.m_ret, ends.m_len
+        final_obs, final_err = ends.final_obs, ends.final_err
+        arm, bundles = tuple(self._arm), (tuple(resets), A, Y.T, obs, tuple(ends))
         if self.num_threads > 1:
-            chunks = _n_chunks(n)
-            if self._B.shape[0] < chunks:
-                self._B = np.zeros((chunks, integrate.B_ROWS * integrate.LANES))
-            previous = nb.get_num_threads()
-            nb.set_num_threads(self.num_threads)
-            try:
-                bad = _step_parallel(
-                    tuple(self._arm), tuple(resets), A, Y.T, obs, tuple(ends), self._B
-                )
-            finally:
-                nb.set_num_threads(previous)
+            bad = entry._first_bad_action(A, self._pending, same)
+            if bad < 0:
+                self._step_threads(arm, bundles)
         else:
-            bad = _step_serial(tuple(self._arm), tuple(resets), A, Y.T, obs, tuple(ends), self._B)
+            bad = entry._step_serial(arm, *bundles, self._B)
         if bad >= 0:
             raise ValueError(f"actions[{bad}] must be finite, got {A[bad].tolist()}")
         if disabled:
@@ -731,6 +714,67 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             raise AttributeError(f"{name!r} is an attribute of the env itself and cannot be set")
         setattr(self, name, first)
 
+    def _step_args(
+        self, same: bool
+    ) -> tuple[NDArray[np.float64], NDArray[np.float32], Resets, Ends]:
+        """(Y, obs, resets, ends) for one compiled step: fresh output arrays (what the step
+        returns are views of them), with ``same`` for same-step autoreset."""
+        n = self.num_envs
+        block = np.empty((task.N_Y + 7, n))
+        Y = block[: task.N_Y]  # every entry written by the step
+        block[task.N_Y :] = 0.0
+        m_over = block[task.N_Y : task.N_Y + 3].T
+        m_settle = block[task.N_Y + 3 : task.N_Y + 6].T
+        m_ret = block[task.N_Y + 6]
+        m_len = np.zeros(n, dtype=np.int64)
+        flags = np.empty((3, n), dtype=np.bool_)
+        term, trunc, reset_now = flags[0], flags[1], flags[2]
+        obs = np.empty((n, task.OBS_DIM), dtype=np.float32)
+        if same:
+            final_obs = np.zeros((n, task.OBS_DIM), dtype=np.float32)
+            final_err = np.zeros((n, 3))
+        else:
+            final_obs, final_err = _NO_FINAL_OBS, _NO_FINAL_ERR
+        resets = Resets(self._cfg, self._R, self._how, self._U, self._ptr, self._mode0)
+        ends = Ends(
+            same, self.max_episode_steps, self._pending, term, trunc, reset_now, final_obs,
+            final_err, m_over, m_settle, m_ret, m_len,
+        )  # fmt: skip
+        return Y, obs, resets, ends
+
+    def _step_threads(self, arm: tuple[Any, ...], bundles: tuple[Any, ...]) -> None:
+        """Step the rows in one contiguous chunk per thread (:func:`_step_chunk`, which runs
+        without the GIL, in a pool of ``num_threads - 1`` threads); this thread takes the first
+        chunk. The chunks never split a block, so the rows give the one-thread step's bits."""
+        chunks = _chunks(self.num_envs, self.num_threads)
+        if len(chunks) == 1:
+            entry._step_chunk(0, self.num_envs, arm, *bundles, self._B, 0)
+            return
+        if self._B.shape[0] < len(chunks):
+            self._B = np.zeros((len(chunks), integrate.B_ROWS * integrate.LANES))
+        if self._pool is None:
+            self._pool = ThreadPoolExecutor(self.num_threads - 1, "prismatic_arm")
+        step, B = entry._step_chunk, self._B
+        futures = [
+            self._pool.submit(step, lo, hi, arm, *bundles, B, c)
+            for c, (lo, hi) in enumerate(chunks[1:], 1)
+        ]
+        lo, hi = chunks[0]
+        step(lo, hi, arm, *bundles, B, 0)
+        for future in futures:
+            future.result()
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_pool"] = None  # threads do not pickle; a copy starts its own on its first step
+        return state
+
+    def close_extras(self, **kwargs: Any) -> None:
+        """Stop the threads of the threaded step, if any."""
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None
+
     def render(self) -> tuple[NDArray[np.uint8], ...] | None:
         if self.render_mode is None:
             return None
@@ -866,7 +910,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         """Sub-env i's metrics of its episode so far (``PrismaticArmEnv.episode_metrics``)."""
         overshoot = np.empty(3)
         settling = np.empty(3)
-        metrics.finalize(self._S[i, task.S_ACC :], DT, overshoot, settling)
+        metrics.entry.finalize(self._S[i, task.S_ACC :], DT, overshoot, settling)
         return {
             "overshoot": overshoot,
             "settling_time": settling,
