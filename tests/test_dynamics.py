@@ -431,7 +431,7 @@ def hybrid_reference(p, x0, T, dt, u_of_t):
 
 
 def _rk4_state(P, C, x, mode, u, t):
-    return np.array(it._rk4(P, C, *x, mode, *u, t)[:6])
+    return np.array(it._rk4(P, C, tuple(x), mode, tuple(u), t)[:6])
 
 
 @pytest.mark.parametrize("case", ["slides_to_rest", "breaks_away"])

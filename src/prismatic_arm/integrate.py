@@ -75,30 +75,36 @@ N_OUT = 13
 
 
 @_jit
-def _rk4(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
-    """One RK4 step of length h in a fixed friction mode. Returns (x', status)."""
+def _rk4(P, C, x, mode, u, h):  # type: ignore[no-untyped-def]
+    """One RK4 step of length h in a fixed friction mode from the state x (a 6-tuple) under the
+    efforts u (a 3-tuple). Returns (x', status)."""
+    x0, x1, x2, x3, x4, x5 = x
+    u1, u2, u3 = u
     a1, a2, a3, _, _, _, _, _, _, s1 = _accel(P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3)
-    n0, n1, n2, n3, n4, n5, st, _b, _c, _d = _rk4_from(
-        P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, h
-    )
+    n0, n1, n2, n3, n4, n5, st, _b, _c, _d = _rk4_from(P, C, x, (a1, a2, a3), s1, mode, u, h)
     return n0, n1, n2, n3, n4, n5, st
 
 
 @_jit
-def _rk4_from(P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]  # noqa: E501
+def _rk4_from(P, C, x, a, s1, mode, u, h):  # type: ignore[no-untyped-def]
     """:func:`_rk4_body` as a function of its own (the scalar stepper calls it from several
     places; inlining each would multiply its compile time)."""
-    return _rk4_body(P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, h)
+    return _rk4_body(P, C, x, a, s1, mode, u, h)
 
 
 @_jit_inline
-def _rk4_body(P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]  # noqa: E501
-    """:func:`_rk4` given its first stage: the accelerations (a1, a2, a3) and status s1 at x.
+def _rk4_body(P, C, x, a, s1, mode, u, h):  # type: ignore[no-untyped-def]
+    """:func:`_rk4` given its first stage: the accelerations a = (a1, a2, a3) and status s1 at
+    x. State, accelerations and efforts travel as tuples (of scalars: LLVM keeps them in
+    registers, and the vectorized block step's lanes stay vectorized).
 
     The event location takes several RK4 steps of different lengths from the same state in the
     same mode; their first stage is the same, and is computed once. Also returns the slider's
     acceleration at the other three stages, for the step's dense output (:func:`_dense_root`).
     """
+    x0, x1, x2, x3, x4, x5 = x
+    a1, a2, a3 = a
+    u1, u2, u3 = u
     hh = 0.5 * h
     y0 = x0 + hh * x3
     y1 = x1 + hh * x4
@@ -215,7 +221,7 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
                     P, C, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3
                 )
         n0, n1, n2, n3, n4, n5, st, k2, k3, k4 = _rk4_from(
-            P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, remaining
+            P, C, (x0, x1, x2, x3, x4, x5), (a1, a2, a3), s1, mode, (u1, u2, u3), remaining
         )
         if st >= STATUS_NONFINITE:
             return mode, st
@@ -239,7 +245,7 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
             for _k in range(40):
                 probe *= 0.5
                 p0, p1, p2, p3, p4, p5, _s, _b, _c, _d = _rk4_from(
-                    P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, probe
+                    P, C, (x0, x1, x2, x3, x4, x5), (a1, a2, a3), s1, mode, (u1, u2, u3), probe
                 )
                 gp = _event(P, C, p0, p1, p2, p3, p4, p5, mode, u1, u2, u3)
                 if _holds(gp, mode):
@@ -259,7 +265,7 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
                 if not (lo < t < hi):
                     break
                 p0, p1, p2, p3, p4, p5, _s, _b, _c, _d = _rk4_from(
-                    P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, t
+                    P, C, (x0, x1, x2, x3, x4, x5), (a1, a2, a3), s1, mode, (u1, u2, u3), t
                 )
                 gt = mode * p5
                 if gt > 0.0:
@@ -287,7 +293,7 @@ def _advance(P, C, x, mode, u1, u2, u3, h):  # type: ignore[no-untyped-def]
             if not (lo < t < hi):
                 t = 0.5 * (lo + hi)
             p0, p1, p2, p3, p4, p5, _s, _b, _c, _d = _rk4_from(
-                P, C, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, t
+                P, C, (x0, x1, x2, x3, x4, x5), (a1, a2, a3), s1, mode, (u1, u2, u3), t
             )
             gt = _event(P, C, p0, p1, p2, p3, p4, p5, mode, u1, u2, u3)
             if _holds(gt, mode):
@@ -517,7 +523,7 @@ def speculate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
                 # The mode must hold at the end of the previous physics step (_event there).
                 starts_ok = starts_ok & (not (coulomb & (not _holds(slack, mode))))
             n0, n1, n2, n3, n4, n5, st, _b, _c, _d = _rk4_body(
-                p, c, x0, x1, x2, x3, x4, x5, a1, a2, a3, s1, mode, u1, u2, u3, h
+                p, c, (x0, x1, x2, x3, x4, x5), (a1, a2, a3), s1, mode, (u1, u2, u3), h
             )
             ok = starts_ok & (st < STATUS_NONFINITE)
             B[B_X * L + i] = n0

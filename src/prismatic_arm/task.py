@@ -375,7 +375,7 @@ def step_row(p, c, x, s, a, y, ob, cfg):  # type: ignore[no-untyped-def]
     mode, status, c1, s1, c2, s2 = control_step_trig(
         p, c, x, s[S_MODE], u, cfg[CFG_DT], int(cfg[CFG_NSUB]), y[:N_OUT], True
     )
-    _finish_row(c, x, s, a1, a2, a3, mode, status, c1, s1, c2, s2, y, ob, cfg)
+    _finish_row(c, x, s, (a1, a2, a3), mode, status, (c1, s1, c2, s2), y, ob, cfg)
 
 
 @_jit
@@ -412,12 +412,16 @@ def step_row_from_block(c, x, s, a, y, ob, cfg, B, lane):  # type: ignore[no-unt
     c2 = B[(B_TRIG + 2) * L + lane]
     s2 = B[(B_TRIG + 3) * L + lane]
     status = int(B[B_STATUS * L + lane])
-    _finish_row(c, x, s, a1, a2, a3, B[B_MODE * L + lane], status, c1, s1, c2, s2, y, ob, cfg)
+    trig = (c1, s1, c2, s2)
+    _finish_row(c, x, s, (a1, a2, a3), B[B_MODE * L + lane], status, trig, y, ob, cfg)
 
 
 @_jit
-def _finish_row(c, x, s, a1, a2, a3, mode, status, c1, s1, c2, s2, y, ob, cfg):  # type: ignore[no-untyped-def]  # noqa: E501
-    """The task's part of a step, after the physics: errors, observation, reward, metrics."""
+def _finish_row(c, x, s, a, mode, status, trig, y, ob, cfg):  # type: ignore[no-untyped-def]
+    """The task's part of a step, after the physics: errors, observation, reward, metrics; a is
+    the clipped action (a1, a2, a3), trig (cos q1, sin q1, cos q2, sin q2) of the new state."""
+    a1, a2, a3 = a
+    c1, s1, c2, s2 = trig
     s[S_MODE] = mode
     e = y[Y_ERR : Y_ERR + 3]
     errors_row(x, c, e)
