@@ -190,6 +190,8 @@ def _table(runs, names, peers, ref, rounds):  # type: ignore[no-untyped-def]
             return ""
         wall = statistics.median(r[key][0] for r in runs[label])
         cpu = statistics.median(r[key][1] for r in runs[label])
+        if wall < 0.1:
+            return f"{wall * 1e3:.0f} ms ({cpu * 1e3:.0f} ms)"
         return f"{wall:.2f} s ({cpu:.2f} s)"
 
     def total(label: str, i: int) -> float:
