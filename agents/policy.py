@@ -28,7 +28,9 @@ from agents.wrappers import (
     gain_offset,
     gain_residual,
     motion_history,
+    scheduled_offset,
     travel_direction,
+    with_i_c3,
 )
 from prismatic_arm import task
 
@@ -41,7 +43,10 @@ OBSERVATION_WRAPPERS: dict[str, Callable[[NDArray[Any]], NDArray[np.float32]]] =
 #: :meth:`TrainedPolicy.preprocess`.
 DIRECTION_WRAPPER = "agents.wrappers.TravelDirection"
 HISTORY_WRAPPER = "agents.wrappers.MotionHistory"
-STATEFUL_WRAPPERS = (DIRECTION_WRAPPER, HISTORY_WRAPPER)
+#: The episode's I_C3 (a known arm parameter, not in the env's observation): its state comes
+#: from the reset info (:meth:`TrainedPolicy.observe_reset`).
+I_C3_WRAPPER = "agents.wrappers.ObserveIC3"
+STATEFUL_WRAPPERS = (DIRECTION_WRAPPER, HISTORY_WRAPPER, I_C3_WRAPPER)
 #: Wrappers that leave the observation alone (reward shaping, time limits).
 #: Wrappers that turn the network's action into the env's (applied after the network).
 ACTION_WRAPPERS = ("agents.wrappers.GainActions",)
@@ -95,6 +100,8 @@ class TrainedPolicy:
         self.gain_scale: NDArray[np.float64] | None = None
         #: GainActions' offset of the gains (6), with gain actions.
         self.gain_offset: NDArray[np.float64] = np.zeros(6)
+        #: GainActions' I_C3 schedule of the gains (6; ``agents.wrappers.scheduled_offset``).
+        self.gain_schedule: NDArray[np.float64] = np.zeros(6)
         #: The stateful observation wrappers (``STATEFUL_WRAPPERS``) in their order, and their
         #: state per batch row: the direction of travel (set where an episode starts), the last
         #: observation's speeds and the last residual action (set by :meth:`predict`).
@@ -102,6 +109,34 @@ class TrainedPolicy:
         self._direction: NDArray[np.float32] | None = None
         self._speeds: NDArray[np.float32] | None = None
         self._residual: NDArray[np.float32] | None = None
+        #: The I_C3 of each batch row's episode (kg·m²), from :meth:`observe_reset`.
+        self._i_c3: NDArray[np.float64] | None = None
+
+    def observe_reset(self, info: dict[str, Any], rows: Any = None) -> None:
+        """Take the episode's I_C3 from a reset's ``info`` (a number for a single env, (n,) for
+        a vector env) for the rows ``rows`` (default all), as ``agents.wrappers.ObserveIC3``
+        and ``GainActions``' ``i_c3_schedule`` do in training. ``prismatic_arm.protocol`` and
+        ``prismatic_arm.evaluation`` call it after every reset; a policy that uses neither
+        ignores it."""
+        if not self.uses_i_c3:
+            return
+        v = np.atleast_1d(np.asarray(info["I_C3"], dtype=np.float64))
+        if rows is None or self._i_c3 is None or self._i_c3.shape != v.shape:
+            self._i_c3 = v.copy()
+        else:
+            self._i_c3[rows] = v[rows]
+
+    @property
+    def uses_i_c3(self) -> bool:
+        """Whether the policy needs each episode's I_C3 (:meth:`observe_reset`)."""
+        return I_C3_WRAPPER in self.stateful or bool(np.any(self.gain_schedule != 0.0))
+
+    def _episode_i_c3(self, batch: tuple[int, ...]) -> NDArray[np.float64]:
+        if self._i_c3 is None or self._i_c3.size != int(np.prod(batch)):
+            raise RuntimeError(
+                "the policy uses I_C3: call observe_reset(reset info) after every reset"
+            )
+        return self._i_c3.reshape(batch)
 
     def use_gain_actions(self) -> None:
         """The network outputs the 6 gains of ``agents.wrappers.GainActions``; ``predict``
@@ -141,6 +176,8 @@ class TrainedPolicy:
         for name in self.stateful:
             if name == DIRECTION_WRAPPER:
                 x = np.concatenate([x, self._direction], axis=-1)
+            elif name == I_C3_WRAPPER:
+                x = with_i_c3(x, self._episode_i_c3(now.shape[:-1]))
             else:
                 x = motion_history(x, self._speeds, self._residual)
         if self.vec_normalize is not None:
@@ -161,7 +198,11 @@ class TrainedPolicy:
             deterministic=deterministic,
         )
         if self.gain_scale is not None:
-            action = gain_residual(observation, action, self.gain_scale, self.gain_offset)
+            offset: Any = self.gain_offset
+            if np.any(self.gain_schedule != 0.0):
+                batch = np.asarray(observation).shape[:-1]
+                offset = scheduled_offset(offset, self.gain_schedule, self._episode_i_c3(batch))
+            action = gain_residual(observation, action, self.gain_scale, offset)
         if HISTORY_WRAPPER in self.stateful:
             # What MotionHistory shows on the next step: these speeds, this residual.
             self._speeds = np.asarray(observation, dtype=np.float32)[..., SPEED].copy()
@@ -216,5 +257,6 @@ def make_policy(
         if n in ACTION_WRAPPERS:
             policy.use_gain_actions()
             policy.gain_offset = gain_offset(kwargs.get("offset", 0.0))
+            policy.gain_schedule = gain_offset(kwargs.get("i_c3_schedule", 0.0))
     policy.stateful = [n for n, _ in wrapper_specs(wrappers) if n in STATEFUL_WRAPPERS]
     return policy

@@ -4,7 +4,8 @@
 Gymnasium wrappers of a hyperparameter entry's ``env_wrapper`` list cannot wrap it; this module
 builds the same pipeline from ``VecEnvWrapper``s: ``VecMonitor`` (the env's own rewards),
 :class:`VecOvershootPenalty`, :class:`agents.wrappers.VecErrorFeatures`,
-:class:`agents.wrappers.VecTravelDirection`, :class:`agents.wrappers.VecMotionHistory`.
+:class:`agents.wrappers.VecTravelDirection`, :class:`agents.wrappers.VecMotionHistory`,
+:class:`agents.wrappers.VecObserveIC3`.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from agents.wrappers import (
     SPEED,
     VecErrorFeatures,
     VecMotionHistory,
+    VecObserveIC3,
     VecTravelDirection,
     effort_scale,
     gain_offset,
@@ -29,6 +31,7 @@ from agents.wrappers import (
     overshoot_penalty,
     penalty_settings,
     precision_bonus,
+    scheduled_offset,
 )
 
 
@@ -105,29 +108,49 @@ class VecPrecisionBonus(VecEnvWrapper):
 
 class VecGainActions(VecEnvWrapper):
     """:class:`agents.wrappers.GainActions` for every sub-env of a ``VecEnv`` whose innermost
-    env is the native vector env (its settings give the effort scale)."""
+    env is the native vector env (its settings give the effort scale, its ``reset_infos`` each
+    sub-env's I_C3 for ``i_c3_schedule``)."""
 
-    def __init__(self, venv: VecEnv, offset: float | list[float] = 0.0) -> None:
+    def __init__(
+        self,
+        venv: VecEnv,
+        offset: float | list[float] = 0.0,
+        i_c3_schedule: float | list[float] = 0.0,
+    ) -> None:
         super().__init__(venv, action_space=spaces.Box(-1.0, 1.0, shape=(6,), dtype=np.float32))
         self.offset = gain_offset(offset)
+        self.i_c3_schedule = gain_offset(i_c3_schedule)
         inner: Any = venv
         while not hasattr(inner, "settings"):
             inner = inner.venv
         self._scale = effort_scale(inner.settings)
+        native: Any = venv
+        while isinstance(native, VecEnvWrapper):
+            native = native.venv
+        self._native = native  # its reset_infos carry each sub-env's I_C3
+        self._offsets = np.broadcast_to(self.offset, (venv.num_envs, 6)).copy()
         self._obs: NDArray[np.float32] | None = None
+
+    def _schedule(self, rows: Any) -> None:
+        if np.any(self.i_c3_schedule != 0.0):
+            for i in rows:
+                i_c3 = self._native.reset_infos[i]["I_C3"]
+                self._offsets[i] = scheduled_offset(self.offset, self.i_c3_schedule, i_c3)
 
     def reset(self) -> NDArray[np.float32]:
         obs = self.venv.reset()
         self._obs = np.asarray(obs, dtype=np.float32)
+        self._schedule(range(self.num_envs))
         return obs
 
     def step_async(self, actions: NDArray[Any]) -> None:
         assert self._obs is not None, "call reset() before step()"
-        self.venv.step_async(gain_residual(self._obs, actions, self._scale, self.offset))
+        self.venv.step_async(gain_residual(self._obs, actions, self._scale, self._offsets))
 
     def step_wait(self) -> Any:
         obs, rewards, dones, infos = self.venv.step_wait()
         self._obs = np.asarray(obs, dtype=np.float32)
+        self._schedule(np.flatnonzero(dones))
         return obs, rewards, dones, infos
 
 
@@ -138,6 +161,7 @@ VEC_WRAPPERS = {
     "agents.wrappers.ErrorFeatures": VecErrorFeatures,
     "agents.wrappers.TravelDirection": VecTravelDirection,
     "agents.wrappers.MotionHistory": VecMotionHistory,
+    "agents.wrappers.ObserveIC3": VecObserveIC3,
 }
 
 

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 from prismatic_arm import task
+from prismatic_arm.params import ArmParams
 from prismatic_arm.scenario import SETTLING_BAND
 
 #: Index of the errors e1, e2, e3 in the env's observation.
@@ -172,6 +173,90 @@ class VecTravelDirection(VecEnvWrapper):
                     )
                 self._direction[i] = travel_direction(obs[i])
         return _with_direction(obs, self._direction), rewards, dones, infos
+
+
+#: I_C3 [kg·m²] that :func:`with_i_c3` maps to 1: the top of the RandomIC3 range.
+I_C3_SCALE = 0.15
+
+
+def with_i_c3(obs: NDArray[np.floating], i_c3: Any) -> NDArray[np.float32]:
+    """``obs`` (..., k) followed by the episode's slider inertia ``I_C3 / I_C3_SCALE`` (..., 1):
+    ``i_c3`` is one number or one per batch row."""
+    o = np.asarray(obs, dtype=np.float32)
+    v = np.asarray(i_c3, dtype=np.float64) / I_C3_SCALE
+    col = np.broadcast_to(v.astype(np.float32)[..., None], o.shape[:-1] + (1,))
+    return np.concatenate([o, col], axis=-1)
+
+
+def _i_c3_space(space: spaces.Box) -> spaces.Box:
+    lo = np.concatenate([np.asarray(space.low, dtype=np.float32), [0.0]]).astype(np.float32)
+    hi = np.concatenate([np.asarray(space.high, dtype=np.float32), [np.inf]]).astype(np.float32)
+    return spaces.Box(lo, hi, dtype=np.float32)
+
+
+class ObserveIC3(gym.Wrapper):  # type: ignore[type-arg]
+    """Appends the episode's slider inertia (:func:`with_i_c3`: ``I_C3 / 0.15 kg·m²``, from the
+    reset's ``info["I_C3"]``, constant over the episode) to the observation.
+
+    I_C3 is a known parameter of the arm (the four evaluation ids fix it; RandomIC3 draws it at
+    every reset), which the env's observation does not show; it sets the inertia of link 2 and
+    the slider about the q2 axis (11x over the RandomIC3 range) and so how hard the policy may
+    brake. The wrapper has state (the episode's I_C3): it must be the last of the observation
+    wrappers. At evaluation ``agents.policy.TrainedPolicy`` keeps the same state per batch row,
+    from the reset info that ``prismatic_arm.protocol`` and ``prismatic_arm.evaluation`` hand to
+    a policy's ``observe_reset``."""
+
+    def __init__(self, env: gym.Env) -> None:  # type: ignore[type-arg]
+        super().__init__(env)
+        assert isinstance(env.observation_space, spaces.Box)
+        self.observation_space = _i_c3_space(env.observation_space)
+        self._i_c3 = 0.0
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self._i_c3 = float(info["I_C3"])
+        return with_i_c3(obs, self._i_c3), info
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        return with_i_c3(obs, self._i_c3), reward, terminated, truncated, info
+
+
+class VecObserveIC3(VecEnvWrapper):
+    """:class:`ObserveIC3` for a ``VecEnv`` whose innermost env is
+    ``prismatic_arm.sb3.NativeVecEnv``: each sub-env's I_C3 is read from its ``reset_infos``
+    after every (auto-)reset; a terminal observation keeps its episode's."""
+
+    def __init__(self, venv: VecEnv) -> None:
+        assert isinstance(venv.observation_space, spaces.Box)
+        super().__init__(venv, observation_space=_i_c3_space(venv.observation_space))
+        inner: Any = venv
+        while isinstance(inner, VecEnvWrapper):
+            inner = inner.venv
+        if not hasattr(inner, "info_keys"):  # prismatic_arm.sb3.NativeVecEnv's
+            raise TypeError(f"VecObserveIC3 needs the native vector env inside, got {inner!r}")
+        self._native = inner
+        self._i_c3 = np.zeros(venv.num_envs, dtype=np.float64)
+
+    def _read(self, rows: Any) -> None:
+        for i in rows:
+            self._i_c3[i] = float(self._native.reset_infos[i]["I_C3"])
+
+    def reset(self) -> NDArray[np.float32]:
+        obs = self.venv.reset()
+        self._read(range(self.num_envs))
+        return with_i_c3(obs, self._i_c3)
+
+    def step_wait(self) -> Any:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        for i, info in enumerate(infos):
+            if dones[i]:
+                if "terminal_observation" in info:
+                    info["terminal_observation"] = with_i_c3(
+                        info["terminal_observation"], self._i_c3[i]
+                    )
+                self._read([i])
+        return with_i_c3(obs, self._i_c3), rewards, dones, infos
 
 
 def _history_space(space: spaces.Box) -> spaces.Box:
@@ -455,6 +540,29 @@ def gain_residual(
     return np.clip(effort / effort_scale, -1.0, 1.0).astype(np.float32)
 
 
+#: The q2 inertia the reference gains are for (``KP_REF[1] / 20²``), kg·m².
+Q2_INERTIA_REF = 0.05
+
+
+def q2_inertia(i_c3: Any, params: ArmParams | None = None) -> NDArray[np.float64]:
+    """The inertia about joint 2 that does not move with the slider, ``m2 L2²/4 + I_C2 + I_C3``
+    (``dynamics``' ``M22`` without its ``m3 q3²``), kg·m², for I_C3 (one or an array) and the
+    arm's other parameters (default: the paper's arm)."""
+    p = ArmParams() if params is None else params
+    return 0.25 * p.m2 * p.L2 * p.L2 + p.I_C2 + np.asarray(i_c3, dtype=np.float64)
+
+
+def scheduled_offset(offset: Any, schedule: Any, i_c3: Any) -> NDArray[np.float64]:
+    """The gain offsets (..., 6) of :func:`gain_residual` for the episode's I_C3 (one, or one per
+    batch row): ``offset + schedule log10(J2 / Q2_INERTIA_REF) / GAIN_DECADES`` with ``J2 =``
+    :func:`q2_inertia`, i.e. each gain times ``(J2 / Q2_INERTIA_REF) ** schedule_k``. With
+    ``schedule`` 1 on kp2 and kd2 those two follow the link's inertia, so that q2's closed loop
+    keeps the speed and damping of the reference for every slider."""
+    d = np.log10(q2_inertia(i_c3) / Q2_INERTIA_REF) / GAIN_DECADES
+    s = gain_offset(schedule)
+    return gain_offset(offset) + s * np.asarray(d, dtype=np.float64)[..., None]
+
+
 def effort_scale(settings: Any) -> NDArray[np.float64]:
     """Efforts at residual action ±1 (N·m, N·m, N) of an env's (or vector env's) settings."""
     if settings.action_mode != "residual":
@@ -471,29 +579,40 @@ def gain_offset(offset: float | list[float]) -> NDArray[np.float64]:
 class GainActions(gym.Wrapper):  # type: ignore[type-arg]
     """The policy's action is 6 gains in [-1, 1] (:func:`gain_residual`), turned into the env's
     residual action from the latest observation; ``offset`` (one number or six) shifts the
-    gains the network's zero output means (``offset = 0.2`` on the kd: 2x ``KD_REF``). Part of
+    gains the network's zero output means (``offset = 0.2`` on the kd: 2x ``KD_REF``), and
+    ``i_c3_schedule`` (one number or six, default 0) scales them with the episode's I_C3 (read
+    from the reset info; :func:`scheduled_offset`). Part of
     the policy, not of the task: ``agents.policy.TrainedPolicy`` applies the same map at
     evaluation."""
 
     #: The size of the action the policy sends (``agents.common.preprocess`` sizes noise by it).
     ACTION_DIM = 6
 
-    def __init__(self, env: gym.Env, offset: float | list[float] = 0.0) -> None:  # type: ignore[type-arg]
+    def __init__(
+        self,
+        env: gym.Env,  # type: ignore[type-arg]
+        offset: float | list[float] = 0.0,
+        i_c3_schedule: float | list[float] = 0.0,
+    ) -> None:
         super().__init__(env)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self.ACTION_DIM,), dtype=np.float32)
         self._scale = effort_scale(env.unwrapped)
         self.offset = gain_offset(offset)
+        #: Exponents of the gains' I_C3 schedule (:func:`scheduled_offset`), 6.
+        self.i_c3_schedule = gain_offset(i_c3_schedule)
+        self._episode_offset = self.offset
         self._obs: NDArray[np.float32] | None = None
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(**kwargs)
         self._obs = np.asarray(obs, dtype=np.float32)
+        self._episode_offset = scheduled_offset(self.offset, self.i_c3_schedule, info["I_C3"])
         return obs, info
 
     def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
         if self._obs is None:
             raise RuntimeError("call reset() before step()")
-        a = gain_residual(self._obs, np.asarray(action), self._scale, self.offset)
+        a = gain_residual(self._obs, np.asarray(action), self._scale, self._episode_offset)
         obs, reward, terminated, truncated, info = self.env.step(a)
         self._obs = np.asarray(obs, dtype=np.float32)
         return obs, reward, terminated, truncated, info

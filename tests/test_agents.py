@@ -31,12 +31,16 @@ from agents.wrappers import (  # noqa: E402
     ErrorFeatures,
     GainActions,
     MotionHistory,
+    ObserveIC3,
     OvershootPenalty,
     TravelDirection,
     VecErrorFeatures,
     VecMotionHistory,
+    VecObserveIC3,
     VecTravelDirection,
     error_features,
+    q2_inertia,
+    scheduled_offset,
 )
 from prismatic_arm import protocol  # noqa: E402
 from prismatic_arm.bounds import bang_bang_bound  # noqa: E402
@@ -209,6 +213,110 @@ def test_motion_history_is_the_same_in_training_and_in_the_policy() -> None:
         np.testing.assert_array_equal(obs_g, obs_v[0])
         assert env.observation_space.contains(obs_g)
     assert dones[0]
+
+
+def test_i_c3_observation_and_schedule_are_the_same_in_training_and_in_the_policy() -> None:
+    # ObserveIC3 and GainActions' I_C3 schedule: the Gymnasium wrappers, the VecEnv wrappers (on
+    # the native vector env) and TrainedPolicy (given the reset info by observe_reset) give the
+    # network the same inputs and the env the same residual, bit for bit, over an episode and
+    # its automatic reset, where RandomIC3 draws a new I_C3.
+    from agents.vec import VecGainActions
+    from prismatic_arm.sb3 import NativeVecEnv
+    from prismatic_arm.vector import make_vec
+
+    vid = "PrismaticArm-RandomIC3-v0"
+    kw = {"action_mode": "residual", "residual_scale": 0.35, "max_episode_steps": 6}
+    offset = [0.0, 0.0, 0.0, 0.2, 0.2, 0.2]
+    sched = [0.0, 1.0, 0.0, 0.0, 1.0, 0.0]
+    env = ObserveIC3(ErrorFeatures(GainActions(gym.make(vid, **kw), offset, sched), 0.05))
+    native = NativeVecEnv(vid, 2, 3, **kw)
+    venv = VecObserveIC3(VecErrorFeatures(VecGainActions(native, offset, sched), horizon=0.05))
+
+    class Gains:  # a "model" that returns given gains and keeps the input it saw
+        u = np.zeros((2, 6), dtype=np.float32)
+        x: np.ndarray
+
+        def predict(self, x, state=None, episode_start=None, deterministic=True):  # type: ignore[no-untyped-def]
+            self.x = x
+            return self.u, state
+
+    model = Gains()
+    policy = TrainedPolicy(
+        model,  # type: ignore[arg-type]
+        [lambda o: error_features(o, 0.05)],
+        env_kwargs={"residual_scale": 0.35},
+    )
+    policy.stateful = ["agents.wrappers.ObserveIC3"]
+    policy.use_gain_actions()
+    policy.gain_offset = np.array(offset)
+    policy.gain_schedule = np.array(sched)
+    arm = make_vec(vid, 2, max_episode_steps=6, action_mode="residual", residual_scale=0.35)
+    obs_p, info_p = arm.reset(seed=[3, 4])
+    with pytest.raises(RuntimeError, match="observe_reset"):
+        policy.predict(obs_p)
+    policy.observe_reset(info_p)
+    obs_g, info_g = env.reset(seed=3)
+    obs_v = venv.reset()
+    assert obs_g.shape == (18,) and env.observation_space.contains(obs_g)
+    assert obs_g[-1] == np.float32(info_g["I_C3"] / 0.15)
+    np.testing.assert_array_equal(obs_g, obs_v[0])
+    rng = np.random.default_rng(1)
+    start = np.ones(2, dtype=bool)
+    for _ in range(8):
+        model.u = rng.uniform(-1, 1, (2, 6)).astype(np.float32)
+        action, _ = policy.predict(obs_p, episode_start=start)
+        start = np.zeros(2, dtype=bool)
+        np.testing.assert_array_equal(model.x, obs_v)
+        obs_g, _, term, trunc, info_g = env.step(model.u[0])
+        obs_v, _, dones, infos = venv.step(model.u)
+        obs_p, _, term_p, trunc_p, info_p = arm.step(action)
+        if dones[0]:
+            np.testing.assert_array_equal(infos[0]["terminal_observation"], obs_g)
+            new = native.reset_infos[0]["I_C3"]
+            assert new != info_g["I_C3"] and obs_v[0, -1] == np.float32(new / 0.15)
+            break
+        np.testing.assert_array_equal(arm.states, native.venv.states)  # the same residual
+        np.testing.assert_array_equal(obs_g, obs_v[0])
+    assert dones[0]
+
+
+def test_i_c3_schedule_scales_the_q2_gains_with_the_link_inertia() -> None:
+    from agents.wrappers import GAIN_DECADES, Q2_INERTIA_REF
+
+    offset = [0.0, 0.0, 0.0, 0.2, 0.2, 0.2]
+    sched = [0.0, 1.0, 0.0, 0.0, 1.0, 0.0]
+    i_ref = Q2_INERTIA_REF - float(q2_inertia(0.0))  # the I_C3 the reference gains are for
+    np.testing.assert_allclose(scheduled_offset(offset, sched, i_ref), offset, atol=1e-15)
+    got = scheduled_offset(offset, sched, np.array([0.0, 0.15]))
+    assert got.shape == (2, 6)
+    # kp2 and kd2 times J2 / J2_ref: 10 ** (GAIN_DECADES * offset change).
+    ratio = 10.0 ** (GAIN_DECADES * (got - np.asarray(offset)))
+    np.testing.assert_allclose(ratio[:, [1, 4]].T, [q2_inertia([0.0, 0.15]) / 0.05] * 2)
+    np.testing.assert_array_equal(ratio[:, [0, 2, 3, 5]], 1.0)
+
+
+def test_a_policy_that_uses_i_c3_gets_it_from_both_evaluation_paths() -> None:
+    class Sees:  # records the I_C3 it was told; the zero residual (the baseline's law)
+        def __init__(self) -> None:
+            self.i_c3: list[float] = []
+
+        def observe_reset(self, info):  # type: ignore[no-untyped-def]
+            self.i_c3.extend(np.atleast_1d(info["I_C3"]).tolist())
+
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):  # type: ignore[no-untyped-def]
+            return np.zeros(np.shape(obs)[:-1] + (3,), dtype=np.float32), state
+
+    vector = Sees()
+    env_id = protocol.EVAL_IDS[2]
+    kw = {"action_mode": "residual"}
+    res = protocol.run_split(vector, env_id, "validation", 3, kw, max_episode_steps=20)
+    base = protocol.run_baseline(env_id, "validation", 3, max_episode_steps=20, bounds=False)
+    protocol.check_same_episodes(res, base)
+    assert vector.i_c3 == [0.10] * 3
+    single = Sees()
+    evaluate(single, "PrismaticArm-RandomIC3-v0", 2, seed=5, env_kwargs=kw, max_episode_steps=5)
+    drawn = [gym.make("PrismaticArm-RandomIC3-v0").reset(seed=s)[1]["I_C3"] for s in (5, 6)]
+    assert single.i_c3 == drawn
 
 
 def test_overshoot_penalty_is_zero_before_the_target_and_positive_past_it() -> None:

@@ -179,6 +179,8 @@ def evaluate(
     * ``policy``: anything with ``predict(obs, state=None, episode_start=None,
       deterministic=...) -> (action, state)`` (an SB3 model, :class:`PDBaseline`), or a callable
       ``env -> policy`` called once on the env made here (so a :class:`PDBaseline` can read it).
+      A policy with ``observe_reset(info)`` gets each episode's reset info before its first
+      ``predict``.
     * ``env_id``: a registered id (``prismatic_arm.VARIANT_IDS``); ``env_kwargs``: extra
       ``gymnasium.make`` kwargs (``action_mode``, ``kinematics``, ...); ``max_episode_steps``:
       the horizon in steps of 0.01 s (default: the id's, ``MAX_EPISODE_STEPS`` = 3000).
@@ -216,6 +218,9 @@ def _run_episode(
     record: bool,
 ) -> EpisodeRecord:
     obs, info = env.reset(seed=seed)
+    observe = getattr(policy, "observe_reset", None)
+    if observe is not None:  # a policy that takes the episode's parameters from its reset
+        observe(info)
     I_C3 = float(info["I_C3"])
     xs = [arm.state] if record else []
     errs = [info["errors"]] if record else []

@@ -216,7 +216,8 @@ def run_split(
       deterministic=...) -> (action, state)`` that accepts a batch ``(n, 11)`` of observations
       (an SB3 model, ``agents.policy.TrainedPolicy``,
       :class:`~prismatic_arm.controllers.PDBaseline`), or a callable ``env -> policy`` called
-      once on the vector env made here.
+      once on the vector env made here. A policy with ``observe_reset(info)`` gets the reset's
+      info (its ``"I_C3"`` (n,), ...) before its first ``predict``: one episode per row here.
     * ``env_kwargs``: ``make`` kwargs of the policy's env (``action_mode``, ``residual_scale``,
       ...); ``max_episode_steps``: the horizon (default the id's, 3000 = 30 s).
     * ``bounds``: compute each episode's bang-bang bound (cached per start, target and I_C3).
@@ -232,6 +233,9 @@ def run_split(
         pol = policy if hasattr(policy, "predict") else policy(venv)
         limits = np.asarray(venv.settings.effort_limits, dtype=np.float64)
         obs, info = venv.reset(seed=seeds)
+        observe = getattr(pol, "observe_reset", None)
+        if observe is not None:  # a policy that takes the episode's parameters from its reset
+            observe(info)
         start = venv.states[:, :3]
         target = venv.targets
         ic3 = np.asarray(info["I_C3"], dtype=np.float64)
