@@ -100,8 +100,10 @@ class TrainedPolicy:
         self.gain_scale: NDArray[np.float64] | None = None
         #: GainActions' offset of the gains (6), with gain actions.
         self.gain_offset: NDArray[np.float64] = np.zeros(6)
-        #: GainActions' I_C3 schedule of the gains (6; ``agents.wrappers.scheduled_offset``).
+        #: GainActions' I_C3 schedule of the gains (6 each: ``i_c3_schedule``,
+        #: ``i_c3_lighter``; ``agents.wrappers.scheduled_offset``).
         self.gain_schedule: NDArray[np.float64] = np.zeros(6)
+        self.gain_lighter: NDArray[np.float64] = np.zeros(6)
         #: The stateful observation wrappers (``STATEFUL_WRAPPERS``) in their order, and their
         #: state per batch row: the direction of travel (set where an episode starts), the last
         #: observation's speeds and the last residual action (set by :meth:`predict`).
@@ -129,7 +131,11 @@ class TrainedPolicy:
     @property
     def uses_i_c3(self) -> bool:
         """Whether the policy needs each episode's I_C3 (:meth:`observe_reset`)."""
-        return I_C3_WRAPPER in self.stateful or bool(np.any(self.gain_schedule != 0.0))
+        return (
+            I_C3_WRAPPER in self.stateful
+            or bool(np.any(self.gain_schedule != 0.0))
+            or bool(np.any(self.gain_lighter != 0.0))
+        )
 
     def _episode_i_c3(self, batch: tuple[int, ...]) -> NDArray[np.float64]:
         if self._i_c3 is None or self._i_c3.size != int(np.prod(batch)):
@@ -199,9 +205,9 @@ class TrainedPolicy:
         )
         if self.gain_scale is not None:
             offset: Any = self.gain_offset
-            if np.any(self.gain_schedule != 0.0):
-                batch = np.asarray(observation).shape[:-1]
-                offset = scheduled_offset(offset, self.gain_schedule, self._episode_i_c3(batch))
+            if np.any(self.gain_schedule != 0.0) or np.any(self.gain_lighter != 0.0):
+                i_c3 = self._episode_i_c3(np.asarray(observation).shape[:-1])
+                offset = scheduled_offset(offset, self.gain_schedule, i_c3, self.gain_lighter)
             action = gain_residual(observation, action, self.gain_scale, offset)
         if HISTORY_WRAPPER in self.stateful:
             # What MotionHistory shows on the next step: these speeds, this residual.
@@ -258,5 +264,6 @@ def make_policy(
             policy.use_gain_actions()
             policy.gain_offset = gain_offset(kwargs.get("offset", 0.0))
             policy.gain_schedule = gain_offset(kwargs.get("i_c3_schedule", 0.0))
+            policy.gain_lighter = gain_offset(kwargs.get("i_c3_lighter", 0.0))
     policy.stateful = [n for n, _ in wrapper_specs(wrappers) if n in STATEFUL_WRAPPERS]
     return policy

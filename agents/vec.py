@@ -116,10 +116,12 @@ class VecGainActions(VecEnvWrapper):
         venv: VecEnv,
         offset: float | list[float] = 0.0,
         i_c3_schedule: float | list[float] = 0.0,
+        i_c3_lighter: float | list[float] = 0.0,
     ) -> None:
         super().__init__(venv, action_space=spaces.Box(-1.0, 1.0, shape=(6,), dtype=np.float32))
         self.offset = gain_offset(offset)
         self.i_c3_schedule = gain_offset(i_c3_schedule)
+        self.i_c3_lighter = gain_offset(i_c3_lighter)
         inner: Any = venv
         while not hasattr(inner, "settings"):
             inner = inner.venv
@@ -132,10 +134,12 @@ class VecGainActions(VecEnvWrapper):
         self._obs: NDArray[np.float32] | None = None
 
     def _schedule(self, rows: Any) -> None:
-        if np.any(self.i_c3_schedule != 0.0):
+        if np.any(self.i_c3_schedule != 0.0) or np.any(self.i_c3_lighter != 0.0):
             for i in rows:
                 i_c3 = self._native.reset_infos[i]["I_C3"]
-                self._offsets[i] = scheduled_offset(self.offset, self.i_c3_schedule, i_c3)
+                self._offsets[i] = scheduled_offset(
+                    self.offset, self.i_c3_schedule, i_c3, self.i_c3_lighter
+                )
 
     def reset(self) -> NDArray[np.float32]:
         obs = self.venv.reset()

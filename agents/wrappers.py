@@ -552,15 +552,19 @@ def q2_inertia(i_c3: Any, params: ArmParams | None = None) -> NDArray[np.float64
     return 0.25 * p.m2 * p.L2 * p.L2 + p.I_C2 + np.asarray(i_c3, dtype=np.float64)
 
 
-def scheduled_offset(offset: Any, schedule: Any, i_c3: Any) -> NDArray[np.float64]:
+def scheduled_offset(
+    offset: Any, schedule: Any, i_c3: Any, lighter: Any = 0.0
+) -> NDArray[np.float64]:
     """The gain offsets (..., 6) of :func:`gain_residual` for the episode's I_C3 (one, or one per
-    batch row): ``offset + schedule log10(J2 / Q2_INERTIA_REF) / GAIN_DECADES`` with ``J2 =``
-    :func:`q2_inertia`, i.e. each gain times ``(J2 / Q2_INERTIA_REF) ** schedule_k``. With
-    ``schedule`` 1 on kp2 and kd2 those two follow the link's inertia, so that q2's closed loop
-    keeps the speed and damping of the reference for every slider."""
-    d = np.log10(q2_inertia(i_c3) / Q2_INERTIA_REF) / GAIN_DECADES
-    s = gain_offset(schedule)
-    return gain_offset(offset) + s * np.asarray(d, dtype=np.float64)[..., None]
+    batch row): ``offset + schedule d + lighter min(d, 0)`` with ``d = log10(J2 /
+    Q2_INERTIA_REF) / GAIN_DECADES`` and ``J2 =`` :func:`q2_inertia`, i.e. each gain times
+    ``(J2 / Q2_INERTIA_REF) ** schedule_k``, and times ``(J2 / Q2_INERTIA_REF) ** lighter_k``
+    more where link 2 is lighter than the reference. With ``schedule`` 1 on kp2 and kd2 those two
+    follow the link's inertia, so that q2's closed loop keeps the speed and damping of the
+    reference for every slider."""
+    d = np.asarray(np.log10(q2_inertia(i_c3) / Q2_INERTIA_REF) / GAIN_DECADES, dtype=np.float64)
+    s, low = gain_offset(schedule), gain_offset(lighter)
+    return gain_offset(offset) + s * d[..., None] + low * np.minimum(d, 0.0)[..., None]
 
 
 def effort_scale(settings: Any) -> NDArray[np.float64]:
@@ -580,8 +584,8 @@ class GainActions(gym.Wrapper):  # type: ignore[type-arg]
     """The policy's action is 6 gains in [-1, 1] (:func:`gain_residual`), turned into the env's
     residual action from the latest observation; ``offset`` (one number or six) shifts the
     gains the network's zero output means (``offset = 0.2`` on the kd: 2x ``KD_REF``), and
-    ``i_c3_schedule`` (one number or six, default 0) scales them with the episode's I_C3 (read
-    from the reset info; :func:`scheduled_offset`). Part of
+    ``i_c3_schedule`` and ``i_c3_lighter`` (one number or six each, default 0) scale them with
+    the episode's I_C3 (read from the reset info; :func:`scheduled_offset`). Part of
     the policy, not of the task: ``agents.policy.TrainedPolicy`` applies the same map at
     evaluation."""
 
@@ -593,20 +597,24 @@ class GainActions(gym.Wrapper):  # type: ignore[type-arg]
         env: gym.Env,  # type: ignore[type-arg]
         offset: float | list[float] = 0.0,
         i_c3_schedule: float | list[float] = 0.0,
+        i_c3_lighter: float | list[float] = 0.0,
     ) -> None:
         super().__init__(env)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self.ACTION_DIM,), dtype=np.float32)
         self._scale = effort_scale(env.unwrapped)
         self.offset = gain_offset(offset)
-        #: Exponents of the gains' I_C3 schedule (:func:`scheduled_offset`), 6.
+        #: Exponents of the gains' I_C3 schedule (:func:`scheduled_offset`), 6 each.
         self.i_c3_schedule = gain_offset(i_c3_schedule)
+        self.i_c3_lighter = gain_offset(i_c3_lighter)
         self._episode_offset = self.offset
         self._obs: NDArray[np.float32] | None = None
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(**kwargs)
         self._obs = np.asarray(obs, dtype=np.float32)
-        self._episode_offset = scheduled_offset(self.offset, self.i_c3_schedule, info["I_C3"])
+        self._episode_offset = scheduled_offset(
+            self.offset, self.i_c3_schedule, info["I_C3"], self.i_c3_lighter
+        )
         return obs, info
 
     def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:

@@ -228,9 +228,11 @@ def test_i_c3_observation_and_schedule_are_the_same_in_training_and_in_the_polic
     kw = {"action_mode": "residual", "residual_scale": 0.35, "max_episode_steps": 6}
     offset = [0.0, 0.0, 0.0, 0.2, 0.2, 0.2]
     sched = [0.0, 1.0, 0.0, 0.0, 1.0, 0.0]
-    env = ObserveIC3(ErrorFeatures(GainActions(gym.make(vid, **kw), offset, sched), 0.05))
+    light = [1.0, 0.0, 0.0, 1.0, 0.0, 0.0]
+    env = ObserveIC3(ErrorFeatures(GainActions(gym.make(vid, **kw), offset, sched, light), 0.05))
     native = NativeVecEnv(vid, 2, 3, **kw)
-    venv = VecObserveIC3(VecErrorFeatures(VecGainActions(native, offset, sched), horizon=0.05))
+    gains = VecGainActions(native, offset, sched, light)
+    venv = VecObserveIC3(VecErrorFeatures(gains, horizon=0.05))
 
     class Gains:  # a "model" that returns given gains and keeps the input it saw
         u = np.zeros((2, 6), dtype=np.float32)
@@ -250,6 +252,7 @@ def test_i_c3_observation_and_schedule_are_the_same_in_training_and_in_the_polic
     policy.use_gain_actions()
     policy.gain_offset = np.array(offset)
     policy.gain_schedule = np.array(sched)
+    policy.gain_lighter = np.array(light)
     arm = make_vec(vid, 2, max_episode_steps=6, action_mode="residual", residual_scale=0.35)
     obs_p, info_p = arm.reset(seed=[3, 4])
     with pytest.raises(RuntimeError, match="observe_reset"):
@@ -293,6 +296,14 @@ def test_i_c3_schedule_scales_the_q2_gains_with_the_link_inertia() -> None:
     ratio = 10.0 ** (GAIN_DECADES * (got - np.asarray(offset)))
     np.testing.assert_allclose(ratio[:, [1, 4]].T, [q2_inertia([0.0, 0.15]) / 0.05] * 2)
     np.testing.assert_array_equal(ratio[:, [0, 2, 3, 5]], 1.0)
+    # i_c3_lighter: kp1 and kd1 follow J2 only where link 2 is lighter than the reference.
+    lighter = [1.0, 0.0, 0.0, 1.0, 0.0, 0.0]
+    both = scheduled_offset(offset, sched, np.array([0.0, 0.15]), lighter)
+    ratio = 10.0 ** (GAIN_DECADES * (both - np.asarray(offset)))
+    light = float(q2_inertia(0.0)) / 0.05
+    np.testing.assert_allclose(ratio[0, [0, 3]], [light, light])
+    np.testing.assert_allclose(ratio[1, [0, 3]], [1.0, 1.0])
+    np.testing.assert_array_equal(both[:, [1, 4]], got[:, [1, 4]])
 
 
 def test_a_policy_that_uses_i_c3_gets_it_from_both_evaluation_paths() -> None:
@@ -441,7 +452,8 @@ def test_committed_policy_is_small_and_loads_with_its_normalization(path: Path) 
     assert (path / "model.zip").stat().st_size < 4_000_000  # SAC's 256x256 nets: 3.2 MB
     policy = load_policy(path)
     assert policy.vec_normalize is not None and not policy.vec_normalize.training
-    obs, _ = gym.make("PrismaticArm-v0").reset(seed=0)
+    obs, info = gym.make("PrismaticArm-v0").reset(seed=0)
+    policy.observe_reset(info)  # the episode's I_C3, for the policies that use it
     x = policy.preprocess(obs)
     # The network sees the normalized features, not the raw observation.
     assert x.shape == policy.model.observation_space.shape and not np.allclose(x[:11], obs)
