@@ -1,0 +1,14 @@
+timesteps: 50000.0
+time_s: 36.1
+success: 1.0
+meets: 0.945
+on_target: 1.0
+target: 0.945
+median_ratio: 0.1324551696742708
+median_settling_time: 1.42
+median_bb_multiple: 3.931052248522308
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.83
+target_PrismaticArm-IC3-0.05-v0: 0.97
+target_PrismaticArm-IC3-0.10-v0: 0.99
+target_PrismaticArm-IC3-0.15-v0: 0.99

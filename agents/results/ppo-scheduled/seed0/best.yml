@@ -1,0 +1,14 @@
+timesteps: 100000.0
+time_s: 103.9
+success: 1.0
+meets: 0.8325
+on_target: 1.0
+target: 0.8325
+median_ratio: 0.1340005933425464
+median_settling_time: 1.46
+median_bb_multiple: 3.9509873421277115
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.37
+target_PrismaticArm-IC3-0.05-v0: 0.97
+target_PrismaticArm-IC3-0.10-v0: 0.99
+target_PrismaticArm-IC3-0.15-v0: 1.0

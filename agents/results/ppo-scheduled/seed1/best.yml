@@ -1,0 +1,14 @@
+timesteps: 50000.0
+time_s: 33.6
+success: 1.0
+meets: 0.9
+on_target: 1.0
+target: 0.9
+median_ratio: 0.13315564351378956
+median_settling_time: 1.44
+median_bb_multiple: 3.9340721669807803
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.64
+target_PrismaticArm-IC3-0.05-v0: 0.97
+target_PrismaticArm-IC3-0.10-v0: 0.99
+target_PrismaticArm-IC3-0.15-v0: 1.0

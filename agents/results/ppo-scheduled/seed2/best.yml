@@ -1,0 +1,14 @@
+timesteps: 50000.0
+time_s: 40.4
+success: 1.0
+meets: 0.8725
+on_target: 1.0
+target: 0.8725
+median_ratio: 0.13778958500918917
+median_settling_time: 1.47
+median_bb_multiple: 4.099072939735697
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.54
+target_PrismaticArm-IC3-0.05-v0: 0.98
+target_PrismaticArm-IC3-0.10-v0: 0.98
+target_PrismaticArm-IC3-0.15-v0: 0.99

@@ -1,0 +1,14 @@
+timesteps: 300000.0
+time_s: 361.8
+success: 1.0
+meets: 0.88
+on_target: 1.0
+target: 0.88
+median_ratio: 0.12896317005813457
+median_settling_time: 1.45
+median_bb_multiple: 3.936672591854415
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.56
+target_PrismaticArm-IC3-0.05-v0: 0.98
+target_PrismaticArm-IC3-0.10-v0: 0.99
+target_PrismaticArm-IC3-0.15-v0: 0.99

@@ -1,0 +1,14 @@
+timesteps: 100000.0
+time_s: 184.2
+success: 1.0
+meets: 0.8875
+on_target: 1.0
+target: 0.8875
+median_ratio: 0.13434817305785046
+median_settling_time: 1.44
+median_bb_multiple: 3.975200637854085
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.58
+target_PrismaticArm-IC3-0.05-v0: 0.98
+target_PrismaticArm-IC3-0.10-v0: 0.99
+target_PrismaticArm-IC3-0.15-v0: 1.0

@@ -1,0 +1,14 @@
+timesteps: 50000.0
+time_s: 29.7
+success: 1.0
+meets: 0.925
+on_target: 1.0
+target: 0.925
+median_ratio: 0.13627782057950497
+median_settling_time: 1.45
+median_bb_multiple: 4.0710942449355425
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.76
+target_PrismaticArm-IC3-0.05-v0: 0.98
+target_PrismaticArm-IC3-0.10-v0: 0.98
+target_PrismaticArm-IC3-0.15-v0: 0.98

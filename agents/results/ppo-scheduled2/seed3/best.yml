@@ -1,0 +1,14 @@
+timesteps: 50000.0
+time_s: 33.9
+success: 1.0
+meets: 0.8475
+on_target: 1.0
+target: 0.8475
+median_ratio: 0.14555476317822547
+median_settling_time: 1.52
+median_bb_multiple: 4.049413885119151
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.44
+target_PrismaticArm-IC3-0.05-v0: 0.98
+target_PrismaticArm-IC3-0.10-v0: 0.98
+target_PrismaticArm-IC3-0.15-v0: 0.99

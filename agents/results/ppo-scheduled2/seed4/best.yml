@@ -1,0 +1,14 @@
+timesteps: 50000.0
+time_s: 48.9
+success: 1.0
+meets: 0.8575
+on_target: 1.0
+target: 0.8575
+median_ratio: 0.1420559376048306
+median_settling_time: 1.48
+median_bb_multiple: 3.9855161071352887
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.48
+target_PrismaticArm-IC3-0.05-v0: 0.99
+target_PrismaticArm-IC3-0.10-v0: 0.98
+target_PrismaticArm-IC3-0.15-v0: 0.98
