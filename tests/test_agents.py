@@ -51,7 +51,7 @@ from prismatic_arm.params import ArmParams  # noqa: E402
 torch.set_num_threads(1)
 
 POLICIES = sorted(p for p in (ROOT / "agents" / "policies").glob("*") if p.is_dir())
-HEADLINE = ROOT / "agents" / "policies" / "ppo-damped"
+HEADLINE = ROOT / "agents" / "policies" / "ppo-scheduled2"
 ENV_KWARGS = ["action_mode:residual", "residual_scale:0.35", "max_episode_steps:100"]
 #: Validation during the smoke runs: one episode per id, 200 steps.
 SMOKE_EVAL = ["--eval-episodes", "1", "--eval-max-episode-steps", "200"]

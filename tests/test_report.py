@@ -100,8 +100,8 @@ def test_committed_report_is_what_the_committed_evaluations_give() -> None:
     # The points (IQM / means) are deterministic; the intervals come from a seeded bootstrap.
     results = ROOT / "agents" / "results"
     data = report.load_results(results)
-    # The headline configuration (ppo-damped) and the one it replaced: five seeds each.
-    for label in ("ppo-damped", "ppo-residual"):
+    # The headline configuration (ppo-scheduled2) and the ones it replaced: five seeds each.
+    for label in ("ppo-scheduled2", "ppo-scheduled", "ppo-damped", "ppo-residual"):
         assert label in data and len(data[label]) >= 5, label
     with open(results / "results.csv") as f:
         committed = list(csv.DictReader(f))
