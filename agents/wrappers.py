@@ -297,6 +297,8 @@ class MotionHistory(gym.Wrapper):  # type: ignore[type-arg]
         inner: Any = env
         while not isinstance(inner, GainActions):
             inner = inner.env  # AttributeError: no GainActions inside
+        if np.any(inner.i_c3_schedule != 0.0) or np.any(inner.i_c3_lighter != 0.0):
+            raise NotImplementedError("MotionHistory with GainActions' I_C3 schedule")
         self._offset = inner.offset
         self._obs = np.zeros(env.observation_space.shape, dtype=np.float32)
         self._residual = np.zeros(3, dtype=np.float32)
@@ -327,6 +329,8 @@ class VecMotionHistory(VecEnvWrapper):
         while not hasattr(inner, "settings"):
             if offset is None and hasattr(inner, "offset"):
                 offset = inner.offset  # agents.vec.VecGainActions
+                if np.any(inner.i_c3_schedule != 0.0) or np.any(inner.i_c3_lighter != 0.0):
+                    raise NotImplementedError("VecMotionHistory with an I_C3 schedule")
             inner = inner.venv
         self._scale = effort_scale(inner.settings)
         self._offset = np.zeros(6) if offset is None else offset
