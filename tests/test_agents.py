@@ -156,6 +156,31 @@ def test_travel_direction_is_the_first_errors_sign_in_every_pipeline() -> None:
     np.testing.assert_array_equal(later, [[-1, 1, 0], [-1, 1, 1]])
 
 
+class _Gains:
+    """A "model" that returns given gains (``u``) and keeps the input it saw (``x``)."""
+
+    u = np.zeros((2, 6), dtype=np.float32)
+    x: np.ndarray
+
+    def predict(self, x, state=None, episode_start=None, deterministic=True):  # type: ignore[no-untyped-def]
+        self.x = x
+        return self.u, state
+
+
+def _gain_model_policy(stateful: str) -> tuple[_Gains, TrainedPolicy]:
+    """A gains model and the TrainedPolicy over it (error features, gain actions, one stateful
+    wrapper), as the committed gain-action policies are loaded."""
+    model = _Gains()
+    policy = TrainedPolicy(
+        model,  # type: ignore[arg-type]
+        [lambda o: error_features(o, 0.05)],
+        env_kwargs={"residual_scale": 0.35},
+    )
+    policy.stateful = [stateful]
+    policy.use_gain_actions()
+    return model, policy
+
+
 def test_motion_history_is_the_same_in_training_and_in_the_policy() -> None:
     # The Gymnasium wrapper, the VecEnv wrapper (on the native vector env) and TrainedPolicy
     # give the network the same inputs, bit for bit, over an episode and its automatic reset,
@@ -172,22 +197,7 @@ def test_motion_history_is_the_same_in_training_and_in_the_policy() -> None:
         VecErrorFeatures(VecGainActions(NativeVecEnv(vid, 2, 3, **kw), offset), horizon=0.05),
     )
 
-    class Gains:  # a "model" that returns given gains and keeps the input it saw
-        u = np.zeros((2, 6), dtype=np.float32)
-        x: np.ndarray
-
-        def predict(self, x, state=None, episode_start=None, deterministic=True):  # type: ignore[no-untyped-def]
-            self.x = x
-            return self.u, state
-
-    model = Gains()
-    policy = TrainedPolicy(
-        model,  # type: ignore[arg-type]
-        [lambda o: error_features(o, 0.05)],
-        env_kwargs={"residual_scale": 0.35},
-    )
-    policy.stateful = ["agents.wrappers.MotionHistory"]
-    policy.use_gain_actions()
+    model, policy = _gain_model_policy("agents.wrappers.MotionHistory")
     policy.gain_offset = np.array(offset)
     arm = make_vec(vid, 2, max_episode_steps=8, action_mode="residual", residual_scale=0.35)
     obs_p, _ = arm.reset(seed=[3, 4])
@@ -234,22 +244,7 @@ def test_i_c3_observation_and_schedule_are_the_same_in_training_and_in_the_polic
     gains = VecGainActions(native, offset, sched, light)
     venv = VecObserveIC3(VecErrorFeatures(gains, horizon=0.05))
 
-    class Gains:  # a "model" that returns given gains and keeps the input it saw
-        u = np.zeros((2, 6), dtype=np.float32)
-        x: np.ndarray
-
-        def predict(self, x, state=None, episode_start=None, deterministic=True):  # type: ignore[no-untyped-def]
-            self.x = x
-            return self.u, state
-
-    model = Gains()
-    policy = TrainedPolicy(
-        model,  # type: ignore[arg-type]
-        [lambda o: error_features(o, 0.05)],
-        env_kwargs={"residual_scale": 0.35},
-    )
-    policy.stateful = ["agents.wrappers.ObserveIC3"]
-    policy.use_gain_actions()
+    model, policy = _gain_model_policy("agents.wrappers.ObserveIC3")
     policy.gain_offset = np.array(offset)
     policy.gain_schedule = np.array(sched)
     policy.gain_lighter = np.array(light)
