@@ -73,6 +73,12 @@ w2, c2 = time.perf_counter(), time.process_time()
 print(json.dumps({{"import": [w1 - w0, c1 - c0], "single": [w2 - w1, c2 - c1]}}))
 """
 
+STATUS = """
+import json
+from prismatic_arm import _jit
+print(json.dumps({"kernel": _jit.AOT_STATUS}))
+"""
+
 DEFAULT_OUT = Path(__file__).resolve().parents[1] / "results" / "cold_start.md"
 
 
@@ -114,6 +120,14 @@ def main() -> None:
     # PRISMATIC_ARM_KERNEL is passed on: set to jit, the first case fails (it is not the kernel
     # compiled at install) rather than measure something else under its name.
     base = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    # First, cheaply, whether the compiled kernel is there: else the first case would compile
+    # everything on first use and only then say it measured the wrong thing.
+    status = _child(STATUS, base)["kernel"]
+    if status != "loaded":
+        raise SystemExit(
+            f"compile_time.py: the kernel compiled at install is not used ({status}): "
+            "pip install -e . builds it (it needs a C compiler)"
+        )
     jit = dict(base, PRISMATIC_ARM_KERNEL="jit")
     runs: dict[str, list[dict]] = {"aot": [], "jit": [], "warm": []}  # type: ignore[type-arg]
     runs.update({p: [] for p in peers})
@@ -125,12 +139,8 @@ def main() -> None:
             runs["warm"].append(_child(ARM, dict(jit, NUMBA_CACHE_DIR=cache)))
         for peer, extra in peers.items():
             runs[peer].append(_child(PEER.format(env_id=peer, extra_import=extra), base))
-    status = runs["aot"][0]["kernel"]
-    if status != "loaded":
-        raise SystemExit(
-            f"compile_time.py: the kernel compiled at install is not used ({status}): "
-            "pip install -e . builds it (it needs a C compiler)"
-        )
+    if any(r["kernel"] != "loaded" for r in runs["aot"]):
+        raise SystemExit("compile_time.py: a measured process did not load the compiled kernel")
 
     def med(label: str, key: str, i: int) -> float:
         return statistics.median(r[key][i] for r in runs[label])
