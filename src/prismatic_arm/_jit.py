@@ -29,8 +29,9 @@ Ahead of time: the functions that Python calls (the *entry points*, declared wit
 (it carries their hash), the entry points are its functions and nothing is compiled on first use;
 where it is missing (built without a C compiler), stale (a compiled source edited since the
 install) or refused (``PRISMATIC_ARM_KERNEL=jit``), they are the numba dispatchers above, and the
-announcement says why. The threaded vector step (``parallel=True``) is always compiled on first
-use: ``numba.pycc`` does not compile numba's threading.
+announcement says why. The threaded vector step is among them: its threads are Python's, each
+running a compiled chunk that releases the GIL (``numba.pycc`` cannot compile numba's
+``parallel=True``).
 """
 
 from __future__ import annotations
@@ -65,7 +66,7 @@ _COMPILED_SOURCES = (
 )
 #: About how long the first use compiles, measured on the 2-core machine of the README's figures
 #: (``benchmarks/compile_time.py``): the single env's step, then the vector env's step.
-COMPILE_SECONDS = {"kernel": 5, "vector": 6}
+COMPILE_SECONDS = {"kernel": 9, "vector": 14}
 
 
 class CacheWarning(RuntimeWarning):
@@ -143,7 +144,7 @@ def entries(namespace: dict[str, Any], **signatures: str) -> SimpleNamespace:
         dispatcher = namespace[name]
         export = f"{module}__{name.lstrip('_')}"
         ENTRY_POINTS[export] = (dispatcher, signature)
-        found[name] = getattr(AOT, export, dispatcher) if AOT is not None else dispatcher
+        found[name] = getattr(AOT, export, dispatcher)  # AOT None: the dispatcher
     return SimpleNamespace(**found)
 
 

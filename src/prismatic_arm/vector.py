@@ -252,7 +252,8 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
 
 
 #: Fewest rows for a chunk of the threaded step: below it, handing a chunk to a thread costs
-#: more than it saves (``benchmarks/speed.py``, its 2-thread cases at N = 64 and 1024).
+#: more than it saves (an ad-hoc loop, not committed: 2 threads at N = 64 ran at half the speed
+#: of one; ``benchmarks/speed.py``'s 2-thread column shows N = 1024 and up gaining).
 MIN_CHUNK_ROWS = 256
 
 
@@ -568,10 +569,11 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         m_over, m_settle, m_ret, m_len = ends.m_over, ends.m_settle, ends.m_ret, ends.m_len
         final_obs, final_err = ends.final_obs, ends.final_err
         arm, bundles = tuple(self._arm), (tuple(resets), A, Y.T, obs, tuple(ends))
-        if self.num_threads > 1:
+        chunks = _chunks(n, self.num_threads) if self.num_threads > 1 else None
+        if chunks is not None and len(chunks) > 1:
             bad = entry._first_bad_action(A, self._pending, same)
             if bad < 0:
-                self._step_threads(arm, bundles)
+                self._step_threads(arm, bundles, chunks)
         else:
             bad = entry._step_serial(arm, *bundles, self._B)
         if bad >= 0:
@@ -742,14 +744,13 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         )  # fmt: skip
         return Y, obs, resets, ends
 
-    def _step_threads(self, arm: tuple[Any, ...], bundles: tuple[Any, ...]) -> None:
-        """Step the rows in one contiguous chunk per thread (:func:`_step_chunk`, which runs
-        without the GIL, in a pool of ``num_threads - 1`` threads); this thread takes the first
-        chunk. The chunks never split a block, so the rows give the one-thread step's bits."""
-        chunks = _chunks(self.num_envs, self.num_threads)
-        if len(chunks) == 1:
-            entry._step_chunk(0, self.num_envs, arm, *bundles, self._B, 0)
-            return
+    def _step_threads(
+        self, arm: tuple[Any, ...], bundles: tuple[Any, ...], chunks: list[tuple[int, int]]
+    ) -> None:
+        """Step the rows in the given contiguous chunks (:func:`_chunks`), one per thread
+        (:func:`_step_chunk`, which runs without the GIL, in a pool of ``num_threads - 1``
+        threads); this thread takes the first chunk. The chunks never split a block, so the rows
+        give the one-thread step's bits."""
         if self._B.shape[0] < len(chunks):
             self._B = np.zeros((len(chunks), integrate.B_ROWS * integrate.LANES))
         if self._pool is None:
