@@ -35,7 +35,9 @@ test session (``functools.lru_cache``).
   link 2 under them), ``F_c23 i2`` at C3 (opposite at link 2's point under C3). F1, F2 are free
   symbols standing for the friction at each contact. Kane's auxiliary equations of w1 and w2 give
   N1 and N2 directly, linear in the accelerations: ``N_i = K_i(q, v) . a + n_i(q, v)``.
-  Nothing of ``arm_model`` (no N, no Mc) is reused; tests compare the two.
+  Nothing of ``arm_model``'s joint reaction (no N, no Mc) is reused; tests compare the two. The
+  two links (frames, points, bodies, their gravity and motor loads) are set up once for both
+  models, by ``_links``; the slider, its joint and the auxiliary speeds are each model's own.
 
 * :func:`rp_chain_model` — the Fig. 1 R–P chain by Lagrange's equations with the coordinates
   (r, theta, phi) and the holonomic constraint ``theta - phi = 0`` (paper eqs. 4–5), with its
@@ -112,24 +114,43 @@ def _lambdify(args, expr):  # type: ignore[no-untyped-def]
     return sp.lambdify(args, expr, modules=["numpy", "math"], cse=True)
 
 
-@lru_cache(maxsize=8)
-def arm_model(kinematics: str) -> ArmModel:
-    """Kane's equations of the Fig. 2 arm under ``kinematics`` ("chain" or "paper")."""
+class _Links(NamedTuple):
+    """The two links of the Fig. 2 arm, shared by both of its models: symbols, frames, points,
+    bodies, the links' gravity and motor loads, and the plain symbols for lambdify. The slider,
+    its joint's reaction and the auxiliary speeds are each model's own."""
+
+    P: tuple  # L1, L2, m1, m2, m3, I_C1, I_C2, I_C3, g
+    efforts: tuple  # M_c01, M_c12, F_c23
+    q: tuple  # q1, q2, q3 (dynamicsymbols)
+    u: tuple  # u1, u2, u3
+    Nf: ReferenceFrame
+    B: ReferenceFrame
+    O: Point
+    Ap: Point  # joint A (chain) or O (paper reading)
+    vA: object  # its velocity in Nf
+    C1: Point
+    C2: Point
+    bodies: list  # link 1 and link 2
+    loads: list  # their gravity and the two motor torques
+    kd: list
+    plain: tuple  # qs, vs, as_: plain symbols for q, v and the accelerations
+
+
+def _links(kinematics: str) -> _Links:
     if kinematics not in ("chain", "paper"):
         raise ValueError(kinematics)
-    L1, L2, m1, m2, m3, IC1, IC2, IC3, g = sp.symbols("L1 L2 m1 m2 m3 I_C1 I_C2 I_C3 g", real=True)
-    M01, M12, F23, Ff, Nn, Mc = sp.symbols("M_c01 M_c12 F_c23 F N M_c", real=True)
+    P = sp.symbols("L1 L2 m1 m2 m3 I_C1 I_C2 I_C3 g", real=True)
+    L1, L2, m1, m2, _m3, IC1, IC2, _IC3, g = P
+    M01, M12, F23 = sp.symbols("M_c01 M_c12 F_c23", real=True)
     q1, q2, q3 = dynamicsymbols("q1 q2 q3")
-    u1, u2, u3, u4, u5 = dynamicsymbols("u1 u2 u3 u4 u5")
+    u1, u2, u3 = dynamicsymbols("u1 u2 u3")
     t = dynamicsymbols._t
 
     Nf = ReferenceFrame("Nf")  # ground: x right, y up
     A = Nf.orientnew("A", "Axis", [q1, Nf.z])  # link 1, absolute angle q1
     B = Nf.orientnew("B", "Axis", [q2, Nf.z])  # link 2, absolute angle q2 (not relative!)
-    C = B.orientnew("C", "Axis", [0, B.z])  # slider frame, aligned with link 2
     A.set_ang_vel(Nf, u1 * Nf.z)
     B.set_ang_vel(Nf, u2 * Nf.z)
-    C.set_ang_vel(Nf, (u2 + u5) * Nf.z)  # u5: auxiliary rotation of the slider on link 2
 
     O = Point("O")
     O.set_vel(Nf, 0)
@@ -146,54 +167,84 @@ def arm_model(kinematics: str) -> ArmModel:
     Ap.set_vel(Nf, vA)
     C2 = Ap.locatenew("C2", L2 / 2 * B.x)
     C2.set_vel(Nf, vA + u2 * L2 / 2 * B.y)
+
+    link1 = RigidBody("link1", C1, A, m1, (inertia(A, 0, 0, IC1), C1))
+    link2 = RigidBody("link2", C2, B, m2, (inertia(B, 0, 0, IC2), C2))
+    loads = [
+        (C1, -m1 * g * Nf.y),
+        (C2, -m2 * g * Nf.y),
+        (A, (M01 - M12) * Nf.z),
+        (B, M12 * Nf.z),
+    ]
+    kd = [q1.diff(t) - u1, q2.diff(t) - u2, q3.diff(t) - u3]
+    qs = sp.symbols("qs1:4", real=True)
+    vs = sp.symbols("vs1:4", real=True)
+    as_ = sp.symbols("as1:4", real=True)
+    return _Links(
+        P, (M01, M12, F23), (q1, q2, q3), (u1, u2, u3), Nf, B, O, Ap, vA, C1, C2,
+        [link1, link2], loads, kd, (qs, vs, as_),
+    )  # fmt: skip
+
+
+def _plain(links: _Links, auxiliary: tuple):  # type: ignore[no-untyped-def]
+    """expr -> expr in plain symbols: accelerations, speeds, coordinates; auxiliary speeds 0."""
+    qs, vs, as_ = links.plain
+    t = dynamicsymbols._t
+    sub_d = {u.diff(t): a for u, a in zip(links.u, as_, strict=True)}
+    sub_d.update({w.diff(t): 0 for w in auxiliary})
+    sub_f = {u: v for u, v in zip(links.u, vs, strict=True)}
+    sub_f.update({q: x for q, x in zip(links.q, qs, strict=True)})
+    sub_f.update({w: 0 for w in auxiliary})
+
+    def plain(expr):  # type: ignore[no-untyped-def]
+        # Derivatives first (they contain the functions), then functions.
+        return expr.subs(sub_d).subs(sub_f)
+
+    return plain
+
+
+@lru_cache(maxsize=8)
+def arm_model(kinematics: str) -> ArmModel:
+    """Kane's equations of the Fig. 2 arm under ``kinematics`` ("chain" or "paper")."""
+    links = _links(kinematics)
+    Nf, B, O, Ap, vA, C1, C2 = links.Nf, links.B, links.O, links.Ap, links.vA, links.C1, links.C2
+    L1, L2, m1, m2, m3, IC1, IC2, IC3, g = links.P
+    M01, M12, F23 = links.efforts
+    Ff, Nn, Mc = sp.symbols("F N M_c", real=True)
+    q3 = links.q[2]
+    u1, u2, u3 = links.u
+    u4, u5 = dynamicsymbols("u4 u5")
+
+    C = B.orientnew("C", "Axis", [0, B.z])  # slider frame, aligned with link 2
+    C.set_ang_vel(Nf, (u2 + u5) * Nf.z)  # u5: auxiliary rotation of the slider on link 2
     # The slider's centre (C3) and the point of link 2 that coincides with it (P2).
     C3 = Ap.locatenew("C3", q3 * B.x)
     C3.set_vel(Nf, vA + u2 * q3 * B.y + u3 * B.x + u4 * B.y)  # eq. 24 with u4 along j2
     P2 = Ap.locatenew("P2", q3 * B.x)
     P2.set_vel(Nf, vA + u2 * q3 * B.y)
 
-    link1 = RigidBody("link1", C1, A, m1, (inertia(A, 0, 0, IC1), C1))
-    link2 = RigidBody("link2", C2, B, m2, (inertia(B, 0, 0, IC2), C2))
     slider = RigidBody("slider", C3, C, m3, (inertia(C, 0, 0, IC3), C3))
-    bodies = [link1, link2, slider]
+    bodies = [*links.bodies, slider]
 
     along = (F23 + Ff) * B.x + Nn * B.y  # link 2 -> slider, at C3 (N's offset is in Mc)
     loads = [
-        (C1, -m1 * g * Nf.y),
-        (C2, -m2 * g * Nf.y),
+        *links.loads,
         (C3, -m3 * g * Nf.y),
-        (A, (M01 - M12) * Nf.z),
-        (B, M12 * Nf.z),
         (C3, along),
         (P2, -along),
         (C, Mc * Nf.z),
         (B, -Mc * Nf.z),
     ]
-    kd = [q1.diff(t) - u1, q2.diff(t) - u2, q3.diff(t) - u3]
-    kane = KanesMethod(Nf, q_ind=[q1, q2, q3], u_ind=[u1, u2, u3], kd_eqs=kd, u_auxiliary=[u4, u5])
+    kane = KanesMethod(
+        Nf, q_ind=list(links.q), u_ind=list(links.u), kd_eqs=links.kd, u_auxiliary=[u4, u5]
+    )
     kane.kanes_equations(bodies, loads)
     MM = kane.mass_matrix
     forcing = kane.forcing
     aux = kane.auxiliary_eqs  # (u4 equation, u5 equation) = 0
 
-    # Plain symbols for lambdify.
-    qs = sp.symbols("qs1:4", real=True)
-    vs = sp.symbols("vs1:4", real=True)
-    as_ = sp.symbols("as1:4", real=True)
-    sub = {}
-    for ud, a in zip((u1, u2, u3), as_, strict=True):
-        sub[ud.diff(t)] = a
-    for u, v in zip((u1, u2, u3), vs, strict=True):
-        sub[u] = v
-    for q, qq in zip((q1, q2, q3), qs, strict=True):
-        sub[q] = qq
-    sub[u4] = 0
-    sub[u5] = 0
-
-    def plain(expr):  # type: ignore[no-untyped-def]
-        # Derivatives first (they contain the functions), then functions.
-        e = expr.subs({k: v for k, v in sub.items() if isinstance(k, sp.Derivative)})
-        return e.subs({k: v for k, v in sub.items() if not isinstance(k, sp.Derivative)})
+    qs, vs, as_ = links.plain
+    plain = _plain(links, (u4, u5))
 
     MMp = sp.simplify(plain(MM))
     Fp = sp.expand(plain(forcing))
@@ -281,38 +332,19 @@ class BearingModel(NamedTuple):
 @lru_cache(maxsize=8)
 def bearing_model(kinematics: str) -> BearingModel:
     """Kane's equations of the Fig. 2 arm with its slider in a two-contact bearing of length ell."""
-    if kinematics not in ("chain", "paper"):
-        raise ValueError(kinematics)
-    L1, L2, m1, m2, m3, IC1, IC2, IC3, g = sp.symbols("L1 L2 m1 m2 m3 I_C1 I_C2 I_C3 g", real=True)
+    links = _links(kinematics)
+    Nf, B, Ap, vA = links.Nf, links.B, links.Ap, links.vA
+    L1, L2, m1, m2, m3, IC1, IC2, IC3, g = links.P
     ell = sp.Symbol("ell", positive=True)
-    M01, M12, F23 = sp.symbols("M_c01 M_c12 F_c23", real=True)
+    M01, M12, F23 = links.efforts
     N1, N2, F1, F2 = sp.symbols("N1 N2 F1 F2", real=True)
-    q1, q2, q3 = dynamicsymbols("q1 q2 q3")
-    u1, u2, u3, w1, w2 = dynamicsymbols("u1 u2 u3 w1 w2")
-    t = dynamicsymbols._t
+    q3 = links.q[2]
+    u1, u2, u3 = links.u
+    w1, w2 = dynamicsymbols("w1 w2")
 
-    Nf = ReferenceFrame("Nf")
-    A = Nf.orientnew("A", "Axis", [q1, Nf.z])
-    B = Nf.orientnew("B", "Axis", [q2, Nf.z])
     C = B.orientnew("C", "Axis", [0, B.z])  # the slider, aligned with link 2
-    A.set_ang_vel(Nf, u1 * Nf.z)
-    B.set_ang_vel(Nf, u2 * Nf.z)
     # The bearing ends move across link 2 by w1 and w2: the slider turns by (w2 - w1)/ell on it.
     C.set_ang_vel(Nf, (u2 + (w2 - w1) / ell) * Nf.z)
-
-    O = Point("O")
-    O.set_vel(Nf, 0)
-    C1 = O.locatenew("C1", L1 / 2 * A.x)
-    C1.set_vel(Nf, u1 * L1 / 2 * A.y)
-    if kinematics == "chain":
-        Ap = O.locatenew("A", L1 * A.x)
-        vA = u1 * L1 * A.y
-    else:
-        Ap = O
-        vA = 0 * Nf.x
-    Ap.set_vel(Nf, vA)
-    C2 = Ap.locatenew("C2", L2 / 2 * B.x)
-    C2.set_vel(Nf, vA + u2 * L2 / 2 * B.y)
     C3 = Ap.locatenew("C3", q3 * B.x)
     C3.set_vel(Nf, vA + u2 * q3 * B.y + u3 * B.x + (w1 + w2) / 2 * B.y)
     # Bearing ends: points of the slider (velocities from its rigid motion about C3) ...
@@ -332,19 +364,14 @@ def bearing_model(kinematics: str) -> BearingModel:
         rel = (E.vel(Nf) - L2E.vel(Nf)).express(B)
         assert sp.simplify(rel.dot(B.y) - w) == 0 and sp.simplify(rel.dot(B.x) - u3) == 0
 
-    link1 = RigidBody("link1", C1, A, m1, (inertia(A, 0, 0, IC1), C1))
-    link2 = RigidBody("link2", C2, B, m2, (inertia(B, 0, 0, IC2), C2))
     slider = RigidBody("slider", C3, C, m3, (inertia(C, 0, 0, IC3), C3))
-    bodies = [link1, link2, slider]
+    bodies = [*links.bodies, slider]
 
     c1 = N1 * B.y + F1 * B.x  # link 2 -> slider at bearing end 1
     c2 = N2 * B.y + F2 * B.x  # link 2 -> slider at bearing end 2
     loads = [
-        (C1, -m1 * g * Nf.y),
-        (C2, -m2 * g * Nf.y),
+        *links.loads,
         (C3, -m3 * g * Nf.y),
-        (A, (M01 - M12) * Nf.z),
-        (B, M12 * Nf.z),
         (C3, F23 * B.x),
         (L2C3, -F23 * B.x),
         (E1, c1),
@@ -352,21 +379,13 @@ def bearing_model(kinematics: str) -> BearingModel:
         (E2, c2),
         (L2E2, -c2),
     ]
-    kd = [q1.diff(t) - u1, q2.diff(t) - u2, q3.diff(t) - u3]
-    kane = KanesMethod(Nf, q_ind=[q1, q2, q3], u_ind=[u1, u2, u3], kd_eqs=kd, u_auxiliary=[w1, w2])
+    kane = KanesMethod(
+        Nf, q_ind=list(links.q), u_ind=list(links.u), kd_eqs=links.kd, u_auxiliary=[w1, w2]
+    )
     kane.kanes_equations(bodies, loads)
 
-    qs = sp.symbols("qs1:4", real=True)
-    vs = sp.symbols("vs1:4", real=True)
-    as_ = sp.symbols("as1:4", real=True)
-    sub_d = {ud.diff(t): a for ud, a in zip((u1, u2, u3), as_, strict=True)}
-    sub_d.update({w.diff(t): 0 for w in (w1, w2)})
-    sub_f = {u: v for u, v in zip((u1, u2, u3), vs, strict=True)}
-    sub_f.update({q: qq for q, qq in zip((q1, q2, q3), qs, strict=True)})
-    sub_f.update({w1: 0, w2: 0})
-
-    def plain(expr):  # type: ignore[no-untyped-def]
-        return expr.subs(sub_d).subs(sub_f)
+    qs, vs, as_ = links.plain
+    plain = _plain(links, (w1, w2))
 
     MMp = sp.simplify(plain(kane.mass_matrix))
     Fp = sp.expand(plain(kane.forcing))
