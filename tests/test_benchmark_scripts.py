@@ -8,6 +8,7 @@ env's own states, bit for bit.
 
 from __future__ import annotations
 
+import csv
 import importlib.util
 from pathlib import Path
 
@@ -15,7 +16,8 @@ import numpy as np
 
 from prismatic_arm.vector import make_vec
 
-SPEED = Path(__file__).resolve().parents[1] / "benchmarks" / "speed.py"
+ROOT = Path(__file__).resolve().parents[1]
+SPEED = ROOT / "benchmarks" / "speed.py"
 
 
 def _load_speed():  # type: ignore[no-untyped-def]
@@ -39,3 +41,39 @@ def test_speed_benchmark_fused_step_is_the_env_step() -> None:
         ref.step(a.astype(np.float32))
     np.testing.assert_array_equal(timed.states, ref.states)
     assert not np.array_equal(timed.states[:, :3], make_vec("PrismaticArm-v0", n).states[:, :3])
+
+
+def _speed_rows() -> list[dict[str, str]]:
+    with open(ROOT / "results" / "speed.csv", newline="", encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
+def test_readme_speed_summary_is_generated_from_the_committed_run() -> None:
+    """The README's speed targets, time breakdown and the figures its prose quotes are
+    ``summary_markdown`` of the committed ``results/speed.csv``, and ``speed.md`` ends with it."""
+    text = _load_speed().summary_markdown(_speed_rows())
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    block = readme.split("<!-- speed-summary")[1].split("-->", 1)[1]
+    block = block.split("<!-- /speed-summary -->")[0]
+    assert " ".join(block.split()) == " ".join(text.split())
+    md = (ROOT / "results" / "speed.md").read_text(encoding="utf-8")
+    assert md.endswith(f"## Summary\n\n{text}")
+
+
+def test_speed_summary_reads_its_figures_and_judges_the_targets() -> None:
+    speed = _load_speed()
+    rows = _speed_rows()
+    vec = next(r for r in rows if r["section"] == "vector" and r["case"] == "N=4096")
+    # Pretend the run met the throughput targets: the summary says so, with the new figures.
+    vec["steps_per_s"], vec["vs SyncVectorEnv"] = "2.5e+06", "51.2"
+    text = speed.summary_markdown(rows)
+    assert "| vector env: ≥ 2,000,000 env-steps/s | 2,500,000 (" in text
+    assert "| 51× (Sync:" in text and "missed by 20 %" not in text
+    line = next(x for x in text.splitlines() if x.startswith("| vector env: ≥ 50×"))
+    assert line.endswith("| met |")
+    # And without MuJoCo the Reacher-v5 column is absent: the row says so instead of failing.
+    for r in rows:
+        r.pop("vs Reacher-v5", None)
+    assert "(Reacher-v5 not installed)" in speed.summary_markdown(rows)
+    assert speed._missed(0.08, 0.25) == "missed by 3.1×"
+    assert speed._missed(1.64, 1.7) == "missed by 4 %"
