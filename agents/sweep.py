@@ -37,6 +37,8 @@ policies chosen from this table.
 
 Ray runs locally (``ray.init()`` with this machine's CPUs) unless ``--address`` names a
 cluster (``auto``: the cluster this machine belongs to; ``ray://host:10001``: a remote one).
+Called as ``main(argv)`` in a process whose Ray is already started (with ``runtime_env()``),
+it runs on that Ray and leaves it running.
 On a cluster every node needs the package installed and this repository at the same path (the
 trials put its root on ``PYTHONPATH`` to import ``agents/``), and ``storage`` must be a path
 every node sees (a shared file system or a bucket URI).
@@ -277,6 +279,13 @@ def write_results(spec: dict[str, Any], experiment: Path) -> list[dict[str, Any]
     return rows
 
 
+def runtime_env() -> dict[str, Any]:
+    """Ray's runtime environment for the trials: they import agents/ from the repository root
+    (the package itself is installed)."""
+    path = os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
+    return {"env_vars": {"PYTHONPATH": path}}
+
+
 def main(argv: list[str] | None = None) -> Path:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("sweep", help="sweep file (YAML), e.g. agents/sweeps/ppo-residual.yml")
@@ -292,13 +301,13 @@ def main(argv: list[str] | None = None) -> Path:
     storage = str(spec["storage"])
     storage_path = storage if "://" in storage else str(_path(storage))
     experiment = Path(storage_path) / str(spec["name"])
-    # The trials import agents/ from the repository root (the package is installed).
-    path = os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
-    runtime_env = {"env_vars": {"PYTHONPATH": path}}
-    if args.address:
-        ray.init(address=args.address, runtime_env=runtime_env)
-    else:
-        ray.init(num_cpus=args.num_cpus, include_dashboard=False, runtime_env=runtime_env)
+    # A Ray already started in this process (a notebook, a test session) is used as it is: it
+    # must have been started with runtime_env() for the trials to import agents/.
+    started = not ray.is_initialized()
+    if started and args.address:
+        ray.init(address=args.address, runtime_env=runtime_env())
+    elif started:
+        ray.init(num_cpus=args.num_cpus, include_dashboard=False, runtime_env=runtime_env())
     trainable = tune.with_resources(run_trial, {"cpu": float(spec["cpus_per_trial"])})
     if args.resume:
         if not tune.Tuner.can_restore(str(experiment)):
@@ -318,7 +327,8 @@ def main(argv: list[str] | None = None) -> Path:
     results = tuner.fit()
     write_results(spec, experiment)
     errors = [r.error for r in results if r.error is not None]
-    ray.shutdown()
+    if started:
+        ray.shutdown()
     print(f"{len(results)} trials, {len(errors)} errored -> {experiment / 'results.md'}")
     if errors:
         raise SystemExit(f"{len(errors)} trials errored; first: {errors[0]!r}")

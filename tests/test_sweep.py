@@ -22,6 +22,17 @@ from agents import sweep  # noqa: E402
 SMOKE = ROOT / "agents" / "sweeps" / "smoke.yml"
 
 
+@pytest.fixture(scope="module")
+def local_ray():  # type: ignore[no-untyped-def]
+    """One local Ray of 2 CPUs for every sweep of this file (each sweep.main would otherwise
+    start and stop its own: several seconds each)."""
+    import ray
+
+    ray.init(num_cpus=2, include_dashboard=False, runtime_env=sweep.runtime_env())
+    yield
+    ray.shutdown()
+
+
 @pytest.mark.parametrize("path", sorted((ROOT / "agents" / "sweeps").glob("*.yml")))
 def test_committed_sweep_files_are_valid(path: Path) -> None:
     spec = sweep.load_sweep(path)
@@ -42,7 +53,7 @@ def test_bad_sweep_files_are_refused(tmp_path: Path) -> None:
             sweep.load_sweep(path)
 
 
-def test_a_two_trial_sweep_runs_writes_its_table_and_resumes(tmp_path: Path) -> None:
+def test_a_two_trial_sweep_runs_writes_its_table_and_resumes(tmp_path: Path, local_ray) -> None:
     spec = yaml.safe_load(SMOKE.read_text())
     spec["storage"] = str(tmp_path / "sweeps")
     path = tmp_path / "smoke.yml"
@@ -64,7 +75,7 @@ def test_a_two_trial_sweep_runs_writes_its_table_and_resumes(tmp_path: Path) -> 
     assert before == after
 
 
-def test_an_interrupted_sweep_resumes_from_its_checkpoints(tmp_path: Path) -> None:
+def test_an_interrupted_sweep_resumes_from_its_checkpoints(tmp_path: Path, local_ray) -> None:
     # Stage 1's hyperparameter file is missing: both trials stop with an error after stage 0.
     spec = yaml.safe_load(SMOKE.read_text())
     spec["storage"] = str(tmp_path / "sweeps")
@@ -85,3 +96,30 @@ def test_an_interrupted_sweep_resumes_from_its_checkpoints(tmp_path: Path) -> No
     assert [p.stat().st_mtime_ns for p in stage0] == before
     with open(experiment / "results.csv") as f:
         assert [r["status"] for r in csv.DictReader(f)] == ["done", "done"]
+
+
+def test_a_sweep_starts_its_own_ray_only_when_none_runs(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The tests above share one Ray (the fixture); from the command line, sweep.main starts a
+    local Ray itself, with the runtime environment that lets the trials import agents/."""
+    import ray
+
+    calls: list[dict] = []
+
+    class Started(Exception):
+        pass
+
+    def fake_init(**kwargs):  # type: ignore[no-untyped-def]
+        calls.append(kwargs)
+        raise Started
+
+    monkeypatch.setattr(ray, "is_initialized", lambda: False)
+    monkeypatch.setattr(ray, "init", fake_init)
+    with pytest.raises(Started):
+        sweep.main([str(SMOKE), "--num-cpus", "2"])
+    assert calls == [
+        {"num_cpus": 2, "include_dashboard": False, "runtime_env": sweep.runtime_env()}
+    ]
+    assert str(ROOT) in calls[0]["runtime_env"]["env_vars"]["PYTHONPATH"]
+    with pytest.raises(Started):
+        sweep.main([str(SMOKE), "--address", "auto"])
+    assert calls[1] == {"address": "auto", "runtime_env": sweep.runtime_env()}
