@@ -1,4 +1,4 @@
-"""How much work the kernel does per env step: RK4 steps, right-hand sides, located events.
+"""How much work the kernel does per env step: RK4 steps and right-hand sides.
 
     .venv/bin/python benchmarks/event_counts.py [--n 256] [--steps 40] [--json]
 

@@ -4,8 +4,10 @@ Usage: python benchmarks/kernel_speed.py [--n 4096] [--steps 100] [--substeps 1]
 
 Prints the median over repeats of wall time per (state x physics step), for the direct-effort
 case (no law in the loop) and the residual case (the exact PD law evaluated at every RK4 stage),
-with one thread (step_batch) and with numba's threads (step_batch_parallel). It measures time
-only; the hand count of the work per step is in benchmarks/speed.py.
+with one thread (step_batch) and with numba's threads (step_batch_parallel). Both are compiled by
+numba on first use here, not at install (no entry point calls them); the vector env's threaded
+step is another design (Python threads over ``vector._step_chunk``). It measures time only; the
+hand count of the work per step is in benchmarks/speed.py.
 """
 
 from __future__ import annotations

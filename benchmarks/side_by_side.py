@@ -9,6 +9,11 @@ fresh processes (base, this checkout, base, ...), measures with each version's o
 Pendulum-v1, and at N = 4096 with one thread under uniform random efforts the native vector env,
 ``SyncVectorEnv`` of the single env and CartPole-v1's native vector env. Prints the median over
 rounds of each figure for both versions, and their ratio.
+
+The export has no compiled kernel (``prismatic_arm._kernel`` is built at install, and git does not
+hold it), so the base always runs on numba's first-use compilation of its source, while this
+checkout runs on its install-compiled kernel where that is current. For a base from before the
+kernel was compiled at install that is what the base ran anyway.
 """
 
 from __future__ import annotations

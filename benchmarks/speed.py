@@ -10,17 +10,22 @@ Writes ``<out>/speed.md`` and ``<out>/speed.csv`` and prints the tables:
 2. **The vector env** at N = 1, 64, 1024, 4096, 16384 against ``SyncVectorEnv`` of the same env
    and Gymnasium's native ``CartPole-v1`` vector env at the same N: env-steps/s and ratios, and
    its scaling from 1 to 2 threads.
-3. **Where the time goes** in one vector step at N = 4096 (kernel alone, kernel with its
+3. **Other workloads** at N = 4096 (small random efforts, residual mode, the baseline, no
+   friction), with the kernel's work per env step counted by ``event_counts.py``.
+4. **Where the time goes** in one vector step at N = 4096 (kernel alone, kernel with its
    end-of-step outputs, the task's fused step, the whole env step), and **the kernel**: ns per
    physics step per state, with its floating-point work and the machine's measured throughput
    of that kind of work, so the figure can be read against what the machine can do.
-4. **Memory per env** of the vector env: its arrays / N, cross-checked by tracemalloc.
+5. **Memory per env** of the vector env: its arrays / N, cross-checked by tracemalloc.
+
+``speed.md`` ends with the **summary** (:func:`summary_markdown`: the targets against this run,
+where the time of a vector step goes), which the README quotes word for word.
 
 Method: every case is warmed up (compilation, caches), then timed ``repeats`` times with the
 cases interleaved round-robin, so that the load of a shared machine falls on all of them alike;
 the tables give medians and ratios of medians. Actions are uniform random, pre-sampled (sampling
-is not timed); sub-envs reset when their episodes end (random efforts end an episode of this env
-in about 16 steps: the slider leaves its travel). Wall-clock time; one thread unless said.
+is not timed); sub-envs reset when their episodes end (random efforts soon drive the slider out
+of its travel, which ends the episode). Wall-clock time; one thread unless said.
 """
 
 from __future__ import annotations

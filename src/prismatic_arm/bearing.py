@@ -21,8 +21,9 @@ Painlevé case at all. With an in-the-loop law that compensates friction exactly
 arise in effort mode and under the printed law.
 
 **Runs** (:func:`run_manoeuvre`, :func:`run_lengths`, :func:`run_speeds`): the ``exact`` law,
-continuous, on the paper's manoeuvre under the chain reading, for the paper's four I_C3, with
-bearing and with Coulomb friction.
+continuous, on the paper's manoeuvre under the chain reading: the manoeuvre for the paper's four
+I_C3 with bearing and with Coulomb friction, the bearing's lengths for the four I_C3 (bearing
+friction), and the speeds at the largest I_C3 with bearing and with Coulomb friction.
 """
 
 from __future__ import annotations

@@ -3,8 +3,9 @@ registered variant, and a sweep over the speed of the motion. Their tables (Mark
 and figures are written by :mod:`prismatic_arm.results`, every number in their prose read off
 these runs.
 
-Everything runs through the env and :func:`prismatic_arm.evaluation.evaluate` with the
-:class:`~prismatic_arm.controllers.PDBaseline` policy: there is no second simulator.
+Everything runs through the envs with the :class:`~prismatic_arm.controllers.PDBaseline` policy
+(:func:`prismatic_arm.evaluation.evaluate`; the continuous variants through
+:func:`prismatic_arm.protocol.run_baseline` on the vector env): there is no second simulator.
 
 **Table 1** (:func:`run_table1`) is measured in the settings of :data:`SETTINGS`, each for the four
 I_C3 of the paper (ids ``PrismaticArm-IC3-*-v0`` with ``make`` kwargs) and two horizons:
@@ -22,9 +23,9 @@ as ``metrics.py`` defines them and the env reports them.
 
 **Variants** (:func:`run_variants`): the ``exact`` baseline on every id of
 ``variants.VARIANT_IDS`` in its default model (chain kinematics, Coulomb friction) and task
-(start and target drawn at every reset), continuous (residual mode, zero residual) and sampled
-(effort mode), on the default horizon, on the test episodes of :mod:`prismatic_arm.protocol`
-(the episodes the trained agents are measured on).
+(start and target drawn at every reset), continuous (residual mode, zero residual) on the test
+episodes of :mod:`prismatic_arm.protocol` (the episodes the trained agents are measured on) and
+sampled (effort mode) on the first ``N_SAMPLED_EPISODES`` of them, on the default horizon.
 
 **Speed sweep** (:func:`run_speed_sweep`): the default model with the continuous ``exact`` law and
 gains scaled by a speed factor s, ``c_p -> s² c_p`` and ``c_d -> s c_d`` (:func:`speed_gains`).
@@ -68,7 +69,6 @@ LONG_HORIZON_S = 40.0
 #: Table 1 as printed in the paper: e2max [rad] and ts2 [s] for I_C3 = 0, 0.05, 0.10, 0.15 kg·m².
 PAPER_E2MAX: tuple[str, ...] = ("≈0", "0.02", "0.049", "0.068")
 PAPER_TS2: tuple[str, ...] = ("4.83", "7.42", "12.66", "15.34")
-#: Episodes of the RandomIC3 variant in the variants table (seeds 0 .. N - 1).
 #: Test episodes of the sampled baseline per id (stepped in Python: slower than the vector env).
 N_SAMPLED_EPISODES = 10
 #: Speed factors of the sweep (log-spaced, 0.25 .. 8) and of its ``--quick`` version.

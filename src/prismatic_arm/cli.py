@@ -1,7 +1,8 @@
 """The command line: ``prismatic-arm benchmark`` (also ``python -m prismatic_arm benchmark``).
 
 * ``prismatic-arm benchmark [--out DIR] [--quick] [--no-figures] [--quiet]``: Table 1 in every
-  setting, the baseline on every registered variant and the speed sweep; writes the tables
+  setting, the baseline on every registered variant, the speed sweep and the bearing study; writes
+  the tables
   (Markdown and CSV) and the figures (PNG) to ``DIR`` (default ``results/``), with one progress
   line per run on stderr.
 * ``prismatic-arm evaluate ID [--law exact|paper] [--sampled] [--episodes N] [--seed S]
@@ -86,8 +87,8 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser(
         "benchmark",
         help="run the whole benchmark and write tables and figures",
-        description="Table 1 in every setting, the baseline on every registered variant and the "
-        "speed sweep; tables as Markdown and CSV, figures as PNG.",
+        description="Table 1 in every setting, the baseline on every registered variant, the "
+        "speed sweep and the bearing study; tables as Markdown and CSV, figures as PNG.",
     )
     b.add_argument("--out", default="results", help="output folder (default: results)")
     b.add_argument("--quick", action="store_true", help="fewer speed-sweep points")

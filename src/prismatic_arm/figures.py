@@ -8,6 +8,7 @@ change). matplotlib is the optional ``plot`` extra: :func:`require_matplotlib` r
 * :func:`application_point`: the application point p(t) of the joint reaction against the
   slider's centre q3(t), their difference, and the normal force N(t), for each I_C3.
 * :func:`speed_sweep`: the slider inertia's effect against the speed of the motion.
+* :func:`bearing`: bearing friction against Coulomb friction on the paper's manoeuvre.
 """
 
 from __future__ import annotations

@@ -11,9 +11,9 @@ map, to ``EVENT_TOL`` of the step, rather than stepped over:
   breaks free in the direction of the force it was held against.
 
 A sliding event, the common one, is found by Newton's method on the RK4 map, started from the
-root of the step's dense output and using ``ddq3`` of each trial state as the derivative (about
-2.7 RK4 steps per event); any trial outside the bracket, and every stiction event, goes to
-Illinois regula falsi on the bracket (about 8 RK4 steps).
+root of the step's dense output and using ``ddq3`` of each trial state as the derivative (a few
+RK4 steps per event, fewer than the regula falsi it replaced); any trial outside the bracket, and
+every stiction event, goes to Illinois regula falsi on the bracket.
 
 The ``paper`` friction model is integrated as printed (``sign(dq3)`` in every stage, no events):
 it is discontinuous at ``dq3 = 0``, and the fixed-step solution chatters there.

@@ -1,6 +1,7 @@
 """Step-response metrics on a sampled error signal: overshoot and settling time.
 
-Definitions (the paper's Table 1, read as in READING-NOTES.md), for each coordinate i of an error
+Definitions (the paper's Table 1, read as in the paper's READING-NOTES.md, beside the
+paper outside this repository), for each coordinate i of an error
 signal e_i(t_k) = q_i(t_k) - q_if sampled on a uniform grid t_k = k dt, k = 0 .. K-1:
 
 * **overshoot**: the largest excursion past the target in the direction of travel,

@@ -5,7 +5,8 @@
 link 1 (O to A), link 2 (from A, with the slider's travel as a thin rail), the slider (link 3)
 centred at C3 = A + q3 i2, the target pose as a pale ghost, and the normal force N that link 2
 exerts on the slider as an arrow along ±j2 from its application point P = A + p i2 (eq. 20),
-of length proportional to |N|. Where p is undefined (|N| ~ 0) only the arm is drawn. Under
+of length proportional to |N| (capped at ``FORCE_ARROW_MAX``). Where p is undefined (|N| ~ 0) the
+N arrow is left out. Under
 bearing friction the slider is drawn as its bearing (length l) and the two contact forces N1, N2
 at its ends, q3 ∓ l/2, as thinner arrows on the same scale: where the reaction leaves the
 bearing they point to opposite sides.

@@ -547,9 +547,11 @@ def write_figures(
     manoeuvre: Sequence[bearing.BearingRun] = (),
     progress: Progress | None = None,
 ) -> list[Path]:
-    """Draw ``fig3_q2.png``, ``fig_application_point.png`` and ``fig_speed_sweep.png`` into
-    ``out`` from the runs of :func:`run_table1` (the ``paper`` and ``chain`` settings on both
-    horizons) and :func:`run_speed_sweep`. Without matplotlib, says so and draws nothing."""
+    """Draw ``fig3_q2.png``, ``fig_application_point.png``, ``fig_speed_sweep.png`` and (given
+    the bearing's ``manoeuvre`` runs) ``fig_bearing.png`` into ``out`` from the runs of
+    :func:`run_table1` (the ``paper`` and ``chain`` settings on both horizons),
+    :func:`run_speed_sweep` and :func:`prismatic_arm.bearing.run_manoeuvre`. Without matplotlib,
+    says so and draws nothing."""
     say = progress or (lambda _msg: None)
     try:
         from prismatic_arm import figures as figs

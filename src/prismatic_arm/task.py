@@ -8,10 +8,12 @@ batch of ``n`` arms (rows):
 * the **observation** (:func:`observation_row`, :func:`observation_batch`), the **reward** and its
   named terms (:func:`reward_row`) and the **termination** rule (:func:`terminal`);
 * the fused transition :func:`step_batch`: validate and clip the normalized actions, scale them to
-  efforts, advance the kernel one control period (``integrate.control_step``), then write the
+  efforts, advance the kernel one control period (``integrate.control_step_trig``), then write the
   observation, the reward terms and the streaming episode metrics, all in one compiled call.
 
-The single env (``env.py``) calls these with ``n = 1``; a vector env calls them with its batch.
+The single env (``env.py``) calls the batch functions with ``n = 1``; the vector env calls the same
+row functions (``step_row``, ``step_row_from_block``, ``reset_row``, ``draw_initial_row``) from its
+own compiled step, and ``observation_batch``.
 Nothing here is written twice. The task's constants (control period, ranges, band, reward
 constants) are :mod:`prismatic_arm.scenario`'s.
 

@@ -1,4 +1,6 @@
-"""``PrismaticArmVectorEnv``: N arms stepped in one compiled call, on the single env's kernel.
+"""``PrismaticArmVectorEnv``: N arms stepped by compiled code, on the single env's kernel: one
+call a step, or with ``num_threads`` > 1 one GIL-free call per chunk of at least
+``MIN_CHUNK_ROWS`` rows, on Python threads.
 
 A native Gymnasium :class:`~gymnasium.vector.VectorEnv`. It holds one row per sub-env in the
 batch-first arrays of :mod:`prismatic_arm.task` and advances all rows with the same compiled row
@@ -10,7 +12,8 @@ and truncation run inside the same compiled call, so a step does no per-row Pyth
 Rows are stepped in blocks of ``integrate.LANES``: a block's rows first go through
 ``integrate.speculate_block``, a loop over lanes that LLVM vectorizes and that runs the same
 kernel functions on the assumption that the control period holds no stick/slip event; the rows
-where that fails (about one in five under uniform random efforts) are stepped by the scalar
+where that fails (about one in six under uniform random efforts: the valid share in
+``results/speed.md``) are stepped by the scalar
 ``task.step_row``. Both give the same bits, so the choice never shows in the results. Blocks with
 fewer than ``MIN_BLOCK_ROWS`` stepping rows take the scalar path.
 
