@@ -8,8 +8,9 @@ cache (a new temporary ``NUMBA_CACHE_DIR``) unless it says otherwise:
 
 1. PrismaticArm with the kernel compiled at install (``prismatic_arm._kernel``, the default): the
    first step of ``gymnasium.make("PrismaticArm-v0")`` (make, reset, step), then the first step of
-   a native vector env of 64 sub-envs, then the first step of one with ``num_threads=2`` (numba
-   compiles the threaded step on first use);
+   a native vector env of 64 sub-envs, then the first step of one with ``num_threads=2`` and
+   ``2 * vector.MIN_CHUNK_ROWS`` sub-envs, the fewest that step on two threads (the child checks
+   that its step was split in two chunks);
 2. PrismaticArm without it (``PRISMATIC_ARM_KERNEL=jit``: numba compiles on first use, as where
    the install had no C compiler), the same make, reset and steps, then again in a process that
    finds the cache the first one filled;
@@ -41,7 +42,7 @@ w0, c0 = time.perf_counter(), time.process_time()
 import gymnasium as gym
 import prismatic_arm  # noqa: F401
 from prismatic_arm import _jit
-from prismatic_arm.vector import PrismaticArmVectorEnv
+from prismatic_arm.vector import MIN_CHUNK_ROWS, PrismaticArmVectorEnv, _chunks
 w1, c1 = time.perf_counter(), time.process_time()
 env = gym.make("PrismaticArm-v0")
 env.reset(seed=0)
@@ -51,13 +52,15 @@ venv = PrismaticArmVectorEnv(64)
 venv.reset(seed=0)
 venv.step(np.zeros((64, 3)))
 w3, c3 = time.perf_counter(), time.process_time()
-tenv = PrismaticArmVectorEnv(64, num_threads=2)
+n = 2 * MIN_CHUNK_ROWS
+assert len(_chunks(n, 2)) == 2, "the threaded case would step on one thread"
+tenv = PrismaticArmVectorEnv(n, num_threads=2)
 tenv.reset(seed=0)
-tenv.step(np.zeros((64, 3)))
+tenv.step(np.zeros((n, 3)))
 w4, c4 = time.perf_counter(), time.process_time()
 print(json.dumps({"import": [w1 - w0, c1 - c0], "single": [w2 - w1, c2 - c1],
                   "vector": [w3 - w2, c3 - c2], "threads": [w4 - w3, c4 - c3],
-                  "kernel": _jit.AOT_STATUS}))
+                  "threads_n": n, "kernel": _jit.AOT_STATUS}))
 """
 
 PEER = """
@@ -212,7 +215,8 @@ def _table(runs, names, peers, ref, rounds):  # type: ignore[no-untyped-def]
         "the process's CPU time in brackets (`benchmarks/compile_time.py`).",
         "",
         "| fresh process | import | first step (make, reset, step) | first vector-env step "
-        "(N = 64), on top | first threaded vector-env step, on top | import and first step, "
+        "(N = 64), on top | first threaded vector-env step (2 threads, "
+        f"N = {runs['aot'][0]['threads_n']}), on top | import and first step, "
         f"× {ref} |",
         "|---|---|---|---|---|---|",
     ]
@@ -226,7 +230,40 @@ def _table(runs, names, peers, ref, rounds):  # type: ignore[no-untyped-def]
             f"| {name} | {cell(label, 'import')} | {cell(label, 'single')} | "
             f"{cell(label, 'vector')} | {cell(label, 'threads')} | {ratio:.1f} |"
         )
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines) + "\n\n" + summary(runs, ref, cell, total) + "\n"
+
+
+#: The cold-start issue's targets: the first single-env step (s, and × the peer's cold
+#: make-and-step) and the first vector-env step on top (s).
+TARGET_SINGLE_S, TARGET_SINGLE_PEER, TARGET_VECTOR_S = 5.0, 10.0, 10.0
+
+
+def summary(runs, ref, cell, total):  # type: ignore[no-untyped-def]
+    """The README's cold-start paragraph, from the same figures as the table."""
+
+    def wall(label: str, key: str) -> float:
+        return statistics.median(r[key][0] for r in runs[label])
+
+    def verdict(ok: bool) -> str:
+        return "met" if ok else "missed"
+
+    def fig(label: str, key: str) -> str:  # the wall clock alone
+        return cell(label, key).split(" (", 1)[0]
+
+    ratio = total("aot", 0) / total(ref, 0)
+    single_ok = wall("aot", "single") <= TARGET_SINGLE_S and ratio <= TARGET_SINGLE_PEER
+    return (
+        "With the kernel compiled at install, a fresh process with an empty numba cache compiles "
+        f"nothing: its import takes {fig('aot', 'import')} (gymnasium's and numba's own), its "
+        f"first step {fig('aot', 'single')} more, {ratio:.1f}× {ref}'s cold make-and-step; a "
+        f"vector env's first step takes {fig('aot', 'vector')} more and a threaded one's "
+        f"{fig('aot', 'threads')}. Without it (numba compiling the same source on first use) "
+        f"the first step takes {fig('jit', 'single')} and a vector env's "
+        f"{fig('jit', 'vector')} more. Against the cold-start issue's targets, first "
+        f"single-env step ≤ {TARGET_SINGLE_S:g} s and ≤ {TARGET_SINGLE_PEER:g}× {ref}'s: "
+        f"{verdict(single_ok)}; first vector-env step ≤ {TARGET_VECTOR_S:g} s more: "
+        f"{verdict(wall('aot', 'vector') <= TARGET_VECTOR_S)}."
+    )
 
 
 if __name__ == "__main__":

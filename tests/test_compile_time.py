@@ -79,3 +79,15 @@ def test_compile_time_fails_loudly_when_it_cannot_measure(tmp_path: Path) -> Non
     )
     assert proc.returncode != 0
     assert "a measured process failed" in proc.stderr and "broken install" in proc.stderr
+
+
+def test_readme_cold_start_paragraph_is_the_committed_runs() -> None:
+    """The README's cold-start paragraph is the one compile_time.py wrote beside its table."""
+    root = Path(__file__).resolve().parents[1]
+    table = (root / "results" / "cold_start.md").read_text(encoding="utf-8")
+    paragraph = table.rstrip("\n").rsplit("\n\n", 1)[1]
+    assert paragraph.startswith("With the kernel compiled at install")
+    readme = (root / "README.md").read_text(encoding="utf-8")
+    block = readme.split("<!-- cold-start-summary")[1].split("-->", 1)[1]
+    block = block.split("<!-- /cold-start-summary -->")[0]
+    assert " ".join(block.split()) == " ".join(paragraph.split())

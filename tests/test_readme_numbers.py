@@ -23,6 +23,7 @@ CHECKED_BLOCKS = {
     "bearing-summary": "tests/test_cli.py: the bearing paragraph is generated from the tables",
     "speed-summary": "tests/test_benchmark_scripts.py: summary_markdown of results/speed.csv",
     "memory": "tests/test_vector.py: the memory sentence against nbytes()",
+    "cold-start-summary": "tests/test_compile_time.py: the paragraph of results/cold_start.md",
 }
 
 SOURCES = (
