@@ -323,11 +323,13 @@ def _kernel_inputs(n: int, law: str, friction: str, rng: np.random.Generator) ->
 
 
 def fused_step(venv: Any, acts: list[NDArray[np.float64]]) -> Callable[[int], None]:
-    """``run(k)``: k steps of ``venv``'s compiled step alone (``vector._step_serial``: kernel,
-    task, autoreset; no Python infos), the actions cycling through ``acts``. It calls the vector
-    env's private step as the env does; ``tests/test_benchmark_scripts.py`` checks that it still
-    gives the env's states."""
-    from prismatic_arm.vector import Ends, Resets, _step_serial
+    """``run(k)``: k steps of ``venv``'s compiled step alone (``vector.entry._step_serial``, the
+    entry point the env calls: kernel, task, autoreset; no Python infos), the actions cycling
+    through ``acts``. It calls the vector env's private step as the env does;
+    ``tests/test_benchmark_scripts.py`` checks that it still gives the env's states."""
+    from prismatic_arm.vector import Ends, Resets, entry
+
+    _step_serial = entry._step_serial
 
     n = venv.num_envs
     resets = Resets(venv._cfg, venv._R, venv._how, venv._U, venv._ptr, venv._mode0)
