@@ -77,6 +77,8 @@ def _evaluate(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from prismatic_arm.settings import CONTROLLERS  # the laws an env runs in residual mode
+
     parser = argparse.ArgumentParser(
         prog="prismatic-arm",
         description="The paper's PD baseline on the prismatic-arm environments: Table 1, "
@@ -102,7 +104,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Evaluate the PD baseline on a registered id (episode k resets with seed + k).",
     )
     e.add_argument("env_id", help="a registered id, e.g. PrismaticArm-IC3-0.15-v0")
-    e.add_argument("--law", choices=("exact", "paper"), default="exact", help="default: exact")
+    e.add_argument("--law", choices=CONTROLLERS, default="exact", help="default: exact")
     e.add_argument(
         "--sampled",
         action="store_true",

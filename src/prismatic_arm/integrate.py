@@ -64,8 +64,18 @@ _jit_layer: Any = jit(fastmath=False, _nrt=False, inline="always")
 
 # Event location: stop when the bracket is below this fraction of the physics step.
 EVENT_TOL = 1e-12
-MAX_EVENTS = 16  # per physics step
+# Stick/slip events located in one physics step before the step is undone as chatter
+# (STATUS_EVENT_LIMIT): a slider that stops, sticks and breaks free again more often than this
+# within one step is a model artefact (the break-away dead band ended the one case that did it).
+MAX_EVENTS = 16
+# Iterations of the bracketing method: bisection alone takes the bracket from a whole step to
+# EVENT_TOL in log2(1 / EVENT_TOL) = 40 halvings; the rest is room for Illinois steps that shrink
+# it less. Unconverged, the event is placed at the bracket's end past the root (hi), so the new
+# mode always starts on its own side.
 MAX_ROOT_ITERS = 60
+# Newton steps from the dense output's root before the bracketing method takes over: Newton
+# converges quadratically from that start (a few steps when it works), so more steps than this
+# mean it is not converging.
 MAX_NEWTON_ITERS = 8
 
 # Layout of the per-step output row.

@@ -6,8 +6,9 @@
 :class:`~prismatic_arm.params.ArmParams`, each field carries its check and constructing the object
 validates them all, raising ``ValueError`` naming the first invalid argument; the arm's own
 parameters (``I_C3``, ``kinematics``, ``friction``, ``bearing_length``) are checked by
-``ArmParams`` itself (an I_C3 range, for drawing I_C3 at every reset, by ``EnvSettings``). Both envs build ``EnvSettings(**kwargs)`` and read it through read-only
-views, so that no setting is kept in two places.
+``ArmParams`` itself (an I_C3 range, for drawing I_C3 at every reset, by ``EnvSettings``). Both
+envs build ``EnvSettings(**kwargs)`` and read it through read-only views, so that no setting is
+kept in two places.
 """
 
 from __future__ import annotations
