@@ -3,6 +3,7 @@
 The graph is read from the source with ``ast``, imports inside functions and under
 ``TYPE_CHECKING`` included (a function-level import that dodges a cycle at import time is still a
 cycle in the design), so the test does not depend on what happens to be imported when it runs.
+The same reading checks that no function takes more than a dozen parameters.
 """
 
 from __future__ import annotations
@@ -103,3 +104,27 @@ def test_the_cycle_check_finds_cycles(tmp_path: Path) -> None:
     assert find_cycle(graph) == [f"{NAME}.a", f"{NAME}.b", f"{NAME}.a"]
     (pkg / "b.py").write_text("X = 1\n")
     assert find_cycle(import_graph(pkg)) is None
+
+
+MAX_PARAMETERS = 12
+
+
+def _parameters(fn: ast.FunctionDef | ast.AsyncFunctionDef) -> int:
+    a = fn.args
+    return len(a.posonlyargs) + len(a.args) + len(a.kwonlyargs) + (a.vararg is not None)
+
+
+def test_no_function_takes_more_than_a_dozen_parameters() -> None:
+    """Twelve or fewer named parameters per function (``**kwargs`` not counted): state, settings
+    and outputs travel as named bundles, so that two swapped arrays cannot run silently."""
+    over = []
+    for path in sorted(PACKAGE.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), str(path))):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                if _parameters(node) > MAX_PARAMETERS:
+                    over.append(f"{path.name}:{node.lineno} {node.name} ({_parameters(node)})")
+    assert not over, over
+    # The count is right: a made-up function of 13 parameters is caught.
+    code = "def f(a, b, c, d, e, f, g, h, i, j, k, l, *m): pass"
+    fn = ast.parse(code).body[0]
+    assert isinstance(fn, ast.FunctionDef) and _parameters(fn) == 13
