@@ -24,6 +24,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 from agents.common import ALGOS, evaluation_env_kwargs, load_config, wrapper_specs
 from agents.wrappers import (
     SPEED,
+    GainActions,
     error_features,
     gain_offset,
     gain_residual,
@@ -47,6 +48,7 @@ HISTORY_WRAPPER = "agents.wrappers.MotionHistory"
 #: from the reset info (:meth:`TrainedPolicy.observe_reset`).
 I_C3_WRAPPER = "agents.wrappers.ObserveIC3"
 STATEFUL_WRAPPERS = (DIRECTION_WRAPPER, HISTORY_WRAPPER, I_C3_WRAPPER)
+GAIN_ACTION_DIM = GainActions.ACTION_DIM
 #: Wrappers that leave the observation alone (reward shaping, time limits).
 #: Wrappers that turn the network's action into the env's (applied after the network).
 ACTION_WRAPPERS = ("agents.wrappers.GainActions",)
@@ -229,13 +231,42 @@ def load_vec_normalize(path: str | Path) -> VecNormalize:
     return vec_normalize
 
 
+#: The ``algo`` of a ``config.yml`` that names a fixed gain law, with no network
+#: (:class:`ZeroGains`): a controller, evaluated as the trained policies are.
+LAW = "law"
+
+
+class ZeroGains:
+    """A stand-in for the network of a gain-action policy that always outputs 0: with
+    ``GainActions``' offset and I_C3 schedule (``agents.wrappers.scheduled_offset``) the policy
+    is then the fixed gain law the trained networks start from, untrained. SB3's ``predict``
+    signature; one action of 6 zeros per observation row."""
+
+    def predict(
+        self,
+        observation: NDArray[Any],
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray[np.float32], Any]:
+        shape = np.asarray(observation).shape[:-1] + (GAIN_ACTION_DIM,)
+        return np.zeros(shape, dtype=np.float32), state
+
+
 def load_policy(
     run_dir: str | Path, model_file: str = "model.zip", stats_file: str = "vecnormalize.pkl"
 ) -> TrainedPolicy:
     """The policy of a run folder or committed policy folder (``config.yml``, ``model_file``,
-    ``stats_file`` if the run normalized its observations)."""
+    ``stats_file`` if the run normalized its observations). A ``config.yml`` with ``algo:
+    law`` (:data:`LAW`) is a fixed gain law: its ``GainActions`` wrapper with
+    :class:`ZeroGains` for the network, no model file, no statistics."""
     run = Path(run_dir)
     cfg = load_config(run)
+    if cfg["algo"] == LAW:
+        policy = make_policy(cfg, ZeroGains(), None, name=run.name)  # type: ignore[arg-type]
+        if policy.gain_scale is None:
+            raise ValueError(f"{run}: a gain law needs agents.wrappers.GainActions")
+        return policy
     model = ALGOS[cfg["algo"]].load(run / model_file, device="cpu")
     vec_normalize = None
     stats = run / stats_file

@@ -6,6 +6,8 @@ From the repository root, with the ``sb3``, ``plot`` and ``stats`` extras::
     # 1. copy what the report needs from the run folders of one configuration (one label),
     #    and its best seed's policy (chosen on the validation split) to agents/policies/<label>/
     python agents/report.py collect ppo-residual runs/sweeps/ppo-residual/runs/*/stage1
+    #    a fixed gain law (no network) of agents/laws/, evaluated on the test split, as one run
+    python agents/report.py collect-law agents/laws/law-scheduled3
     # 2. the tables and figures, from agents/results/ alone
     python agents/report.py
 
@@ -24,8 +26,10 @@ test episodes, the runs are the seeds). Settling times are censored at the horiz
 that does not settle counts as settling at 30 s). ``performance_profile.png``: the share of
 test episodes that settle in less than x times the baseline's settling time, per label (rliable's
 ``create_performance_profile``, with its bootstrap band); the baseline is the step at x = 1.
-``learning_curves.png``: the validation share of episodes meeting the whole target against env
-steps, per label, median and range over seeds.
+A label folder holding its own ``eval_test.csv`` (no seeds: a fixed gain law of
+``agents/laws/``, copied by ``collect-law``) is one run. ``learning_curves.png``: the
+validation share of episodes meeting the whole target against env steps, per label, median and
+range over seeds.
 """
 
 from __future__ import annotations
@@ -121,10 +125,14 @@ def interval(
 
 
 def load_results(results: Path = RESULTS) -> dict[str, list[list[dict[str, Any]]]]:
-    """label -> one list of test rows per seed, from ``results/<label>/seed*/eval_test.csv``."""
+    """label -> one list of test rows per seed, from ``results/<label>/seed*/eval_test.csv``;
+    a label folder that holds its ``eval_test.csv`` itself (a fixed law, no network: no seeds,
+    one run) gives one list."""
     out: dict[str, list[list[dict[str, Any]]]] = {}
     for label_dir in sorted(p for p in results.iterdir() if p.is_dir()):
         seeds = sorted(label_dir.glob("seed*/eval_test.csv"))
+        if not seeds and (label_dir / "eval_test.csv").is_file():
+            seeds = [label_dir / "eval_test.csv"]
         if seeds:
             out[label_dir.name] = [read_rows(p) for p in seeds]
     return out
@@ -165,7 +173,10 @@ def markdown(rows: list[dict[str, Any]]) -> str:
         "(censored at 30 s); × t_bb: IQM of the largest settling time over the episode's "
         "bang-bang bound; shares of episodes (means): settled; meets (settled in at most a "
         "quarter of the baseline's time, overshoot at most the baseline's or half a band); on "
-        "target (final error at most a quarter band); all (meets and on target).",
+        "target (final error at most a quarter band); all (meets and on target). `law-*` rows: a "
+        "fixed gain law with no network, not trained (`agents/laws/`), the law the matching "
+        "`ppo-*` networks start from; one deterministic run, so its interval, which resamples "
+        "seeds, is its point.",
         "",
         "| id | agent | seeds × episodes | ratio | × t_bb | settled | meets | on target | all |",
         "|---|---|---|---|---|---|---|---|---|",
@@ -307,17 +318,37 @@ def collect(label: str, runs: Sequence[Path], results: Path = RESULTS) -> Path:
     return chosen
 
 
+def collect_law(law: Path, results: Path = RESULTS) -> Path:
+    """Copy a fixed gain law's ``eval_test.{csv,json}`` and ``config.yml`` (``agents/laws/<name>/``)
+    to ``results/<name>/``: one run, no seeds. Returns that folder."""
+    if not (law / "eval_test.csv").is_file():
+        raise FileNotFoundError(f"{law}: no eval_test.csv (agents/evaluate.py --split test)")
+    dest = results / law.name
+    if dest.exists():
+        shutil.rmtree(dest)
+    dest.mkdir(parents=True)
+    for name in ("eval_test.csv", "eval_test.json", "config.yml"):
+        if (law / name).exists():
+            shutil.copy2(law / name, dest / name)
+    return dest
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     sub = p.add_subparsers(dest="command")
     c = sub.add_parser("collect", help="copy one label's run folders into agents/results/")
     c.add_argument("label")
     c.add_argument("runs", nargs="+", type=Path)
+    law = sub.add_parser("collect-law", help="copy a fixed law's test evaluation (agents/laws/)")
+    law.add_argument("law", type=Path)
     p.add_argument("--reps", type=int, default=BOOTSTRAP_REPS, help="bootstrap repetitions")
     args = p.parse_args(argv)
     if args.command == "collect":
         chosen = collect(args.label, args.runs)
         print(f"{args.label}: {len(args.runs)} runs collected; policy from {chosen}")
+        return
+    if args.command == "collect-law":
+        print(f"{args.law.name}: copied to {collect_law(args.law)}")
         return
     data = load_results()
     rows = report_rows(data, args.reps)

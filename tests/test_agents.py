@@ -52,6 +52,8 @@ torch.set_num_threads(1)
 
 POLICIES = sorted(p for p in (ROOT / "agents" / "policies").glob("*") if p.is_dir())
 HEADLINE = ROOT / "agents" / "policies" / "ppo-scheduled2"
+#: The fixed gain laws (no network) the trained networks start from, evaluated as controllers.
+LAWS = sorted(p for p in (ROOT / "agents" / "laws").glob("*") if p.is_dir())
 ENV_KWARGS = ["action_mode:residual", "residual_scale:0.35", "max_episode_steps:100"]
 #: Validation during the smoke runs: one episode per id, 200 steps.
 SMOKE_EVAL = ["--eval-episodes", "1", "--eval-max-episode-steps", "200"]
@@ -476,7 +478,44 @@ def test_baseline_and_policy_evaluations_give_the_same_fields() -> None:
     assert a.to_rows()[0].keys() == b.to_rows()[0].keys()
 
 
-@pytest.mark.parametrize("path", POLICIES, ids=[p.name for p in POLICIES])
+def test_a_fixed_law_is_its_gain_actions_with_the_network_at_zero() -> None:
+    from agents.policy import ZeroGains
+    from agents.wrappers import effort_scale, gain_residual
+
+    assert LAWS, "no committed laws"
+    for law in LAWS:
+        cfg = common.load_config(law)
+        assert cfg["algo"] == "law" and not (law / "model.zip").exists(), law
+        policy = load_policy(law)
+        assert isinstance(policy.model, ZeroGains) and policy.vec_normalize is None
+        assert policy.uses_i_c3 and policy.env_kwargs == {
+            "action_mode": "residual",
+            "residual_scale": 0.35,
+        }
+        (gains,) = [kw for n, kw in common.wrapper_specs(cfg["hyperparams"]["env_wrapper"])]
+        env = gym.make("PrismaticArm-RandomIC3-v0", **policy.env_kwargs)
+        obs, info = env.reset(seed=3)
+        policy.observe_reset(info)
+        a, _ = policy.predict(obs[None])
+        off = scheduled_offset(
+            gains["offset"], gains["i_c3_schedule"], info["I_C3"], gains["i_c3_lighter"]
+        )
+        want = gain_residual(obs, np.zeros(6), effort_scale(env.unwrapped.settings), off)
+        np.testing.assert_array_equal(a[0], want)
+        # The same law as the training env's GainActions with a zero action.
+        wrapped = GainActions(
+            gym.make("PrismaticArm-RandomIC3-v0", **policy.env_kwargs),
+            gains["offset"],
+            gains["i_c3_schedule"],
+            gains["i_c3_lighter"],
+        )
+        wrapped.reset(seed=3)
+        obs1, *_ = wrapped.step(np.zeros(6, dtype=np.float32))
+        obs2, *_ = env.step(want)
+        np.testing.assert_array_equal(obs1, obs2)
+
+
+@pytest.mark.parametrize("path", POLICIES + LAWS, ids=[p.name for p in POLICIES + LAWS])
 def test_committed_policy_reproduces_its_recorded_test_evaluation(path: Path) -> None:
     # One id's 100 test episodes, in one batch as recorded: the network's float32 products
     # depend in their last bits on the batch size (BLAS picks other kernels), and a closed loop

@@ -96,6 +96,27 @@ def test_report_reads_every_seed_and_censors_unsettled_episodes(tmp_path: Path) 
         report.report_rows(report.load_results(tmp_path), reps=10)
 
 
+def test_a_fixed_law_is_one_run_without_seeds(tmp_path: Path) -> None:
+    # agents/laws/<name>/eval_test.csv, copied by collect-law to results/<name>/eval_test.csv.
+    law = tmp_path / "laws" / "law-x"
+    _eval_csv(law / "eval_test.csv", [0.1, 0.2, 0.3, 0.2], [7, 8, 9, 10])
+    (law / "config.yml").write_text("algo: law\n")
+    results = tmp_path / "results"
+    results.mkdir()
+    dest = report.collect_law(law, results)
+    assert dest == results / "law-x" and (dest / "config.yml").is_file()
+    _eval_csv(results / "y" / "seed0" / "eval_test.csv", [0.1, 0.1, 0.2, 0.2], [7, 8, 9, 10])
+    data = report.load_results(results)
+    assert sorted(data) == ["law-x", "y"] and len(data["law-x"]) == 1
+    pooled = [r for r in report.report_rows(data, reps=50) if r["env_id"] == "all"]
+    law_row = [r for r in pooled if r["label"] == "law-x"][0]
+    assert law_row["seeds"] == 1 and law_row["meets"] == pytest.approx(0.75)
+    # One deterministic run: the interval, which resamples runs, is the point.
+    assert law_row["meets_low"] == law_row["meets"] == law_row["meets_high"]
+    with pytest.raises(FileNotFoundError):
+        report.collect_law(tmp_path / "laws" / "missing", results)
+
+
 def test_committed_report_is_what_the_committed_evaluations_give() -> None:
     # The points (IQM / means) are deterministic; the intervals come from a seeded bootstrap.
     results = ROOT / "agents" / "results"
