@@ -1,0 +1,14 @@
+timesteps: 10000.0
+time_s: 285.6
+success: 1.0
+meets: 0.9925
+on_target: 1.0
+target: 0.9925
+median_ratio: 0.13625473299386343
+median_settling_time: 1.36
+median_bb_multiple: 3.851003305018343
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 1.0
+target_PrismaticArm-IC3-0.05-v0: 0.99
+target_PrismaticArm-IC3-0.10-v0: 0.99
+target_PrismaticArm-IC3-0.15-v0: 0.99

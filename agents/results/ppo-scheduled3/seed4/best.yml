@@ -1,0 +1,14 @@
+timesteps: 20000.0
+time_s: 51.0
+success: 1.0
+meets: 0.9875
+on_target: 1.0
+target: 0.9875
+median_ratio: 0.1368020493020493
+median_settling_time: 1.37
+median_bb_multiple: 3.892753073014962
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 1.0
+target_PrismaticArm-IC3-0.05-v0: 0.98
+target_PrismaticArm-IC3-0.10-v0: 0.98
+target_PrismaticArm-IC3-0.15-v0: 0.99
