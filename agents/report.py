@@ -221,8 +221,10 @@ def performance_profile(
     profiles, cis = rly.create_performance_profile(scores, -xs, reps=reps)
     fig, ax = plt.subplots(figsize=(6, 4))
     for label in data:
-        ax.plot(xs, profiles[label], label=label)
-        ax.fill_between(xs, cis[label][0], cis[label][1], alpha=0.2)
+        # The fixed laws (no network) dash-dotted: more labels than colors in the cycle.
+        style = "-." if label.startswith("law-") else "-"
+        (line,) = ax.plot(xs, profiles[label], style, label=label)
+        ax.fill_between(xs, cis[label][0], cis[label][1], alpha=0.2, color=line.get_color())
     ax.step([xs[0], 1.0, 1.0, xs[-1]], [0, 0, 1, 1], "k--", where="post", label="baseline")
     ax.set_xscale("log")
     ax.set_xlabel("x: settling time / baseline's on the same episode")
