@@ -1,0 +1,14 @@
+timesteps: 80000.0
+time_s: 1875.0
+success: 0.9025
+meets: 0.2575
+on_target: 0.7825
+target: 0.2575
+median_ratio: 0.19830072649192293
+median_settling_time: 2.435
+median_bb_multiple: 5.843853772221926
+max_effort: 0.9453480874080223
+target_PrismaticArm-IC3-0.00-v0: 0.01
+target_PrismaticArm-IC3-0.05-v0: 0.31
+target_PrismaticArm-IC3-0.10-v0: 0.36
+target_PrismaticArm-IC3-0.15-v0: 0.35
