@@ -70,7 +70,7 @@ TINY = {
 # ---- Hyperparameter files ----
 
 
-@pytest.mark.parametrize("name", ["ppo", "ppo_effort", "sac", "td3"])
+@pytest.mark.parametrize("name", ["ppo", "ppo_effort", "ppo_effort2", "sac", "sac_effort", "td3"])
 def test_hyperparameter_files_cover_every_id_with_zoo_keys_only(name: str) -> None:
     with open(common.HYPERPARAMS_DIR / f"{name}.yml") as f:
         table = yaml.safe_load(f)
@@ -429,6 +429,27 @@ def test_ppo_trains_on_the_native_vector_env_and_resumes(tmp_path: Path) -> None
     assert [r["timesteps"] for r in reported[3:]] == [384, 512, 512]
     with open(run / "learning_curve.csv") as f:
         assert [int(r["timesteps"]) for r in csv.DictReader(f)] == [128, 256, 256, 384, 512, 512]
+
+
+def test_sac_trains_in_effort_mode_from_its_committed_entry(tmp_path: Path) -> None:
+    # Effort mode: no law in the loop, the network's action is the three efforts; the entry's
+    # low entropy target (the exploration noise below the settling band) reaches SAC.
+    raw = common.read_hyperparams(common.HYPERPARAMS_DIR / "sac_effort.yml", "PrismaticArm-v0")
+    assert raw["target_entropy"] == -9.0
+    raw.update(TINY["sac"])
+    conf = tmp_path / "sac_effort.yml"
+    conf.write_text(yaml.safe_dump({"PrismaticArm-v0": raw}))
+    run = tmp_path / "run"
+    argv = ["--algo", "sac", "--env", "PrismaticArm-v0", "--seed", "3", "-n", "300"]
+    argv += ["--conf-file", str(conf), "--out", str(run), "--eval-freq", "200", *SMOKE_EVAL]
+    argv += ["--save-freq", "0", "--no-progress", "--vec-env", "dummy"]
+    train.main(argv + ["--env-kwargs", "action_mode:effort", "max_episode_steps:100"])
+    policy = load_policy(run)
+    assert policy.env_kwargs == {"action_mode": "effort"}
+    assert policy.gain_scale is None  # the network's action is the efforts themselves
+    assert float(policy.model.target_entropy) == -9.0
+    res = evaluate(policy, "PrismaticArm-v0", env_kwargs=policy.env_kwargs, max_episode_steps=50)
+    assert 0 < res.episodes[0].length <= 50
 
 
 # ---- Committed policies through the shared evaluation path ----
