@@ -51,6 +51,7 @@ STATEFUL_WRAPPERS = (DIRECTION_WRAPPER, HISTORY_WRAPPER, I_C3_WRAPPER)
 #: Wrappers that turn the network's action into the env's (applied after the network).
 ACTION_WRAPPERS = ("agents.wrappers.GainActions",)
 OTHER_WRAPPERS = (
+    "agents.wrappers.EffortRatePenalty",
     "agents.wrappers.OvershootPenalty",
     "agents.wrappers.PrecisionBonus",
     "gymnasium.wrappers.TimeLimit",

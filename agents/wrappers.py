@@ -506,6 +506,45 @@ def precision_bonus(errors: NDArray[np.float64], weight: float) -> float:
     return float(weight * inside.mean())
 
 
+class EffortRatePenalty(gym.Wrapper):  # type: ignore[type-arg]
+    """Training-time shaping against effort chatter (effort mode): ``reward - weight * mean_i
+    (a_i(t) - a_i(t - dt))^2`` on the clipped action, zero on an episode's first step. The env's
+    effort term (``-0.01 mean_i a_i^2``) costs about 0.001 per step for a q1 effort that swings
+    between -0.9 and +0.5 of its range on every step (the limit cycle of the SAC policies of
+    the effort-mode exploration); with ``weight = 0.1`` that swing costs about 0.07 per step,
+    while a smooth manoeuvre (changes of a few hundredths per step) costs almost nothing. The
+    env's own reward is kept in ``info["env_reward"]`` (if not already there)."""
+
+    def __init__(self, env: gym.Env, weight: float = 0.1) -> None:  # type: ignore[type-arg]
+        super().__init__(env)
+        if not weight >= 0.0:
+            raise ValueError(f"weight must be >= 0, got {weight!r}")
+        self.weight = float(weight)
+        self._last: NDArray[np.float64] | None = None
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        self._last = None
+        return self.env.reset(**kwargs)
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        info.setdefault("env_reward", float(reward))
+        penalty = effort_rate_penalty(a, self._last, self.weight)
+        self._last = a
+        return obs, float(reward) - penalty, terminated, truncated, info
+
+
+def effort_rate_penalty(
+    action: NDArray[np.float64], last: NDArray[np.float64] | None, weight: float
+) -> float:
+    """:class:`EffortRatePenalty`'s term for the clipped action (3,) after ``last`` (None on an
+    episode's first step)."""
+    if last is None:
+        return 0.0
+    return float(weight * np.mean((np.asarray(action) - np.asarray(last)) ** 2))
+
+
 #: Reference gains of :func:`gain_residual` (``KP_REF``: N·m/rad, N·m/rad, N/m; ``KD_REF``:
 #: N·m·s/rad, N·m·s/rad, N·s/m): ``J ω²`` and ``2 J ω`` at ω = 20 rad/s (0.2 rad per control
 #: period of 0.01 s, well inside the stable range of a sampled PD) for the inertias J = 0.0245

@@ -28,6 +28,7 @@ import prismatic_arm  # noqa: E402
 from agents import common, train  # noqa: E402
 from agents.policy import TrainedPolicy, load_policy  # noqa: E402
 from agents.wrappers import (  # noqa: E402
+    EffortRatePenalty,
     ErrorFeatures,
     GainActions,
     MotionHistory,
@@ -352,6 +353,22 @@ def test_overshoot_penalty_allowance_leaves_small_excursions_free() -> None:
     assert env.penalty(direction * 2.25e-3, zero) == pytest.approx(3 * 0.5 * (1 + 2))
     with pytest.raises(ValueError):
         OvershootPenalty(gym.make("PrismaticArm-v0", action_mode="residual"), allowance=-0.1)
+
+
+def test_effort_rate_penalty_charges_changes_of_the_effort_only() -> None:
+    env = EffortRatePenalty(gym.make("PrismaticArm-v0", max_episode_steps=10), weight=0.1)
+    env.reset(seed=0)
+    _, r0, *_, info0 = env.step(np.array([0.3, 0.2, 0.4]))
+    assert r0 == info0["env_reward"]  # the first step has nothing to change from
+    _, r1, *_, info1 = env.step(np.array([0.3, 0.2, 0.4]))
+    assert r1 == info1["env_reward"]  # the same effort again: free
+    _, r2, *_, info2 = env.step(np.array([-0.9, 0.2, 3.0]))  # 3.0 acts as 1.0
+    assert info2["env_reward"] - r2 == pytest.approx(0.1 * (1.2**2 + 0.6**2) / 3)
+    env.reset(seed=1)  # a new episode starts over
+    _, r3, *_, info3 = env.step(np.array([0.9, -0.9, 0.0]))
+    assert r3 == info3["env_reward"]
+    with pytest.raises(ValueError):
+        EffortRatePenalty(gym.make("PrismaticArm-v0"), weight=-1.0)
 
 
 def test_lower_bound_matches_a_hand_computation() -> None:
