@@ -1,0 +1,14 @@
+timesteps: 75000.0
+time_s: 585.3
+success: 0.0025
+meets: 0.0
+on_target: 0.0
+target: 0.0
+median_ratio: 2.8368800668153438
+median_settling_time: .inf
+median_bb_multiple: .inf
+max_effort: 1.0
+target_PrismaticArm-IC3-0.00-v0: 0.0
+target_PrismaticArm-IC3-0.05-v0: 0.0
+target_PrismaticArm-IC3-0.10-v0: 0.0
+target_PrismaticArm-IC3-0.15-v0: 0.0
