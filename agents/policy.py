@@ -53,6 +53,7 @@ GAIN_ACTION_DIM = GainActions.ACTION_DIM
 #: Wrappers that turn the network's action into the env's (applied after the network).
 ACTION_WRAPPERS = ("agents.wrappers.GainActions",)
 OTHER_WRAPPERS = (
+    "agents.wrappers.EffortRatePenalty",
     "agents.wrappers.OvershootPenalty",
     "agents.wrappers.PrecisionBonus",
     "gymnasium.wrappers.TimeLimit",
