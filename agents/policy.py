@@ -28,6 +28,7 @@ from agents.wrappers import (
     error_features,
     gain_offset,
     gain_residual,
+    is_scheduled,
     motion_history,
     scheduled_offset,
     travel_direction,
@@ -134,11 +135,7 @@ class TrainedPolicy:
     @property
     def uses_i_c3(self) -> bool:
         """Whether the policy needs each episode's I_C3 (:meth:`observe_reset`)."""
-        return (
-            I_C3_WRAPPER in self.stateful
-            or bool(np.any(self.gain_schedule != 0.0))
-            or bool(np.any(self.gain_lighter != 0.0))
-        )
+        return I_C3_WRAPPER in self.stateful or is_scheduled(self.gain_schedule, self.gain_lighter)
 
     def _episode_i_c3(self, batch: tuple[int, ...]) -> NDArray[np.float64]:
         if self._i_c3 is None or self._i_c3.size != int(np.prod(batch)):
@@ -208,7 +205,7 @@ class TrainedPolicy:
         )
         if self.gain_scale is not None:
             offset: Any = self.gain_offset
-            if np.any(self.gain_schedule != 0.0) or np.any(self.gain_lighter != 0.0):
+            if is_scheduled(self.gain_schedule, self.gain_lighter):
                 i_c3 = self._episode_i_c3(np.asarray(observation).shape[:-1])
                 offset = scheduled_offset(offset, self.gain_schedule, i_c3, self.gain_lighter)
             action = gain_residual(observation, action, self.gain_scale, offset)

@@ -28,6 +28,7 @@ from agents.wrappers import (
     effort_scale,
     gain_offset,
     gain_residual,
+    is_scheduled,
     overshoot_penalty,
     penalty_settings,
     precision_bonus,
@@ -134,7 +135,7 @@ class VecGainActions(VecEnvWrapper):
         self._obs: NDArray[np.float32] | None = None
 
     def _schedule(self, rows: Any) -> None:
-        if np.any(self.i_c3_schedule != 0.0) or np.any(self.i_c3_lighter != 0.0):
+        if is_scheduled(self.i_c3_schedule, self.i_c3_lighter):
             for i in rows:
                 i_c3 = self._native.reset_infos[i]["I_C3"]
                 self._offsets[i] = scheduled_offset(

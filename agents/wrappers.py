@@ -297,7 +297,7 @@ class MotionHistory(gym.Wrapper):  # type: ignore[type-arg]
         inner: Any = env
         while not isinstance(inner, GainActions):
             inner = inner.env  # AttributeError: no GainActions inside
-        if np.any(inner.i_c3_schedule != 0.0) or np.any(inner.i_c3_lighter != 0.0):
+        if is_scheduled(inner.i_c3_schedule, inner.i_c3_lighter):
             raise NotImplementedError("MotionHistory with GainActions' I_C3 schedule")
         self._offset = inner.offset
         self._obs = np.zeros(env.observation_space.shape, dtype=np.float32)
@@ -329,7 +329,7 @@ class VecMotionHistory(VecEnvWrapper):
         while not hasattr(inner, "settings"):
             if offset is None and hasattr(inner, "offset"):
                 offset = inner.offset  # agents.vec.VecGainActions
-                if np.any(inner.i_c3_schedule != 0.0) or np.any(inner.i_c3_lighter != 0.0):
+                if is_scheduled(inner.i_c3_schedule, inner.i_c3_lighter):
                     raise NotImplementedError("VecMotionHistory with an I_C3 schedule")
             inner = inner.venv
         self._scale = effort_scale(inner.settings)
@@ -593,6 +593,11 @@ def q2_inertia(i_c3: Any, params: ArmParams | None = None) -> NDArray[np.float64
     arm's other parameters (default: the paper's arm)."""
     p = ArmParams() if params is None else params
     return 0.25 * p.m2 * p.L2 * p.L2 + p.I_C2 + np.asarray(i_c3, dtype=np.float64)
+
+
+def is_scheduled(schedule: Any, lighter: Any = 0.0) -> bool:
+    """Whether :func:`scheduled_offset` with these exponents depends on I_C3 at all."""
+    return bool(np.any(np.asarray(schedule) != 0.0) or np.any(np.asarray(lighter) != 0.0))
 
 
 def scheduled_offset(
