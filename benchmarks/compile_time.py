@@ -85,6 +85,19 @@ print(json.dumps({"kernel": _jit.AOT_STATUS}))
 DEFAULT_OUT = Path(__file__).resolve().parents[1] / "results" / "cold_start.md"
 
 
+Runs = dict[str, list[dict]]  # type: ignore[type-arg]  # label -> each round's figures
+
+
+def _median(runs: Runs, label: str, key: str, i: int = 0) -> float:
+    """Median over rounds of figure ``key`` of ``label``: wall clock (i = 0) or CPU (i = 1)."""
+    return statistics.median(r[key][i] for r in runs[label])
+
+
+def _total(runs: Runs, label: str, i: int = 0) -> float:
+    """Median over rounds of import plus first step: the cold start compared with the peers."""
+    return statistics.median(r["import"][i] + r["single"][i] for r in runs[label])
+
+
 def _child(code: str, env: dict[str, str]) -> dict:  # type: ignore[type-arg]
     proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     lines = proc.stdout.strip().splitlines()
@@ -132,7 +145,7 @@ def main() -> None:
             "pip install -e . builds it (it needs a C compiler)"
         )
     jit = dict(base, PRISMATIC_ARM_KERNEL="jit")
-    runs: dict[str, list[dict]] = {"aot": [], "jit": [], "warm": []}  # type: ignore[type-arg]
+    runs: Runs = {"aot": [], "jit": [], "warm": []}
     runs.update({p: [] for p in peers})
     for _ in range(rounds):
         with tempfile.TemporaryDirectory() as cache:
@@ -145,14 +158,11 @@ def main() -> None:
     if any(r["kernel"] != "loaded" for r in runs["aot"]):
         raise SystemExit("compile_time.py: a measured process did not load the compiled kernel")
 
-    def med(label: str, key: str, i: int) -> float:
-        return statistics.median(r[key][i] for r in runs[label])
-
     def fig(label: str, key: str) -> str:
-        return f"{med(label, key, 0):.3f} s (CPU {med(label, key, 1):.3f} s)"
+        return f"{_median(runs, label, key):.3f} s (CPU {_median(runs, label, key, 1):.3f} s)"
 
     def total(label: str, i: int) -> float:
-        return statistics.median(r["import"][i] + r["single"][i] for r in runs[label])
+        return _total(runs, label, i)
 
     names = {
         "aot": "PrismaticArm, kernel compiled at install, empty numba cache",
@@ -185,14 +195,18 @@ def main() -> None:
         out.write_text(_table(runs, names, peers, ref, rounds), encoding="utf-8")
         print(f"wrote {out}")
     failed = []
-    single = med("aot", "single", 0)
+    single = _median(runs, "aot", "single")
     if args.max_single is not None and single > args.max_single:
         failed.append(f"first single-env step {single:.2f} s > {args.max_single} s")
-    vector = med("aot", "vector", 0)
+    vector = _median(runs, "aot", "vector")
     if args.max_vector is not None and vector > args.max_vector:
         failed.append(f"first vector-env step {vector:.2f} s > {args.max_vector} s")
     if failed:
         raise SystemExit("compile_time.py: " + "; ".join(failed))
+
+
+def _seconds(x: float) -> str:
+    return f"{x * 1e3:.0f} ms" if x < 0.1 else f"{x:.2f} s"
 
 
 def _table(runs, names, peers, ref, rounds):  # type: ignore[no-untyped-def]
@@ -201,14 +215,10 @@ def _table(runs, names, peers, ref, rounds):  # type: ignore[no-untyped-def]
     def cell(label: str, key: str) -> str:
         if key not in runs[label][0]:
             return ""
-        wall = statistics.median(r[key][0] for r in runs[label])
-        cpu = statistics.median(r[key][1] for r in runs[label])
-        if wall < 0.1:
+        wall, cpu = _median(runs, label, key), _median(runs, label, key, 1)
+        if wall < 0.1:  # the CPU time in the wall clock's unit
             return f"{wall * 1e3:.0f} ms ({cpu * 1e3:.0f} ms)"
         return f"{wall:.2f} s ({cpu:.2f} s)"
-
-    def total(label: str, i: int) -> float:
-        return statistics.median(r["import"][i] + r["single"][i] for r in runs[label])
 
     lines = [
         f"Cold start: each row from fresh processes, medians of {rounds} round(s); wall clock, "
@@ -225,12 +235,12 @@ def _table(runs, names, peers, ref, rounds):  # type: ignore[no-untyped-def]
         **{p: f"`{p}`" for p in peers},
     }
     for label, name in labels.items():
-        ratio = total(label, 0) / total(ref, 0)
+        ratio = _total(runs, label) / _total(runs, ref)
         lines.append(
             f"| {name} | {cell(label, 'import')} | {cell(label, 'single')} | "
             f"{cell(label, 'vector')} | {cell(label, 'threads')} | {ratio:.1f} |"
         )
-    return "\n".join(lines) + "\n\n" + summary(runs, ref, cell, total) + "\n"
+    return "\n".join(lines) + "\n\n" + summary(runs, ref) + "\n"
 
 
 #: The cold-start issue's targets: the first single-env step (s, and × the peer's cold
@@ -238,19 +248,19 @@ def _table(runs, names, peers, ref, rounds):  # type: ignore[no-untyped-def]
 TARGET_SINGLE_S, TARGET_SINGLE_PEER, TARGET_VECTOR_S = 5.0, 10.0, 10.0
 
 
-def summary(runs, ref, cell, total):  # type: ignore[no-untyped-def]
-    """The README's cold-start paragraph, from the same figures as the table."""
+def summary(runs: Runs, ref: str) -> str:
+    """The README's cold-start paragraph, from the same figures as the table (wall clock)."""
 
     def wall(label: str, key: str) -> float:
-        return statistics.median(r[key][0] for r in runs[label])
+        return _median(runs, label, key)
 
     def verdict(ok: bool) -> str:
         return "met" if ok else "missed"
 
-    def fig(label: str, key: str) -> str:  # the wall clock alone
-        return cell(label, key).split(" (", 1)[0]
+    def fig(label: str, key: str) -> str:
+        return _seconds(wall(label, key))
 
-    ratio = total("aot", 0) / total(ref, 0)
+    ratio = _total(runs, "aot") / _total(runs, ref)
     single_ok = wall("aot", "single") <= TARGET_SINGLE_S and ratio <= TARGET_SINGLE_PEER
     return (
         "With the kernel compiled at install, a fresh process with an empty numba cache compiles "
