@@ -830,21 +830,26 @@ ratios are of medians from this run. Random actions; wall-clock time; one thread
 
 {memory_md}
 """
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "speed.md").write_text(md)
     rows = single_rows + vector_rows + workload_rows + kernel_rows + memory_rows
     keys: list[str] = []
     for r in rows:
         keys += [k for k in r if k not in keys]
+    # The CSV's cells, as csv.DictReader gives them back: the summary reads these, so that the
+    # README's copy can be checked against the committed CSV.
+    cells = [
+        {
+            k: (f"{r[k]:.6g}" if isinstance(r[k], float) else str(r[k])) if k in r else ""
+            for k in keys
+        }
+        for r in rows
+    ]
+    summary = summary_markdown(cells)
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "speed.md").write_text(f"{md}\n## Summary\n\n{summary}")
     with open(args.out / "speed.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-    with open(args.out / "speed.csv", newline="") as f:
-        summary = summary_markdown(list(csv.DictReader(f)))
-    with open(args.out / "speed.md", "a") as f:
-        f.write(f"\n## Summary\n\n{summary}")
+        w.writerows(cells)
     print(f"\n{summary}\nwrote {args.out / 'speed.md'} and {args.out / 'speed.csv'}")
 
 
