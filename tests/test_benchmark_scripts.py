@@ -13,6 +13,7 @@ import importlib.util
 from pathlib import Path
 
 import numpy as np
+from readme_blocks import readme_block, same_words
 
 from prismatic_arm.vector import make_vec
 
@@ -52,10 +53,7 @@ def test_readme_speed_summary_is_generated_from_the_committed_run() -> None:
     """The README's speed targets, time breakdown and the figures its prose quotes are
     ``summary_markdown`` of the committed ``results/speed.csv``, and ``speed.md`` ends with it."""
     text = _load_speed().summary_markdown(_speed_rows())
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    block = readme.split("<!-- speed-summary")[1].split("-->", 1)[1]
-    block = block.split("<!-- /speed-summary -->")[0]
-    assert " ".join(block.split()) == " ".join(text.split())
+    assert same_words(readme_block("speed-summary"), text)
     md = (ROOT / "results" / "speed.md").read_text(encoding="utf-8")
     assert md.endswith(f"## Summary\n\n{text}")
 

@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from readme_blocks import readme_block, same_words
 
 from prismatic_arm import benchmark as bm
 from prismatic_arm import protocol, results
@@ -181,9 +182,7 @@ def test_readme_bearing_paragraph_is_generated_from_the_committed_tables() -> No
     text = bearing.summary_markdown(
         rows("manoeuvre"), rows("lengths"), rows("speeds"), rows("painleve")
     )
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    block = readme.split("<!-- bearing-summary -->")[1].split("<!-- /bearing-summary -->")[0]
-    assert " ".join(block.split()) == " ".join(text.split())
+    assert same_words(readme_block("bearing-summary"), text)
 
 
 def _md_tables(text: str) -> list[list[str]]:

@@ -13,6 +13,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from readme_blocks import readme_block, same_words
+
 SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "compile_time.py"
 
 
@@ -87,7 +89,4 @@ def test_readme_cold_start_paragraph_is_the_committed_runs() -> None:
     table = (root / "results" / "cold_start.md").read_text(encoding="utf-8")
     paragraph = table.rstrip("\n").rsplit("\n\n", 1)[1]
     assert paragraph.startswith("With the kernel compiled at install")
-    readme = (root / "README.md").read_text(encoding="utf-8")
-    block = readme.split("<!-- cold-start-summary")[1].split("-->", 1)[1]
-    block = block.split("<!-- /cold-start-summary -->")[0]
-    assert " ".join(block.split()) == " ".join(paragraph.split())
+    assert same_words(readme_block("cold-start-summary"), paragraph)

@@ -16,6 +16,8 @@ import re
 from decimal import Decimal, InvalidOperation
 from pathlib import Path
 
+from readme_blocks import BLOCK
+
 ROOT = Path(__file__).resolve().parents[1]
 
 # Marked blocks of the README that another test checks whole; their numbers are not screened.
@@ -43,7 +45,6 @@ SOURCES = (
 )
 
 _NUMBER = re.compile(r"(?<![\w.\-−/])\d+(?:,\d{3})*(?:\.\d+)?(?![\w.]*\d)")
-_BLOCK = re.compile(r"<!-- ([\w-]+)(?::[^>]*)? -->(.*?)<!-- /\1 -->", re.S)
 
 
 def _norm(token: str) -> str:
@@ -72,9 +73,9 @@ def _source_numbers() -> set[str]:
 def prose_numbers(readme: str) -> list[tuple[str, str]]:
     """(section, number) for every number in the README's prose: outside code, tables, links,
     comments and the checked blocks."""
-    for name in _BLOCK.findall(readme):
-        assert name[0] in CHECKED_BLOCKS, f"README block {name[0]!r} is checked by no test"
-    readme = _BLOCK.sub("", readme)
+    for name, _ in BLOCK.findall(readme):
+        assert name in CHECKED_BLOCKS, f"README block {name!r} is checked by no test"
+    readme = BLOCK.sub("", readme)
     readme = re.sub(r"```.*?```", "", readme, flags=re.S)
     out: list[tuple[str, str]] = []
     section = ""
