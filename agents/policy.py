@@ -28,6 +28,7 @@ from agents.wrappers import (
     error_features,
     gain_offset,
     gain_residual,
+    integrate_errors,
     is_scheduled,
     motion_history,
     scheduled_offset,
@@ -48,7 +49,17 @@ HISTORY_WRAPPER = "agents.wrappers.MotionHistory"
 #: The episode's I_C3 (a known arm parameter, not in the env's observation): its state comes
 #: from the reset info (:meth:`TrainedPolicy.observe_reset`).
 I_C3_WRAPPER = "agents.wrappers.ObserveIC3"
-STATEFUL_WRAPPERS = (DIRECTION_WRAPPER, HISTORY_WRAPPER, I_C3_WRAPPER)
+#: The integral of the error near the target (its state: the integral, per row) and the last
+#: action (the network's, clipped).
+INTEGRAL_WRAPPER = "agents.wrappers.ErrorIntegral"
+LAST_ACTION_WRAPPER = "agents.wrappers.LastAction"
+STATEFUL_WRAPPERS = (
+    DIRECTION_WRAPPER,
+    HISTORY_WRAPPER,
+    I_C3_WRAPPER,
+    INTEGRAL_WRAPPER,
+    LAST_ACTION_WRAPPER,
+)
 GAIN_ACTION_DIM = GainActions.ACTION_DIM
 #: Wrappers that leave the observation alone (reward shaping, time limits).
 #: Wrappers that turn the network's action into the env's (applied after the network).
@@ -112,7 +123,13 @@ class TrainedPolicy:
         #: state per batch row: the direction of travel (set where an episode starts), the last
         #: observation's speeds and the last residual action (set by :meth:`predict`).
         self.stateful: list[str] = []
+        #: The keyword arguments of each stateful wrapper, by name (``ErrorIntegral``'s
+        #: ``tau`` and ``window``).
+        self.stateful_kwargs: dict[str, dict[str, Any]] = {}
         self._direction: NDArray[np.float32] | None = None
+        #: ErrorIntegral's integral and LastAction's action per batch row.
+        self._integral: NDArray[np.float32] | None = None
+        self._last_action: NDArray[np.float32] | None = None
         self._speeds: NDArray[np.float32] | None = None
         self._residual: NDArray[np.float32] | None = None
         #: The I_C3 of each batch row's episode (kg·m²), from :meth:`observe_reset`.
@@ -158,7 +175,8 @@ class TrainedPolicy:
         """The network's input for env observations (11,) or (n, 11).
 
         With stateful wrappers (:attr:`stateful`: ``agents.wrappers.TravelDirection``,
-        ``agents.wrappers.MotionHistory``) the input ends with their features, from each row's
+        ``MotionHistory``, ``ObserveIC3``, ``ErrorIntegral``, ``LastAction``) the input ends
+        with their features, in their order, from each row's
         state, which starts over where ``episode_start`` is true (and on the first call, or when
         the batch size changes); pass ``episode_start`` as ``prismatic_arm.protocol`` and
         ``prismatic_arm.evaluation`` do."""
@@ -172,18 +190,33 @@ class TrainedPolicy:
             self._direction = np.zeros(now[..., :3].shape, dtype=np.float32)
             self._speeds = now[..., SPEED].copy()
             self._residual = np.zeros(now[..., :3].shape, dtype=np.float32)
+            self._integral = np.zeros(now[..., :3].shape, dtype=np.float32)
+            n_actions = GAIN_ACTION_DIM if self.gain_scale is not None else 3
+            self._last_action = np.zeros(now.shape[:-1] + (n_actions,), dtype=np.float32)
         elif episode_start is not None:
             rows = np.asarray(episode_start, dtype=np.bool_).reshape(now.shape[:-1])
         assert self._speeds is not None and self._residual is not None
+        assert self._integral is not None and self._last_action is not None
+        if INTEGRAL_WRAPPER in self.stateful:  # ErrorIntegral: one period more, after the step
+            kw = self.stateful_kwargs.get(INTEGRAL_WRAPPER, {})
+            self._integral = integrate_errors(
+                self._integral, now, float(kw.get("tau", 0.5)), float(kw.get("window", 20.0))
+            )
         if rows is not None:
             self._direction[rows] = travel_direction(now)[rows]
             self._speeds[rows] = now[..., SPEED][rows]
             self._residual[rows] = 0.0
+            self._integral[rows] = 0.0
+            self._last_action[rows] = 0.0
         for name in self.stateful:
             if name == DIRECTION_WRAPPER:
                 x = np.concatenate([x, self._direction], axis=-1)
             elif name == I_C3_WRAPPER:
                 x = with_i_c3(x, self._episode_i_c3(now.shape[:-1]))
+            elif name == INTEGRAL_WRAPPER:
+                x = np.concatenate([x, self._integral], axis=-1)
+            elif name == LAST_ACTION_WRAPPER:
+                x = np.concatenate([x, self._last_action], axis=-1)
             else:
                 x = motion_history(x, self._speeds, self._residual)
         if self.vec_normalize is not None:
@@ -203,6 +236,10 @@ class TrainedPolicy:
             episode_start=episode_start,
             deterministic=deterministic,
         )
+        if LAST_ACTION_WRAPPER in self.stateful:  # what LastAction shows on the next step
+            self._last_action = np.clip(np.asarray(action, dtype=np.float32), -1.0, 1.0).reshape(
+                np.asarray(observation).shape[:-1] + (-1,)
+            )
         if self.gain_scale is not None:
             offset: Any = self.gain_offset
             if is_scheduled(self.gain_schedule, self.gain_lighter):
@@ -294,5 +331,7 @@ def make_policy(
             policy.gain_offset = gain_offset(kwargs.get("offset", 0.0))
             policy.gain_schedule = gain_offset(kwargs.get("i_c3_schedule", 0.0))
             policy.gain_lighter = gain_offset(kwargs.get("i_c3_lighter", 0.0))
-    policy.stateful = [n for n, _ in wrapper_specs(wrappers) if n in STATEFUL_WRAPPERS]
+    specs = [(n, kw) for n, kw in wrapper_specs(wrappers) if n in STATEFUL_WRAPPERS]
+    policy.stateful = [n for n, _ in specs]
+    policy.stateful_kwargs = {n: kw for n, kw in specs}
     return policy

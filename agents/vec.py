@@ -5,7 +5,8 @@ Gymnasium wrappers of a hyperparameter entry's ``env_wrapper`` list cannot wrap 
 builds the same pipeline from ``VecEnvWrapper``s: ``VecMonitor`` (the env's own rewards),
 :class:`VecOvershootPenalty`, :class:`agents.wrappers.VecErrorFeatures`,
 :class:`agents.wrappers.VecTravelDirection`, :class:`agents.wrappers.VecMotionHistory`,
-:class:`agents.wrappers.VecObserveIC3`.
+:class:`agents.wrappers.VecObserveIC3`, :class:`agents.wrappers.VecErrorIntegral`,
+:class:`agents.wrappers.VecLastAction`.
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ from agents.wrappers import (
     ERR,
     SPEED,
     VecErrorFeatures,
+    VecErrorIntegral,
+    VecLastAction,
     VecMotionHistory,
     VecObserveIC3,
     VecTravelDirection,
@@ -167,6 +170,8 @@ VEC_WRAPPERS = {
     "agents.wrappers.TravelDirection": VecTravelDirection,
     "agents.wrappers.MotionHistory": VecMotionHistory,
     "agents.wrappers.ObserveIC3": VecObserveIC3,
+    "agents.wrappers.ErrorIntegral": VecErrorIntegral,
+    "agents.wrappers.LastAction": VecLastAction,
 }
 
 

@@ -18,7 +18,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 from prismatic_arm import task
 from prismatic_arm.params import ArmParams
-from prismatic_arm.scenario import SETTLING_BAND
+from prismatic_arm.scenario import DT, SETTLING_BAND
 
 #: Index of the errors e1, e2, e3 in the env's observation.
 ERR = slice(8, 11)
@@ -107,9 +107,10 @@ def travel_direction(obs: NDArray[np.floating]) -> NDArray[np.float32]:
     return (-np.sign(np.asarray(obs, dtype=np.float32)[..., ERR])).astype(np.float32)
 
 
-def _with_direction(obs: NDArray[np.floating], direction: NDArray[np.floating]) -> Any:
+def _append(obs: Any, values: Any) -> Any:
+    """``obs`` (..., k) followed by ``values`` (..., m), float32: a stateful wrapper's features."""
     o = np.asarray(obs, dtype=np.float32)
-    return np.concatenate([o, np.asarray(direction, dtype=np.float32)], axis=-1)
+    return np.concatenate([o, np.asarray(values, dtype=np.float32)], axis=-1)
 
 
 class TravelDirection(gym.Wrapper):  # type: ignore[type-arg]
@@ -130,18 +131,18 @@ class TravelDirection(gym.Wrapper):  # type: ignore[type-arg]
         assert isinstance(space, spaces.Box)
         one = np.ones(3, dtype=np.float32)
         self.observation_space = spaces.Box(
-            _with_direction(space.low, -one), _with_direction(space.high, one), dtype=np.float32
+            _append(space.low, -one), _append(space.high, one), dtype=np.float32
         )
         self._direction = np.zeros(3, dtype=np.float32)
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(**kwargs)
         self._direction = travel_direction(obs)
-        return _with_direction(obs, self._direction), info
+        return _append(obs, self._direction), info
 
     def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
         obs, reward, terminated, truncated, info = self.env.step(action)
-        return _with_direction(obs, self._direction), reward, terminated, truncated, info
+        return _append(obs, self._direction), reward, terminated, truncated, info
 
 
 class VecTravelDirection(VecEnvWrapper):
@@ -152,27 +153,25 @@ class VecTravelDirection(VecEnvWrapper):
         space = venv.observation_space
         assert isinstance(space, spaces.Box)
         one = np.ones(3, dtype=np.float32)
-        box = spaces.Box(
-            _with_direction(space.low, -one), _with_direction(space.high, one), dtype=np.float32
-        )
+        box = spaces.Box(_append(space.low, -one), _append(space.high, one), dtype=np.float32)
         super().__init__(venv, observation_space=box)
         self._direction = np.zeros((venv.num_envs, 3), dtype=np.float32)
 
     def reset(self) -> NDArray[np.float32]:
         obs = self.venv.reset()
         self._direction = travel_direction(obs)
-        return _with_direction(obs, self._direction)
+        return _append(obs, self._direction)
 
     def step_wait(self) -> Any:
         obs, rewards, dones, infos = self.venv.step_wait()
         for i, info in enumerate(infos):
             if dones[i]:
                 if "terminal_observation" in info:
-                    info["terminal_observation"] = _with_direction(
+                    info["terminal_observation"] = _append(
                         info["terminal_observation"], self._direction[i]
                     )
                 self._direction[i] = travel_direction(obs[i])
-        return _with_direction(obs, self._direction), rewards, dones, infos
+        return _append(obs, self._direction), rewards, dones, infos
 
 
 #: I_C3 [kg·m²] that :func:`with_i_c3` maps to 1: the top of the RandomIC3 range.
@@ -364,6 +363,152 @@ class VecMotionHistory(VecEnvWrapper):
                 out[i, -6:] = 0.0  # the next episode's first observation
         self._obs = obs.copy()
         return out, rewards, dones, infos
+
+
+def _appended_space(space: spaces.Box, low: Any, high: Any) -> spaces.Box:
+    lo = np.concatenate([np.asarray(space.low, dtype=np.float32), np.asarray(low, np.float32)])
+    hi = np.concatenate([np.asarray(space.high, dtype=np.float32), np.asarray(high, np.float32)])
+    return spaces.Box(lo, hi, dtype=np.float32)
+
+
+def integrate_errors(z: Any, obs: Any, tau: float, window: float) -> NDArray[np.float32]:
+    """One control period of :class:`ErrorIntegral`'s state ``z`` (..., 3) after the
+    observation ``obs`` (..., >= 11):
+
+        z_i <- clip(z_i + (dt / tau) s_i, -1, 1),   s_i = e_i / (window b_i) if |e_i| <= window b_i,
+                                                    else 0,
+
+    with the errors ``e_i`` of the observation, the settling band ``b_i`` and the control
+    period ``dt``: an integral of the error over the last ``tau`` seconds or so, in units of
+    ``window`` bands, that integrates only near the target (conditional integration, so that the
+    transient's large errors do not wind it up) and saturates at +-1."""
+    e = np.asarray(obs, dtype=np.float32)[..., ERR].astype(np.float64)
+    s = e / (window * _BAND)
+    s = np.where(np.abs(s) <= 1.0, s, 0.0)
+    out = np.clip(np.asarray(z, dtype=np.float64) + (DT / tau) * s, -1.0, 1.0)
+    return out.astype(np.float32)
+
+
+def _integral_settings(tau: float, window: float) -> tuple[float, float]:
+    if not (tau > 0.0 and window > 0.0):
+        raise ValueError(f"tau and window must be > 0, got {tau!r}, {window!r}")
+    return float(tau), float(window)
+
+
+class ErrorIntegral(gym.Wrapper):  # type: ignore[type-arg]
+    """Appends :func:`integrate_errors`' state (3 values in [-1, 1], 0 on an episode's first
+    observation) to the observation: what a memoryless policy lacks to cancel its own bias.
+
+    In effort mode (no law in the loop) the network must output the gravity efforts at the
+    target exactly; any error in them holds the arm off the target by that error over the
+    stiffness the sampled loop allows (about ``KP_REF``: 10 N·m/rad on q1, so 0.01 N·m, 0.25 %
+    of the range, is a band). A policy that adds ``k z`` to its efforts acts as an integral term
+    and comes to rest where the error's integral stops changing, on the target. The wrapper has
+    state: it must come after the observation wrappers; ``agents.policy.TrainedPolicy`` keeps the
+    same state per batch row. ``tau`` in s, ``window`` in bands."""
+
+    def __init__(self, env: gym.Env, tau: float = 0.5, window: float = 20.0) -> None:  # type: ignore[type-arg]
+        super().__init__(env)
+        assert isinstance(env.observation_space, spaces.Box)
+        self.tau, self.window = _integral_settings(tau, window)
+        self.observation_space = _appended_space(env.observation_space, -np.ones(3), np.ones(3))
+        self._z = np.zeros(3, dtype=np.float32)
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self._z = np.zeros(3, dtype=np.float32)
+        return _append(obs, self._z), info
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self._z = integrate_errors(self._z, obs, self.tau, self.window)
+        return _append(obs, self._z), reward, terminated, truncated, info
+
+
+class VecErrorIntegral(VecEnvWrapper):
+    """:class:`ErrorIntegral` for a ``VecEnv``: each sub-env's state starts over at every
+    (auto-)reset; a terminal observation carries its episode's last state."""
+
+    def __init__(self, venv: VecEnv, tau: float = 0.5, window: float = 20.0) -> None:
+        assert isinstance(venv.observation_space, spaces.Box)
+        self.tau, self.window = _integral_settings(tau, window)
+        space = _appended_space(venv.observation_space, -np.ones(3), np.ones(3))
+        super().__init__(venv, observation_space=space)
+        self._z = np.zeros((venv.num_envs, 3), dtype=np.float32)
+
+    def reset(self) -> NDArray[np.float32]:
+        obs = self.venv.reset()
+        self._z = np.zeros((self.num_envs, 3), dtype=np.float32)
+        return _append(obs, self._z)
+
+    def step_wait(self) -> Any:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        for i, info in enumerate(infos):
+            if dones[i] and "terminal_observation" in info:
+                last = info["terminal_observation"]
+                z = integrate_errors(self._z[i], last, self.tau, self.window)
+                info["terminal_observation"] = _append(last, z)
+        self._z = integrate_errors(self._z, obs, self.tau, self.window)
+        self._z[np.asarray(dones, dtype=np.bool_)] = 0.0
+        return _append(obs, self._z), rewards, dones, infos
+
+
+class LastAction(gym.Wrapper):  # type: ignore[type-arg]
+    """Appends the action of the last step, clipped to [-1, 1] (the env's action size; zeros
+    on an episode's first observation), to the observation: with a reward that charges the
+    change of the action (:class:`EffortRatePenalty`) the reward is then a function of what the
+    policy sees. The wrapper has state: it must come after the observation wrappers;
+    ``agents.policy.TrainedPolicy`` keeps the same state per batch row."""
+
+    def __init__(self, env: gym.Env) -> None:  # type: ignore[type-arg]
+        super().__init__(env)
+        assert isinstance(env.observation_space, spaces.Box)
+        assert isinstance(env.action_space, spaces.Box)
+        n = int(np.prod(env.action_space.shape))
+        self.observation_space = _appended_space(env.observation_space, -np.ones(n), np.ones(n))
+        self._last = np.zeros(n, dtype=np.float32)
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self._last = np.zeros_like(self._last)
+        return _append(obs, self._last), info
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        a = np.clip(np.asarray(action, dtype=np.float32).reshape(self._last.shape), -1.0, 1.0)
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self._last = a
+        return _append(obs, self._last), reward, terminated, truncated, info
+
+
+class VecLastAction(VecEnvWrapper):
+    """:class:`LastAction` for a ``VecEnv``: zeros after every (auto-)reset; a terminal
+    observation carries its episode's last action."""
+
+    def __init__(self, venv: VecEnv) -> None:
+        assert isinstance(venv.observation_space, spaces.Box)
+        assert isinstance(venv.action_space, spaces.Box)
+        n = int(np.prod(venv.action_space.shape))
+        space = _appended_space(venv.observation_space, -np.ones(n), np.ones(n))
+        super().__init__(venv, observation_space=space)
+        self._last = np.zeros((venv.num_envs, n), dtype=np.float32)
+
+    def reset(self) -> NDArray[np.float32]:
+        obs = self.venv.reset()
+        self._last = np.zeros_like(self._last)
+        return _append(obs, self._last)
+
+    def step_async(self, actions: NDArray[Any]) -> None:
+        a = np.asarray(actions, dtype=np.float32).reshape(self._last.shape)
+        self._last = np.clip(a, -1.0, 1.0)
+        self.venv.step_async(actions)
+
+    def step_wait(self) -> Any:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        for i, info in enumerate(infos):
+            if dones[i] and "terminal_observation" in info:
+                info["terminal_observation"] = _append(info["terminal_observation"], self._last[i])
+        self._last[np.asarray(dones, dtype=np.bool_)] = 0.0
+        return _append(obs, self._last), rewards, dones, infos
 
 
 class OvershootPenalty(gym.Wrapper):  # type: ignore[type-arg]

@@ -30,16 +30,21 @@ from agents.policy import TrainedPolicy, load_policy  # noqa: E402
 from agents.wrappers import (  # noqa: E402
     EffortRatePenalty,
     ErrorFeatures,
+    ErrorIntegral,
     GainActions,
+    LastAction,
     MotionHistory,
     ObserveIC3,
     OvershootPenalty,
     TravelDirection,
     VecErrorFeatures,
+    VecErrorIntegral,
+    VecLastAction,
     VecMotionHistory,
     VecObserveIC3,
     VecTravelDirection,
     error_features,
+    integrate_errors,
     q2_inertia,
     scheduled_offset,
 )
@@ -279,6 +284,90 @@ def test_i_c3_observation_and_schedule_are_the_same_in_training_and_in_the_polic
         np.testing.assert_array_equal(arm.states, native.venv.states)  # the same residual
         np.testing.assert_array_equal(obs_g, obs_v[0])
     assert dones[0]
+
+
+def test_error_integral_integrates_near_the_target_only_and_saturates() -> None:
+    # z += (dt / tau) e / (window b) where |e| <= window b, else nothing; clipped to [-1, 1].
+    obs = np.zeros((3, 11), dtype=np.float32)
+    obs[:, 8:11] = [[1e-3, -2e-3, 5e-4], [0.05, 0.0, -0.03], [1e-3, 1e-3, 1e-3]]
+    z = np.array([[0.0, 0.0, 0.0], [0.3, -0.2, 0.1], [0.998, -1.0, 0.5]], dtype=np.float32)
+    got = integrate_errors(z, obs, tau=0.1, window=20.0)
+    step = 0.01 / 0.1 / 20.0  # per band of error
+    expected = [
+        [step * 1.0, step * -2.0, step * 0.5],
+        [0.3, -0.2, 0.1],  # 50 and 30 bands: outside the window, held
+        [1.0, -1.0 + step, 0.5 + step],  # saturated at +1
+    ]
+    np.testing.assert_allclose(got, expected, rtol=1e-5, atol=1e-7)
+    with pytest.raises(ValueError, match="tau and window"):
+        ErrorIntegral(gym.make("PrismaticArm-v0"), tau=0.0)
+
+
+class _Efforts:
+    """A "model" that returns given efforts (``u``) and keeps the input it saw (``x``)."""
+
+    u = np.zeros((2, 3), dtype=np.float32)
+    x: np.ndarray
+
+    def predict(self, x, state=None, episode_start=None, deterministic=True):  # type: ignore[no-untyped-def]
+        self.x = x
+        return self.u, state
+
+
+def test_error_integral_and_last_action_are_the_same_in_training_and_in_the_policy() -> None:
+    # Effort mode, ErrorFeatures then ErrorIntegral then LastAction: the Gymnasium wrappers, the
+    # VecEnv wrappers (on the native vector env) and TrainedPolicy (built from the run's
+    # env_wrapper list, as load_policy does) give the network the same inputs, bit for bit,
+    # over an episode and its automatic reset, where both states start over.
+    from agents.policy import make_policy
+    from prismatic_arm.sb3 import NativeVecEnv
+    from prismatic_arm.vector import make_vec
+
+    vid = "PrismaticArm-RandomIC3-v0"
+    kw = {"action_mode": "effort", "max_episode_steps": 6}
+    tau, window = 0.02, 5000.0  # the integral moves by up to 0.5 per step: visible in a few
+    env = LastAction(ErrorIntegral(ErrorFeatures(gym.make(vid, **kw), 0.05), tau, window))
+    venv = VecLastAction(
+        VecErrorIntegral(VecErrorFeatures(NativeVecEnv(vid, 2, 3, **kw), 0.05), tau, window)
+    )
+    wrappers = [
+        {"agents.wrappers.ErrorFeatures": {"horizon": 0.05}},
+        {"agents.wrappers.ErrorIntegral": {"tau": tau, "window": window}},
+        "agents.wrappers.LastAction",
+    ]
+    model = _Efforts()
+    cfg = {"hyperparams": {"env_wrapper": wrappers}, "env_kwargs": kw}
+    policy = make_policy(cfg, model, None)  # type: ignore[arg-type]
+    arm = make_vec(vid, 2, **kw)
+    obs_p, _ = arm.reset(seed=[3, 4])
+    obs_g, _ = env.reset(seed=3)
+    obs_v = venv.reset()
+    assert obs_g.shape == (23,) and env.observation_space.contains(obs_g)
+    np.testing.assert_array_equal(obs_g, obs_v[0])
+    np.testing.assert_array_equal(obs_g[-6:], 0.0)
+    rng = np.random.default_rng(1)
+    start = np.ones(2, dtype=bool)
+    moved = False
+    for _ in range(8):
+        model.u = rng.uniform(-1.5, 1.5, (2, 3)).astype(np.float32)  # clipped for LastAction
+        action, _ = policy.predict(obs_p, episode_start=start)
+        start = np.zeros(2, dtype=bool)
+        np.testing.assert_array_equal(model.x, obs_v)
+        obs_g, *_ = env.step(model.u[0])
+        obs_v, _, dones, infos = venv.step(model.u)
+        obs_p, *_ = arm.step(action)
+        if dones[0]:
+            np.testing.assert_array_equal(infos[0]["terminal_observation"], obs_g)
+            np.testing.assert_array_equal(obs_v[0, -6:], 0.0)
+            start = np.asarray(dones, dtype=bool)
+            break
+        np.testing.assert_array_equal(obs_g, obs_v[0])
+        np.testing.assert_array_equal(obs_g[-3:], np.clip(model.u[0], -1, 1))
+        moved = moved or bool(np.any(np.abs(obs_g[-6:-3]) > 0.01))
+        assert env.observation_space.contains(obs_g)
+    assert dones[0] and moved
+    # The next episode's first input (the vector env's reset observation): both states at 0.
+    np.testing.assert_array_equal(policy.preprocess(obs_v[:, :11], start)[0], obs_v[0])
 
 
 def test_i_c3_schedule_scales_the_q2_gains_with_the_link_inertia() -> None:
