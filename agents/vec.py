@@ -3,7 +3,8 @@
 ``prismatic_arm.sb3.NativeVecEnv`` steps every sub-env in one compiled call, so the per-env
 Gymnasium wrappers of a hyperparameter entry's ``env_wrapper`` list cannot wrap it; this module
 builds the same pipeline from ``VecEnvWrapper``s: ``VecMonitor`` (the env's own rewards),
-:class:`VecOvershootPenalty`, :class:`agents.wrappers.VecErrorFeatures`,
+:class:`VecOvershootPenalty`, :class:`VecPrecisionBonus`, :class:`VecEffortRatePenalty`,
+:class:`agents.wrappers.VecErrorFeatures`,
 :class:`agents.wrappers.VecTravelDirection`, :class:`agents.wrappers.VecMotionHistory`,
 :class:`agents.wrappers.VecObserveIC3`, :class:`agents.wrappers.VecErrorIntegral`,
 :class:`agents.wrappers.VecLastAction`.
@@ -28,6 +29,7 @@ from agents.wrappers import (
     VecMotionHistory,
     VecObserveIC3,
     VecTravelDirection,
+    effort_rate_penalty,
     effort_scale,
     gain_offset,
     gain_residual,
@@ -110,6 +112,41 @@ class VecPrecisionBonus(VecEnvWrapper):
         return obs, rewards.astype(np.float32), dones, infos
 
 
+class VecEffortRatePenalty(VecEnvWrapper):
+    """:class:`agents.wrappers.EffortRatePenalty` for every sub-env of a ``VecEnv``: the change
+    of each sub-env's clipped action since its last step, zero on an episode's first step."""
+
+    def __init__(self, venv: VecEnv, weight: float = 0.1) -> None:
+        super().__init__(venv)
+        if not weight >= 0.0:
+            raise ValueError(f"weight must be >= 0, got {weight!r}")
+        self.weight = float(weight)
+        n = int(np.prod(np.shape(venv.action_space.sample())))
+        self._last = np.zeros((venv.num_envs, n))
+        self._now = np.zeros((venv.num_envs, n))
+        self._first = np.ones(venv.num_envs, dtype=np.bool_)
+
+    def reset(self) -> NDArray[np.float32]:
+        self._first[:] = True
+        return self.venv.reset()
+
+    def step_async(self, actions: NDArray[Any]) -> None:
+        self._now = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0).reshape(
+            self._last.shape
+        )
+        self.venv.step_async(actions)
+
+    def step_wait(self) -> Any:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        penalty = np.where(
+            self._first, 0.0, effort_rate_penalty(self._now, self._last, self.weight)
+        )
+        rewards = np.asarray(rewards, dtype=np.float64) - penalty
+        self._last = self._now.copy()
+        self._first = np.asarray(dones, dtype=np.bool_).copy()
+        return obs, rewards.astype(np.float32), dones, infos
+
+
 class VecGainActions(VecEnvWrapper):
     """:class:`agents.wrappers.GainActions` for every sub-env of a ``VecEnv`` whose innermost
     env is the native vector env (its settings give the effort scale, its ``reset_infos`` each
@@ -166,6 +203,7 @@ VEC_WRAPPERS = {
     "agents.wrappers.GainActions": VecGainActions,
     "agents.wrappers.OvershootPenalty": VecOvershootPenalty,
     "agents.wrappers.PrecisionBonus": VecPrecisionBonus,
+    "agents.wrappers.EffortRatePenalty": VecEffortRatePenalty,
     "agents.wrappers.ErrorFeatures": VecErrorFeatures,
     "agents.wrappers.TravelDirection": VecTravelDirection,
     "agents.wrappers.MotionHistory": VecMotionHistory,

@@ -682,12 +682,13 @@ class EffortRatePenalty(gym.Wrapper):  # type: ignore[type-arg]
 
 def effort_rate_penalty(
     action: NDArray[np.float64], last: NDArray[np.float64] | None, weight: float
-) -> float:
-    """:class:`EffortRatePenalty`'s term for the clipped action (3,) after ``last`` (None on an
-    episode's first step)."""
+) -> Any:
+    """:class:`EffortRatePenalty`'s term for the clipped action (..., 3) after ``last`` (the
+    same shape; None on an episode's first step): a float for one action, one per row for a
+    batch."""
     if last is None:
         return 0.0
-    return float(weight * np.mean((np.asarray(action) - np.asarray(last)) ** 2))
+    return weight * np.mean((np.asarray(action) - np.asarray(last)) ** 2, axis=-1)
 
 
 #: Reference gains of :func:`gain_residual` (``KP_REF``: N·m/rad, N·m/rad, N/m; ``KD_REF``:

@@ -462,6 +462,35 @@ def test_effort_rate_penalty_charges_changes_of_the_effort_only() -> None:
         EffortRatePenalty(gym.make("PrismaticArm-v0"), weight=-1.0)
 
 
+def test_vec_effort_rate_penalty_is_the_gymnasium_wrappers_on_every_sub_env() -> None:
+    # Over an episode and its automatic reset (where the penalty starts over), the VecEnv
+    # wrapper on the native vector env charges what EffortRatePenalty charges on each sub-env.
+    from agents.vec import VecEffortRatePenalty
+    from prismatic_arm.sb3 import NativeVecEnv
+
+    vid, kw = "PrismaticArm-RandomIC3-v0", {"action_mode": "effort", "max_episode_steps": 4}
+    envs = [EffortRatePenalty(gym.make(vid, **kw), weight=0.1) for _ in range(2)]
+    venv = VecEffortRatePenalty(NativeVecEnv(vid, 2, 3, **kw), weight=0.1)
+    venv.reset()
+    for i, env in enumerate(envs):
+        env.reset(seed=3 + i)
+    rng = np.random.default_rng(0)
+    charged = 0
+    for t in range(7):
+        a = rng.uniform(-1.5, 1.5, (2, 3)).astype(np.float32)
+        _, rewards, dones, _ = venv.step(a)
+        for i, env in enumerate(envs):
+            _, r, term, trunc, info = env.step(a[i])
+            assert rewards[i] == pytest.approx(r, rel=1e-6, abs=1e-6)  # float32 rewards
+            charged += r != info["env_reward"]
+            if term or trunc:
+                assert dones[i]
+                env.reset()
+    assert charged >= 8  # every step but each episode's first was charged
+    with pytest.raises(ValueError):
+        VecEffortRatePenalty(NativeVecEnv(vid, 1, 0, **kw), weight=-1.0)
+
+
 def test_lower_bound_matches_a_hand_computation() -> None:
     b = bang_bang_bound(0.15)  # the paper's manoeuvre
     p = ArmParams(I_C3=0.15)
