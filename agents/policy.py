@@ -78,6 +78,11 @@ def observation_pipeline(
     """The observation transforms of a run's ``env_wrapper`` list, innermost first."""
     out = []
     specs = wrapper_specs(env_wrapper)
+    names = [n for n, _ in specs]
+    if LAST_ACTION_WRAPPER in names and any(
+        n in ACTION_WRAPPERS for n in names[names.index(LAST_ACTION_WRAPPER) :]
+    ):  # it would see the env's action, the policy keeps the network's
+        raise ValueError(f"{LAST_ACTION_WRAPPER} must come after the action wrappers")
     for k, (name, kwargs) in enumerate(specs):
         if name in STATEFUL_WRAPPERS:
             if any(n in OBSERVATION_WRAPPERS for n, _ in specs[k + 1 :]):

@@ -366,6 +366,12 @@ def test_error_integral_and_last_action_are_the_same_in_training_and_in_the_poli
         moved = moved or bool(np.any(np.abs(obs_g[-6:-3]) > 0.01))
         assert env.observation_space.contains(obs_g)
     assert dones[0] and moved
+    with pytest.raises(ValueError, match="after the action wrappers"):
+        make_policy(
+            {"hyperparams": {"env_wrapper": wrappers[::-1] + ["agents.wrappers.GainActions"]}},
+            model,
+            None,
+        )  # type: ignore[arg-type]
     # The next episode's first input (the vector env's reset observation): both states at 0.
     np.testing.assert_array_equal(policy.preprocess(obs_v[:, :11], start)[0], obs_v[0])
 
@@ -476,7 +482,7 @@ def test_vec_effort_rate_penalty_is_the_gymnasium_wrappers_on_every_sub_env() ->
         env.reset(seed=3 + i)
     rng = np.random.default_rng(0)
     charged = 0
-    for t in range(7):
+    for _ in range(7):
         a = rng.uniform(-1.5, 1.5, (2, 3)).astype(np.float32)
         _, rewards, dones, _ = venv.step(a)
         for i, env in enumerate(envs):

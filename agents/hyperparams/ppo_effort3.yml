@@ -5,7 +5,7 @@
 # EffortRatePenalty, the charge on effort chatter, is a function of what the policy sees).
 # agents/README.md, "Exploration for effort mode".
 PrismaticArm-v0: &ppo
-  n_timesteps: !!float 3e7
+  n_timesteps: !!float 1e7
   policy: 'MlpPolicy'
   n_envs: 128
   normalize: "dict(norm_obs=True, norm_reward=True)"
@@ -23,13 +23,13 @@ PrismaticArm-v0: &ppo
   n_steps: 128
   batch_size: 4096
   n_epochs: 5
-  learning_rate: !!float 3e-4
+  learning_rate: lin_3e-4
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
-  policy_kwargs: "dict(log_std_init=-1.0, net_arch=dict(pi=[128, 128], vf=[128, 128]))"
+  policy_kwargs: "dict(log_std_init=-1.5, net_arch=dict(pi=[128, 128], vf=[128, 128]))"
 PrismaticArm-IC3-0.00-v0: *ppo
 PrismaticArm-IC3-0.05-v0: *ppo
 PrismaticArm-IC3-0.10-v0: *ppo

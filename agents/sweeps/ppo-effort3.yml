@@ -1,0 +1,18 @@
+# PPO in effort mode (no PD law in the loop, RL from scratch) with large batches on the native
+# vector env and the integral and last-action observation features (agents/hyperparams/
+# ppo_effort3.yml): 10M steps, validation every 1M, 3 seeds. Chosen on the validation split
+# (agents/README.md, "Exploration for effort mode": the single-seed run ppo-c).
+name: ppo-effort3
+storage: runs/sweeps
+cpus_per_trial: 1
+eval_freq: 1000000
+eval_episodes: 100
+grid:
+  algo: [ppo]
+  env: [PrismaticArm-RandomIC3-v0]
+  seed: [0, 1, 2]
+env_kwargs: {action_mode: effort, max_episode_steps: 1000}
+stages:
+  - conf: agents/hyperparams/ppo_effort3.yml
+    n_timesteps: 10000000
+    vec_env: native
