@@ -1,9 +1,9 @@
 # PPO in effort mode (action_mode:effort: no PD law in the loop, RL from scratch) with large
-# batches on the native vector env (128 sub-envs), in rl-baselines3-zoo's format (keys: env ids).
-# The observation adds ErrorIntegral (an integral of the error near the target, so that the
-# policy can cancel its own bias in the gravity efforts) and LastAction (so that
-# EffortRatePenalty, the charge on effort chatter, is a function of what the policy sees).
-# agents/README.md, "Exploration for effort mode".
+# batches on the native vector env (128 sub-envs x 128 steps per rollout, minibatches of 4096),
+# in rl-baselines3-zoo's format (keys: env ids). EffortRatePenalty charges effort chatter and
+# LastAction shows the policy the action that penalty compares with. agents/README.md,
+# "Exploration for effort mode" (ppo-c-nointegral: this file's entry as run; ErrorIntegral,
+# tried there too, did not help).
 PrismaticArm-v0: &ppo
   n_timesteps: !!float 1e7
   policy: 'MlpPolicy'
@@ -16,9 +16,6 @@ PrismaticArm-v0: &ppo
         weight: 0.1
     - agents.wrappers.ErrorFeatures:
         horizon: 0.05
-    - agents.wrappers.ErrorIntegral:
-        tau: 0.5
-        window: 20.0
     - agents.wrappers.LastAction
   n_steps: 128
   batch_size: 4096

@@ -1,7 +1,8 @@
 # PPO in effort mode (no PD law in the loop, RL from scratch) with large batches on the native
-# vector env and the integral and last-action observation features (agents/hyperparams/
-# ppo_effort3.yml): 10M steps, validation every 1M, 3 seeds. Chosen on the validation split
-# (agents/README.md, "Exploration for effort mode": the single-seed run ppo-c).
+# vector env, an effort-rate penalty and the last action observed (agents/hyperparams/
+# ppo_effort3.yml): 10M steps, validation every 1M. Chosen on the validation split
+# (agents/README.md, "Exploration for effort mode"); seed 0 is that exploration's run
+# ppo-c-nointegral (agents/train.py with this entry's hyperparameters), seeds 1 and 2 this grid.
 name: ppo-effort3
 storage: runs/sweeps
 cpus_per_trial: 1
@@ -10,7 +11,7 @@ eval_episodes: 100
 grid:
   algo: [ppo]
   env: [PrismaticArm-RandomIC3-v0]
-  seed: [0, 1, 2]
+  seed: [1, 2]
 env_kwargs: {action_mode: effort, max_episode_steps: 1000}
 stages:
   - conf: agents/hyperparams/ppo_effort3.yml
