@@ -1,0 +1,14 @@
+timesteps: 10000000.0
+time_s: 1596.9
+success: 1.0
+meets: 0.5575
+on_target: 0.875
+target: 0.53
+median_ratio: 0.058527480267326154
+median_settling_time: 0.6900000000000001
+median_bb_multiple: 1.9403696704697784
+max_effort: 1.0
+target_PrismaticArm-IC3-0.00-v0: 0.16
+target_PrismaticArm-IC3-0.05-v0: 0.66
+target_PrismaticArm-IC3-0.10-v0: 0.67
+target_PrismaticArm-IC3-0.15-v0: 0.63

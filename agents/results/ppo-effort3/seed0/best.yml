@@ -1,0 +1,14 @@
+timesteps: 9000064.0
+time_s: 844.1
+success: 1.0
+meets: 0.4275
+on_target: 0.9925
+target: 0.4275
+median_ratio: 0.05716247867567563
+median_settling_time: 0.71
+median_bb_multiple: 1.9411490325311942
+max_effort: 1.0
+target_PrismaticArm-IC3-0.00-v0: 0.23
+target_PrismaticArm-IC3-0.05-v0: 0.48
+target_PrismaticArm-IC3-0.10-v0: 0.51
+target_PrismaticArm-IC3-0.15-v0: 0.49

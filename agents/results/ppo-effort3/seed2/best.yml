@@ -1,0 +1,14 @@
+timesteps: 3000064.0
+time_s: 656.3
+success: 0.9875
+meets: 0.44
+on_target: 0.82
+target: 0.44
+median_ratio: 0.06424016226938627
+median_settling_time: 0.73
+median_bb_multiple: 2.0727118772215585
+max_effort: 1.0
+target_PrismaticArm-IC3-0.00-v0: 0.0
+target_PrismaticArm-IC3-0.05-v0: 0.57
+target_PrismaticArm-IC3-0.10-v0: 0.6
+target_PrismaticArm-IC3-0.15-v0: 0.59
