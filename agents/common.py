@@ -8,7 +8,13 @@ reads the same file. Their values are interpreted here as the zoo does: ``policy
 ``env_wrapper`` is a list of ``module.Class`` names (with optional kwargs), ``noise_type`` /
 ``noise_std`` build the action noise of the off-policy algorithms, and ``n_envs``,
 ``n_timesteps`` and ``normalize`` are not passed to the algorithm. Env kwargs come from the
-command line (``--env-kwargs key:value``), as in the zoo.
+command line (``--env-kwargs key:value``), as in the zoo. One key is ours, not the zoo's, and
+are given only as overrides (``--hyperparams``, a sweep's ``hyperparams``), never in the
+committed zoo files, and are not passed to the algorithm: ``actor_init`` (SAC only), a mapping
+``{mu_scale, log_std}`` that ``agents/train.py`` applies to a newly built actor
+(:func:`init_actor_output`), and ``actor_lr_scale`` (SAC only), the actor's learning rate as a
+multiple of ``learning_rate`` (:func:`scale_actor_learning_rate`; the critic and the entropy
+coefficient keep ``learning_rate``).
 """
 
 from __future__ import annotations
@@ -22,6 +28,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+import torch
 import yaml
 from stable_baselines3 import PPO, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
@@ -115,6 +122,66 @@ class Preprocessed:
     n_timesteps: int
     normalize_kwargs: dict[str, Any] | None  # VecNormalize kwargs, None: no normalization
     wrappers: list[tuple[str, dict[str, Any]]]  # env_wrapper entries
+    actor_init: dict[str, float] | None = None  # init_actor_output's kwargs, None: SB3's init
+    actor_lr_scale: float | None = None  # scale_actor_learning_rate's, None: the same rate
+
+
+#: ``actor_init``'s keys and their defaults (a key left out keeps SB3's initialisation).
+ACTOR_INIT_KEYS = ("mu_scale", "log_std")
+
+
+def init_actor_output(
+    model: BaseAlgorithm, mu_scale: float = 1.0, log_std: float | None = None
+) -> None:
+    """Re-initialise the output layers of a new SAC actor, so that training starts from a chosen
+    deterministic action and exploration noise.
+
+    SB3's SAC actor ends in two linear layers on its last hidden layer: ``mu`` (the mean of the
+    Gaussian before the tanh) and ``log_std``. ``mu_scale`` multiplies the weights and bias of
+    ``mu`` and the weights of ``log_std`` (0: the mean is 0 and the log-std is constant for every
+    observation; SB3's default initialisation gives means of order 0.1-0.5). ``log_std``, if
+    given, sets the bias of the ``log_std`` layer (with ``mu_scale`` 0 the initial log-std of
+    every action; SB3's default is about 0, a std of about 1 before the tanh).
+
+    With gain actions (``GainActions``) the deterministic action tanh(0) = 0 is the wrapper's
+    law (its ``offset``, scheduled), so ``mu_scale: 0`` makes the step-0 policy that law.
+    """
+    from stable_baselines3 import SAC
+
+    if not isinstance(model, SAC):
+        raise ValueError(f"actor_init applies to SAC only, not {type(model).__name__}")
+    actor = model.actor
+    if not (isinstance(actor.mu, nn.Linear) and isinstance(actor.log_std, nn.Linear)):
+        raise ValueError("actor_init needs SAC's plain Gaussian actor (no use_sde)")
+    with torch.no_grad():
+        actor.mu.weight.mul_(float(mu_scale))
+        actor.mu.bias.mul_(float(mu_scale))
+        actor.log_std.weight.mul_(float(mu_scale))
+        if log_std is not None:
+            actor.log_std.bias.fill_(float(log_std))
+
+
+def scale_actor_learning_rate(model: BaseAlgorithm, scale: float) -> None:
+    """Train a SAC model's actor at ``scale`` times its learning rate (schedule included); the
+    critic and the entropy coefficient keep the rate itself.
+
+    SB3's SAC has one learning rate for all three. Started from a good law (``actor_init``),
+    the actor follows the action-gradient of a critic that is still fitting the returns' scale;
+    a fast critic and a slow actor let the critic learn before the actor moves far. A training
+    setting, not part of the saved model: ``agents/train.py`` applies it on every start, resume
+    included (a step pre-hook on the actor's optimizer sets its rate before each step).
+    """
+    from stable_baselines3 import SAC
+
+    if not isinstance(model, SAC):
+        raise ValueError(f"actor_lr_scale applies to SAC only, not {type(model).__name__}")
+
+    def set_rate(optimizer: torch.optim.Optimizer, *_: Any) -> None:
+        rate = float(model.lr_schedule(model._current_progress_remaining)) * float(scale)
+        for group in optimizer.param_groups:
+            group["lr"] = rate
+
+    model.actor.optimizer.register_step_pre_hook(set_rate)
 
 
 def preprocess(raw: dict[str, Any], n_actions: int = 3) -> Preprocessed:
@@ -135,6 +202,18 @@ def preprocess(raw: dict[str, Any], n_actions: int = 3) -> Preprocessed:
     if normalize_kwargs is not None and "gamma" in hp:
         normalize_kwargs["gamma"] = hp["gamma"]
     wrappers = wrapper_specs(hp.pop("env_wrapper", None))
+    actor_init = hp.pop("actor_init", None)
+    if isinstance(actor_init, str):
+        actor_init = eval(actor_init, {"__builtins__": {}}, {"dict": dict})  # noqa: S307
+    if actor_init is not None:
+        if not isinstance(actor_init, dict) or set(actor_init) - set(ACTOR_INIT_KEYS):
+            raise ValueError(f"actor_init is a mapping of {ACTOR_INIT_KEYS}, got {actor_init!r}")
+        actor_init = {k: float(v) for k, v in actor_init.items()}
+    actor_lr_scale = hp.pop("actor_lr_scale", None)
+    if actor_lr_scale is not None:
+        actor_lr_scale = float(actor_lr_scale)
+        if not actor_lr_scale > 0:
+            raise ValueError(f"actor_lr_scale must be positive, got {actor_lr_scale}")
     for name, _ in wrappers:  # a wrapper that changes the action (GainActions) says its size
         n_actions = int(getattr(import_name(name), "ACTION_DIM", n_actions))
     for key in ("learning_rate", "clip_range", "clip_range_vf"):
@@ -156,7 +235,9 @@ def preprocess(raw: dict[str, Any], n_actions: int = 3) -> Preprocessed:
             hp["action_noise"] = OrnsteinUhlenbeckActionNoise(np.zeros(n_actions), sigma)
         else:
             raise ValueError(f"unknown noise_type {noise_type!r}")
-    return Preprocessed(hp, n_envs, n_timesteps, normalize_kwargs, wrappers)
+    return Preprocessed(
+        hp, n_envs, n_timesteps, normalize_kwargs, wrappers, actor_init, actor_lr_scale
+    )
 
 
 def evaluation_env_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:

@@ -20,6 +20,13 @@ training episodes only: evaluation always runs the registered 3000-step horizon)
   training episodes' returns (``monitor.csv``); ``best.yml``: the best evaluation's row;
   ``last/``: the model at the latest evaluation (what a resumed run continues).
 
+``actor_init`` (a hyperparameter override, SAC only, e.g. ``-params "actor_init:{'mu_scale': 0.0,
+'log_std': -3.0}"``): the new actor's output layers re-initialised by
+``agents.common.init_actor_output`` (mean 0: with gain actions the step-0 policy is the
+``GainActions`` law; a small initial std), not on ``--trained-agent`` or resume;
+``actor_lr_scale`` (SAC only): the actor's learning rate as a multiple of ``learning_rate``
+(``agents.common.scale_actor_learning_rate``), applied on resume too.
+
 Seeds: ``--seed s`` seeds the algorithm (torch, numpy, the action sampling) and the training envs
 (env ``i`` resets first with ``s + i``, inside ``prismatic_arm.protocol.TRAINING_SEEDS``); the
 periodic evaluations run the protocol's validation episodes, never its test episodes. Torch runs on
@@ -56,10 +63,12 @@ import prismatic_arm  # noqa: E402
 from agents.common import (  # noqa: E402
     ALGOS,
     HYPERPARAMS_DIR,
+    init_actor_output,
     make_wrapper,
     parse_env_kwargs,
     preprocess,
     read_hyperparams,
+    scale_actor_learning_rate,
 )
 from agents.policy import make_policy  # noqa: E402
 from prismatic_arm import protocol  # noqa: E402
@@ -380,6 +389,11 @@ def main(argv: list[str] | None = None, report: Any = None, resume: Path | None 
         model = ALGOS[args.algo](
             env=venv, seed=args.seed, device="cpu", verbose=0, **hp.algo_kwargs
         )
+        if hp.actor_init is not None:
+            # A new actor only: a continued or resumed model keeps its trained layers.
+            init_actor_output(model, **hp.actor_init)
+    if hp.actor_lr_scale is not None:
+        scale_actor_learning_rate(model, hp.actor_lr_scale)  # on resume too: not saved
     done_steps = int(model.num_timesteps) if resume is not None and start is not None else 0
 
     command = " ".join(

@@ -471,6 +471,95 @@ def test_sac_trains_in_effort_mode_from_its_committed_entry(tmp_path: Path) -> N
     assert 0 < res.episodes[0].length <= 50
 
 
+def test_sac_actor_init_starts_from_the_gain_law_and_round_trips(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # actor_init: the new actor's mean layer zeroed (deterministic action 0, the GainActions
+    # law) and its log-std set; recorded in config.yml and not applied again on resume.
+    # actor_lr_scale: the actor's rate a multiple of the critic's, on every start and resume.
+    actor_init = {"mu_scale": 0.0, "log_std": -3.5}
+    raw = common.read_hyperparams(common.HYPERPARAMS_DIR / "sac.yml", "PrismaticArm-v0")
+    raw.update(TINY["sac"])
+    conf = tmp_path / "sac.yml"
+    conf.write_text(yaml.safe_dump({"PrismaticArm-v0": raw}))
+    inits: list[dict] = []
+    scaled: list = []
+
+    def counted_init(model, **kwargs):  # type: ignore[no-untyped-def]
+        inits.append(kwargs)
+        common.init_actor_output(model, **kwargs)
+
+    def counted_scale(model, scale):  # type: ignore[no-untyped-def]
+        scaled.append(model)
+        common.scale_actor_learning_rate(model, scale)
+
+    monkeypatch.setattr(train, "init_actor_output", counted_init)
+    monkeypatch.setattr(train, "scale_actor_learning_rate", counted_scale)
+    base = ["--algo", "sac", "--env", "PrismaticArm-v0", "--seed", "3", "--conf-file", str(conf)]
+    base += ["--eval-freq", "200", *SMOKE_EVAL, "--save-freq", "0", "--no-progress"]
+    base += ["--env-kwargs", *ENV_KWARGS]
+    # Step 0 (no training): the policy is the law, with the chosen std.
+    run0 = tmp_path / "step0"
+    train.main(
+        base + ["--out", str(run0), "-params", f"actor_init:{actor_init!r}", "n_timesteps:0"]
+    )
+    assert inits == [actor_init] and not scaled
+    policy = load_policy(run0)
+    obs = np.stack([policy.model.observation_space.sample() for _ in range(64)])
+    action, _ = policy.model.predict(obs, deterministic=True)
+    assert action.shape == (64, GainActions.ACTION_DIM) and np.abs(action).max() < 1e-6
+    with torch.no_grad():
+        mean, log_std, _ = policy.model.actor.get_action_dist_params(torch.as_tensor(obs))
+    assert float(mean.abs().max()) < 1e-6
+    assert torch.allclose(log_std, torch.full_like(log_std, -3.5))
+    # Trained, then resumed: config.yml keeps the options, the resumed actor is the saved one
+    # (not re-initialised) and trains at the scaled rate again.
+    run = tmp_path / "run"
+    argv = base + ["--out", str(run), "-n", "300", "-params", f"actor_init:{actor_init!r}"]
+    argv += ["actor_lr_scale:0.01", "learning_rate:0.001"]
+    train.main(argv)
+    assert len(inits) == 2 and len(scaled) == 1
+    model = scaled[-1]
+    assert model.actor.optimizer.param_groups[0]["lr"] == pytest.approx(1e-5)
+    assert model.critic.optimizer.param_groups[0]["lr"] == pytest.approx(1e-3)
+    cfg = common.load_config(run)
+    assert cfg["hyperparams"]["actor_init"] == actor_init
+    hp = common.preprocess(cfg["hyperparams"])
+    assert hp.actor_init == actor_init and hp.actor_lr_scale == 0.01
+    assert "actor_init" not in hp.algo_kwargs and "actor_lr_scale" not in hp.algo_kwargs
+    saved = common.ALGOS["sac"].load(run / "last" / "model.zip", device="cpu").actor
+    assert float(saved.mu.weight.detach().abs().max()) > 0  # trained away from zero
+    argv[argv.index("-n") + 1] = "400"
+    train.main(argv, resume=run)
+    assert len(inits) == 2 and len(scaled) == 2  # not re-initialised, rate scaled again
+    assert scaled[-1].actor.optimizer.param_groups[0]["lr"] == pytest.approx(1e-5)
+    assert common.load_config(run)["hyperparams"]["actor_lr_scale"] == 0.01
+    with open(run / "learning_curve.csv") as f:
+        assert [int(r["timesteps"]) for r in csv.DictReader(f)] == [200, 300, 400]
+
+
+def test_actor_init_is_checked_and_sac_only() -> None:
+    raw = common.read_hyperparams(common.HYPERPARAMS_DIR / "sac.yml", "PrismaticArm-v0")
+    assert common.preprocess(raw).actor_init is None  # the zoo file keeps SB3's initialisation
+    raw["actor_init"] = "dict(mu_scale=0.1)"
+    assert common.preprocess(raw).actor_init == {"mu_scale": 0.1}
+    raw["actor_init"] = {"scale": 0.0}
+    with pytest.raises(ValueError, match="actor_init"):
+        common.preprocess(raw)
+    env = gym.make("PrismaticArm-v0", action_mode="residual")
+    from stable_baselines3 import PPO
+
+    ppo = PPO("MlpPolicy", env, n_steps=64, device="cpu")
+    with pytest.raises(ValueError, match="SAC only"):
+        common.init_actor_output(ppo, mu_scale=0.0)
+    with pytest.raises(ValueError, match="SAC only"):
+        common.scale_actor_learning_rate(ppo, 0.1)
+    raw["actor_init"] = {"mu_scale": 0.0}
+    raw["actor_lr_scale"] = 0.0
+    with pytest.raises(ValueError, match="actor_lr_scale"):
+        common.preprocess(raw)
+
+
 # ---- Committed policies through the shared evaluation path ----
 
 
