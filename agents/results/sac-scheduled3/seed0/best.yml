@@ -1,0 +1,14 @@
+timesteps: 2500.0
+time_s: 41.6
+success: 1.0
+meets: 0.99
+on_target: 1.0
+target: 0.99
+median_ratio: 0.135097106442227
+median_settling_time: 1.355
+median_bb_multiple: 3.863319901446609
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 1.0
+target_PrismaticArm-IC3-0.05-v0: 0.99
+target_PrismaticArm-IC3-0.10-v0: 0.98
+target_PrismaticArm-IC3-0.15-v0: 0.99

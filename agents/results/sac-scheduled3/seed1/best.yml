@@ -1,0 +1,14 @@
+timesteps: 2500.0
+time_s: 53.3
+success: 1.0
+meets: 0.9875
+on_target: 1.0
+target: 0.9875
+median_ratio: 0.13122218283508608
+median_settling_time: 1.35
+median_bb_multiple: 3.7904571604905666
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.99
+target_PrismaticArm-IC3-0.05-v0: 0.99
+target_PrismaticArm-IC3-0.10-v0: 0.98
+target_PrismaticArm-IC3-0.15-v0: 0.99

@@ -1,0 +1,14 @@
+timesteps: 2500.0
+time_s: 38.3
+success: 1.0
+meets: 0.9925
+on_target: 1.0
+target: 0.9925
+median_ratio: 0.12797362579971278
+median_settling_time: 1.28
+median_bb_multiple: 3.655107794210386
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.97
+target_PrismaticArm-IC3-0.05-v0: 1.0
+target_PrismaticArm-IC3-0.10-v0: 1.0
+target_PrismaticArm-IC3-0.15-v0: 1.0
