@@ -220,11 +220,12 @@ def performance_profile(
     np.random.seed(0)  # noqa: NPY002  (see interval())
     profiles, cis = rly.create_performance_profile(scores, -xs, reps=reps)
     fig, ax = plt.subplots(figsize=(6, 4))
+    colors = label_colors(data)
     for label in data:
-        # The fixed laws (no network) dash-dotted: more labels than colors in the cycle.
+        # The fixed laws (no network) dash-dotted.
         style = "-." if label.startswith("law-") else "-"
-        (line,) = ax.plot(xs, profiles[label], style, label=label)
-        ax.fill_between(xs, cis[label][0], cis[label][1], alpha=0.2, color=line.get_color())
+        ax.plot(xs, profiles[label], style, label=label, color=colors[label])
+        ax.fill_between(xs, cis[label][0], cis[label][1], alpha=0.2, color=colors[label])
     ax.step([xs[0], 1.0, 1.0, xs[-1]], [0, 0, 1, 1], "k--", where="post", label="baseline")
     ax.set_xscale("log")
     ax.set_xlabel("x: settling time / baseline's on the same episode")
@@ -236,6 +237,17 @@ def performance_profile(
     plt.close(fig)
 
 
+def label_colors(labels: Any) -> dict[str, Any]:
+    """One color per label, the same in every figure: matplotlib's 20-color qualitative map
+    (the default cycle has 10, fewer than the labels), its ten dark colors first, then their
+    light pairs, in the labels' sorted order."""
+    import matplotlib
+
+    cmap = matplotlib.colormaps["tab20"]
+    order = [*range(0, 20, 2), *range(1, 20, 2)]
+    return {label: cmap(order[k % 20]) for k, label in enumerate(sorted(labels))}
+
+
 def learning_curves(results: Path, path: Path) -> None:
     """Validation share meeting the whole target against env steps: median and range over
     seeds, per label (every stage of a run, steps accumulated)."""
@@ -245,7 +257,11 @@ def learning_curves(results: Path, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-    for label_dir in sorted(p for p in results.iterdir() if p.is_dir()):
+    label_dirs = sorted(p for p in results.iterdir() if p.is_dir())
+    # Every label's color as in the performance profile (the laws' too), not the sweeps folder.
+    labels = [p.name for p in label_dirs if (p / "eval_test.csv").exists() or any(p.glob("seed*"))]
+    colors = label_colors(labels)
+    for label_dir in label_dirs:
         curves = []
         for seed_dir in sorted(label_dir.glob("seed*")):
             steps: list[float] = []
@@ -268,8 +284,9 @@ def learning_curves(results: Path, path: Path) -> None:
         grid = np.geomspace(max(c[0][0] for c in curves), min(c[0][-1] for c in curves), 60)
         for ax, j in ((axes[0], 1), (axes[1], 2)):
             ys = np.array([np.interp(grid, c[0], c[j]) for c in curves])
-            (line,) = ax.plot(grid, np.median(ys, axis=0), label=f"{label_dir.name} ({len(ys)})")
-            ax.fill_between(grid, ys.min(axis=0), ys.max(axis=0), alpha=0.2, color=line.get_color())
+            color = colors[label_dir.name]
+            ax.plot(grid, np.median(ys, axis=0), label=f"{label_dir.name} ({len(ys)})", color=color)
+            ax.fill_between(grid, ys.min(axis=0), ys.max(axis=0), alpha=0.2, color=color)
     axes[0].set_ylabel("validation share meeting the whole target")
     axes[1].set_ylabel("validation median ratio to the baseline")
     axes[1].set_yscale("log")
