@@ -8,7 +8,7 @@ reads the same file. Their values are interpreted here as the zoo does: ``policy
 ``env_wrapper`` is a list of ``module.Class`` names (with optional kwargs), ``noise_type`` /
 ``noise_std`` build the action noise of the off-policy algorithms, and ``n_envs``,
 ``n_timesteps`` and ``normalize`` are not passed to the algorithm. Env kwargs come from the
-command line (``--env-kwargs key:value``), as in the zoo. One key is ours, not the zoo's, and
+command line (``--env-kwargs key:value``), as in the zoo. Two keys are ours, not the zoo's: they
 are given only as overrides (``--hyperparams``, a sweep's ``hyperparams``), never in the
 committed zoo files, and are not passed to the algorithm: ``actor_init`` (SAC only), a mapping
 ``{mu_scale, log_std}`` that ``agents/train.py`` applies to a newly built actor
@@ -126,7 +126,7 @@ class Preprocessed:
     actor_lr_scale: float | None = None  # scale_actor_learning_rate's, None: the same rate
 
 
-#: ``actor_init``'s keys and their defaults (a key left out keeps SB3's initialisation).
+#: ``actor_init``'s keys (:func:`init_actor_output`; a key left out keeps SB3's initialisation).
 ACTOR_INIT_KEYS = ("mu_scale", "log_std")
 
 
@@ -146,8 +146,6 @@ def init_actor_output(
     With gain actions (``GainActions``) the deterministic action tanh(0) = 0 is the wrapper's
     law (its ``offset``, scheduled), so ``mu_scale: 0`` makes the step-0 policy that law.
     """
-    from stable_baselines3 import SAC
-
     if not isinstance(model, SAC):
         raise ValueError(f"actor_init applies to SAC only, not {type(model).__name__}")
     actor = model.actor
@@ -171,8 +169,6 @@ def scale_actor_learning_rate(model: BaseAlgorithm, scale: float) -> None:
     setting, not part of the saved model: ``agents/train.py`` applies it on every start, resume
     included (a step pre-hook on the actor's optimizer sets its rate before each step).
     """
-    from stable_baselines3 import SAC
-
     if not isinstance(model, SAC):
         raise ValueError(f"actor_lr_scale applies to SAC only, not {type(model).__name__}")
 
