@@ -208,16 +208,27 @@ def test_motion_history_is_the_same_in_training_and_in_the_policy() -> None:
     model, policy = _gain_model_policy("agents.wrappers.MotionHistory")
     policy.gain_offset = np.array(offset)
     arm = make_vec(vid, 2, max_episode_steps=8, action_mode="residual", residual_scale=0.35)
+    rng = np.random.default_rng(1)
+    _step_three_ways((env, venv, arm), model, policy, lambda: rng.uniform(-1, 1, (2, 6)))
+
+
+def _step_three_ways(envs, model, policy, draw, check=None):  # type: ignore[no-untyped-def]
+    """Reset (seeds 3 and 4) and step a Gymnasium env, a 2-row VecEnv and ``policy`` on a 2-row
+    vector env (``envs``), with 23 observations and six state features at the end, with the
+    stub ``model``'s actions from ``draw()`` until row 0's episode ends (within 8 steps): the
+    network's inputs through the policy are the VecEnv's and row 0's the Gymnasium env's, bit
+    for bit, and every episode's first VecEnv observation ends with the six state features at
+    0. ``check(obs_g, u)`` runs on each step before the end. Returns (obs_v, dones)."""
+    env, venv, arm = envs
     obs_p, _ = arm.reset(seed=[3, 4])
     obs_g, _ = env.reset(seed=3)
     obs_v = venv.reset()
     assert obs_g.shape == (23,) and env.observation_space.contains(obs_g)
     np.testing.assert_array_equal(obs_g, obs_v[0])
     np.testing.assert_array_equal(obs_g[-6:], 0.0)
-    rng = np.random.default_rng(1)
     start = np.ones(2, dtype=bool)
     for _ in range(8):
-        model.u = rng.uniform(-1, 1, (2, 6)).astype(np.float32)
+        model.u = np.asarray(draw(), dtype=np.float32)
         action, _ = policy.predict(obs_p, episode_start=start)
         start = np.zeros(2, dtype=bool)
         np.testing.assert_array_equal(model.x, obs_v)
@@ -227,10 +238,12 @@ def test_motion_history_is_the_same_in_training_and_in_the_policy() -> None:
         if dones[0]:
             np.testing.assert_array_equal(infos[0]["terminal_observation"], obs_g)
             np.testing.assert_array_equal(obs_v[0, -6:], 0.0)
-            break
+            return obs_v, dones
         np.testing.assert_array_equal(obs_g, obs_v[0])
         assert env.observation_space.contains(obs_g)
-    assert dones[0]
+        if check is not None:
+            check(obs_g, model.u[0])
+    raise AssertionError("row 0's episode did not end")
 
 
 def test_i_c3_observation_and_schedule_are_the_same_in_training_and_in_the_policy() -> None:
@@ -303,15 +316,10 @@ def test_error_integral_integrates_near_the_target_only_and_saturates() -> None:
         ErrorIntegral(gym.make("PrismaticArm-v0"), tau=0.0)
 
 
-class _Efforts:
-    """A "model" that returns given efforts (``u``) and keeps the input it saw (``x``)."""
+class _Efforts(_Gains):
+    """:class:`_Gains` for effort actions: given efforts (``u``, 3 per row)."""
 
     u = np.zeros((2, 3), dtype=np.float32)
-    x: np.ndarray
-
-    def predict(self, x, state=None, episode_start=None, deterministic=True):  # type: ignore[no-untyped-def]
-        self.x = x
-        return self.u, state
 
 
 def test_error_integral_and_last_action_are_the_same_in_training_and_in_the_policy() -> None:
@@ -339,33 +347,18 @@ def test_error_integral_and_last_action_are_the_same_in_training_and_in_the_poli
     cfg = {"hyperparams": {"env_wrapper": wrappers}, "env_kwargs": kw}
     policy = make_policy(cfg, model, None)  # type: ignore[arg-type]
     arm = make_vec(vid, 2, **kw)
-    obs_p, _ = arm.reset(seed=[3, 4])
-    obs_g, _ = env.reset(seed=3)
-    obs_v = venv.reset()
-    assert obs_g.shape == (23,) and env.observation_space.contains(obs_g)
-    np.testing.assert_array_equal(obs_g, obs_v[0])
-    np.testing.assert_array_equal(obs_g[-6:], 0.0)
     rng = np.random.default_rng(1)
-    start = np.ones(2, dtype=bool)
-    moved = False
-    for _ in range(8):
-        model.u = rng.uniform(-1.5, 1.5, (2, 3)).astype(np.float32)  # clipped for LastAction
-        action, _ = policy.predict(obs_p, episode_start=start)
-        start = np.zeros(2, dtype=bool)
-        np.testing.assert_array_equal(model.x, obs_v)
-        obs_g, *_ = env.step(model.u[0])
-        obs_v, _, dones, infos = venv.step(model.u)
-        obs_p, *_ = arm.step(action)
-        if dones[0]:
-            np.testing.assert_array_equal(infos[0]["terminal_observation"], obs_g)
-            np.testing.assert_array_equal(obs_v[0, -6:], 0.0)
-            start = np.asarray(dones, dtype=bool)
-            break
-        np.testing.assert_array_equal(obs_g, obs_v[0])
-        np.testing.assert_array_equal(obs_g[-3:], np.clip(model.u[0], -1, 1))
-        moved = moved or bool(np.any(np.abs(obs_g[-6:-3]) > 0.01))
-        assert env.observation_space.contains(obs_g)
-    assert dones[0] and moved
+    moved = []
+
+    def check(obs_g, u):  # type: ignore[no-untyped-def]
+        np.testing.assert_array_equal(obs_g[-3:], np.clip(u, -1, 1))  # LastAction clips
+        moved.append(bool(np.any(np.abs(obs_g[-6:-3]) > 0.01)))
+
+    obs_v, dones = _step_three_ways(
+        (env, venv, arm), model, policy, lambda: rng.uniform(-1.5, 1.5, (2, 3)), check
+    )
+    assert any(moved)
+    start = np.asarray(dones, dtype=bool)
     with pytest.raises(ValueError, match="after the action wrappers"):
         make_policy(
             {"hyperparams": {"env_wrapper": wrappers[::-1] + ["agents.wrappers.GainActions"]}},
