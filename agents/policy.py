@@ -28,6 +28,7 @@ from agents.wrappers import (
     error_features,
     gain_offset,
     gain_residual,
+    integral_settings,
     integrate_errors,
     is_scheduled,
     motion_history,
@@ -203,10 +204,8 @@ class TrainedPolicy:
         assert self._speeds is not None and self._residual is not None
         assert self._integral is not None and self._last_action is not None
         if INTEGRAL_WRAPPER in self.stateful:  # ErrorIntegral: one period more, after the step
-            kw = self.stateful_kwargs.get(INTEGRAL_WRAPPER, {})
-            self._integral = integrate_errors(
-                self._integral, now, float(kw.get("tau", 0.5)), float(kw.get("window", 20.0))
-            )
+            tau, window = integral_settings(**self.stateful_kwargs.get(INTEGRAL_WRAPPER, {}))
+            self._integral = integrate_errors(self._integral, now, tau, window)
         if rows is not None:
             self._direction[rows] = travel_direction(now)[rows]
             self._speeds[rows] = now[..., SPEED][rows]

@@ -121,7 +121,8 @@ class VecEffortRatePenalty(VecEnvWrapper):
         if not weight >= 0.0:
             raise ValueError(f"weight must be >= 0, got {weight!r}")
         self.weight = float(weight)
-        n = int(np.prod(np.shape(venv.action_space.sample())))
+        assert isinstance(venv.action_space, spaces.Box)
+        n = int(np.prod(venv.action_space.shape))
         self._last = np.zeros((venv.num_envs, n))
         self._now = np.zeros((venv.num_envs, n))
         self._first = np.ones(venv.num_envs, dtype=np.bool_)

@@ -113,6 +113,12 @@ def _append(obs: Any, values: Any) -> Any:
     return np.concatenate([o, np.asarray(values, dtype=np.float32)], axis=-1)
 
 
+def _appended_space(space: spaces.Box, low: Any, high: Any) -> spaces.Box:
+    """``space`` with the bounds ``low``, ``high`` (m,) of a stateful wrapper's features
+    appended (:func:`_append`)."""
+    return spaces.Box(_append(space.low, low), _append(space.high, high), dtype=np.float32)
+
+
 class TravelDirection(gym.Wrapper):  # type: ignore[type-arg]
     """Appends the episode's direction of travel (:func:`travel_direction` of its first
     observation: 3 values in {-1, 0, 1}, constant over the episode) to the observation.
@@ -129,10 +135,7 @@ class TravelDirection(gym.Wrapper):  # type: ignore[type-arg]
         super().__init__(env)
         space = env.observation_space
         assert isinstance(space, spaces.Box)
-        one = np.ones(3, dtype=np.float32)
-        self.observation_space = spaces.Box(
-            _append(space.low, -one), _append(space.high, one), dtype=np.float32
-        )
+        self.observation_space = _appended_space(space, -np.ones(3), np.ones(3))
         self._direction = np.zeros(3, dtype=np.float32)
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
@@ -152,9 +155,7 @@ class VecTravelDirection(VecEnvWrapper):
     def __init__(self, venv: VecEnv) -> None:
         space = venv.observation_space
         assert isinstance(space, spaces.Box)
-        one = np.ones(3, dtype=np.float32)
-        box = spaces.Box(_append(space.low, -one), _append(space.high, one), dtype=np.float32)
-        super().__init__(venv, observation_space=box)
+        super().__init__(venv, observation_space=_appended_space(space, -np.ones(3), np.ones(3)))
         self._direction = np.zeros((venv.num_envs, 3), dtype=np.float32)
 
     def reset(self) -> NDArray[np.float32]:
@@ -188,9 +189,7 @@ def with_i_c3(obs: NDArray[np.floating], i_c3: Any) -> NDArray[np.float32]:
 
 
 def _i_c3_space(space: spaces.Box) -> spaces.Box:
-    lo = np.concatenate([np.asarray(space.low, dtype=np.float32), [0.0]]).astype(np.float32)
-    hi = np.concatenate([np.asarray(space.high, dtype=np.float32), [np.inf]]).astype(np.float32)
-    return spaces.Box(lo, hi, dtype=np.float32)
+    return _appended_space(space, [0.0], [np.inf])
 
 
 class ObserveIC3(gym.Wrapper):  # type: ignore[type-arg]
@@ -262,9 +261,7 @@ def _history_space(space: spaces.Box) -> spaces.Box:
     # Speed changes over one step lie within twice the speed bounds; the residual in [-1, 1].
     reach = 2.0 * np.asarray(space.high, dtype=np.float32)[SPEED]
     one = np.ones(3, dtype=np.float32)
-    lo = np.concatenate([np.asarray(space.low, dtype=np.float32), -reach, -one])
-    hi = np.concatenate([np.asarray(space.high, dtype=np.float32), reach, one])
-    return spaces.Box(lo, hi, dtype=np.float32)
+    return _appended_space(space, np.concatenate([-reach, -one]), np.concatenate([reach, one]))
 
 
 def motion_history(
@@ -365,12 +362,6 @@ class VecMotionHistory(VecEnvWrapper):
         return out, rewards, dones, infos
 
 
-def _appended_space(space: spaces.Box, low: Any, high: Any) -> spaces.Box:
-    lo = np.concatenate([np.asarray(space.low, dtype=np.float32), np.asarray(low, np.float32)])
-    hi = np.concatenate([np.asarray(space.high, dtype=np.float32), np.asarray(high, np.float32)])
-    return spaces.Box(lo, hi, dtype=np.float32)
-
-
 def integrate_errors(z: Any, obs: Any, tau: float, window: float) -> NDArray[np.float32]:
     """One control period of :class:`ErrorIntegral`'s state ``z`` (..., 3) after the
     observation ``obs`` (..., >= 11):
@@ -389,7 +380,15 @@ def integrate_errors(z: Any, obs: Any, tau: float, window: float) -> NDArray[np.
     return out.astype(np.float32)
 
 
-def _integral_settings(tau: float, window: float) -> tuple[float, float]:
+#: :class:`ErrorIntegral`'s default time scale (s) and window (bands).
+INTEGRAL_TAU = 0.5
+INTEGRAL_WINDOW = 20.0
+
+
+def integral_settings(
+    tau: float = INTEGRAL_TAU, window: float = INTEGRAL_WINDOW
+) -> tuple[float, float]:
+    """``(tau, window)`` of :class:`ErrorIntegral`, validated (both > 0), from its kwargs."""
     if not (tau > 0.0 and window > 0.0):
         raise ValueError(f"tau and window must be > 0, got {tau!r}, {window!r}")
     return float(tau), float(window)
@@ -407,10 +406,15 @@ class ErrorIntegral(gym.Wrapper):  # type: ignore[type-arg]
     state: it must come after the observation wrappers; ``agents.policy.TrainedPolicy`` keeps the
     same state per batch row. ``tau`` in s, ``window`` in bands."""
 
-    def __init__(self, env: gym.Env, tau: float = 0.5, window: float = 20.0) -> None:  # type: ignore[type-arg]
+    def __init__(
+        self,
+        env: gym.Env,  # type: ignore[type-arg]
+        tau: float = INTEGRAL_TAU,
+        window: float = INTEGRAL_WINDOW,
+    ) -> None:
         super().__init__(env)
         assert isinstance(env.observation_space, spaces.Box)
-        self.tau, self.window = _integral_settings(tau, window)
+        self.tau, self.window = integral_settings(tau, window)
         self.observation_space = _appended_space(env.observation_space, -np.ones(3), np.ones(3))
         self._z = np.zeros(3, dtype=np.float32)
 
@@ -429,9 +433,11 @@ class VecErrorIntegral(VecEnvWrapper):
     """:class:`ErrorIntegral` for a ``VecEnv``: each sub-env's state starts over at every
     (auto-)reset; a terminal observation carries its episode's last state."""
 
-    def __init__(self, venv: VecEnv, tau: float = 0.5, window: float = 20.0) -> None:
+    def __init__(
+        self, venv: VecEnv, tau: float = INTEGRAL_TAU, window: float = INTEGRAL_WINDOW
+    ) -> None:
         assert isinstance(venv.observation_space, spaces.Box)
-        self.tau, self.window = _integral_settings(tau, window)
+        self.tau, self.window = integral_settings(tau, window)
         space = _appended_space(venv.observation_space, -np.ones(3), np.ones(3))
         super().__init__(venv, observation_space=space)
         self._z = np.zeros((venv.num_envs, 3), dtype=np.float32)
