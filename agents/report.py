@@ -130,12 +130,19 @@ def load_results(results: Path = RESULTS) -> dict[str, list[list[dict[str, Any]]
     one run) gives one list."""
     out: dict[str, list[list[dict[str, Any]]]] = {}
     for label_dir in sorted(p for p in results.iterdir() if p.is_dir()):
-        seeds = sorted(label_dir.glob("seed*/eval_test.csv"))
-        if not seeds and (label_dir / "eval_test.csv").is_file():
-            seeds = [label_dir / "eval_test.csv"]
-        if seeds:
-            out[label_dir.name] = [read_rows(p) for p in seeds]
+        runs = label_evaluations(label_dir)
+        if runs:
+            out[label_dir.name] = [read_rows(p) for p in runs]
     return out
+
+
+def label_evaluations(label_dir: Path) -> list[Path]:
+    """The test evaluations of one label folder of ``results/``: ``seed*/eval_test.csv``, or
+    its own ``eval_test.csv`` (a fixed law: one run); none for a folder that is no label."""
+    seeds = sorted(label_dir.glob("seed*/eval_test.csv"))
+    if not seeds and (label_dir / "eval_test.csv").is_file():
+        seeds = [label_dir / "eval_test.csv"]
+    return seeds
 
 
 def report_rows(
@@ -259,8 +266,7 @@ def learning_curves(results: Path, path: Path) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     label_dirs = sorted(p for p in results.iterdir() if p.is_dir())
     # Every label's color as in the performance profile (the laws' too), not the sweeps folder.
-    labels = [p.name for p in label_dirs if (p / "eval_test.csv").exists() or any(p.glob("seed*"))]
-    colors = label_colors(labels)
+    colors = label_colors([p.name for p in label_dirs if label_evaluations(p)])
     for label_dir in label_dirs:
         curves = []
         for seed_dir in sorted(label_dir.glob("seed*")):
