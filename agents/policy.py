@@ -24,7 +24,11 @@ from stable_baselines3.common.vec_env import VecNormalize
 from agents.common import ALGOS, evaluation_env_kwargs, load_config, wrapper_specs
 from agents.wrappers import (
     SPEED,
+    BrakingActions,
     GainActions,
+    braking_inertia,
+    braking_residual,
+    braking_settings,
     error_features,
     gain_offset,
     gain_residual,
@@ -62,9 +66,12 @@ STATEFUL_WRAPPERS = (
     LAST_ACTION_WRAPPER,
 )
 GAIN_ACTION_DIM = GainActions.ACTION_DIM
-#: Wrappers that leave the observation alone (reward shaping, time limits).
+assert BrakingActions.ACTION_DIM == GAIN_ACTION_DIM
 #: Wrappers that turn the network's action into the env's (applied after the network).
-ACTION_WRAPPERS = ("agents.wrappers.GainActions",)
+GAIN_WRAPPER = "agents.wrappers.GainActions"
+BRAKING_WRAPPER = "agents.wrappers.BrakingActions"
+ACTION_WRAPPERS = (GAIN_WRAPPER, BRAKING_WRAPPER)
+#: Wrappers that leave the observation alone (reward shaping, time limits).
 OTHER_WRAPPERS = (
     "agents.wrappers.EffortRatePenalty",
     "agents.wrappers.OvershootPenalty",
@@ -117,8 +124,14 @@ class TrainedPolicy:
         self.vec_normalize = vec_normalize
         self.env_kwargs = dict(env_kwargs or {})
         self.name = name
-        #: Efforts at residual action ±1 when the network outputs gains (GainActions), else None.
+        #: Efforts at residual action ±1 when the network's action goes through an action
+        #: wrapper (``GainActions``, ``BrakingActions``), else None.
         self.gain_scale: NDArray[np.float64] | None = None
+        #: ``BrakingActions``' settings (``agents.wrappers.braking_settings``) when the network
+        #: drives the braking law, else None; each batch row's inertias (set where its episode
+        #: starts).
+        self.braking: dict[str, NDArray[np.float64]] | None = None
+        self._inertia: NDArray[np.float64] | None = None
         #: GainActions' offset of the gains (6), with gain actions.
         self.gain_offset: NDArray[np.float64] = np.zeros(6)
         #: GainActions' I_C3 schedule of the gains (6 each: ``i_c3_schedule``,
@@ -158,7 +171,11 @@ class TrainedPolicy:
     @property
     def uses_i_c3(self) -> bool:
         """Whether the policy needs each episode's I_C3 (:meth:`observe_reset`)."""
-        return I_C3_WRAPPER in self.stateful or is_scheduled(self.gain_schedule, self.gain_lighter)
+        return (
+            I_C3_WRAPPER in self.stateful
+            or self.braking is not None
+            or is_scheduled(self.gain_schedule, self.gain_lighter)
+        )
 
     def _episode_i_c3(self, batch: tuple[int, ...]) -> NDArray[np.float64]:
         if self._i_c3 is None or self._i_c3.size != int(np.prod(batch)):
@@ -168,12 +185,20 @@ class TrainedPolicy:
         return self._i_c3.reshape(batch)
 
     def use_gain_actions(self) -> None:
-        """The network outputs the 6 gains of ``agents.wrappers.GainActions``; ``predict``
-        turns them into the env's residual action, at the env kwargs' effort scale."""
+        """The network outputs the 6 gains of ``agents.wrappers.GainActions`` (or, after
+        :meth:`use_braking_actions`, the 6 numbers of ``BrakingActions``); ``predict`` turns
+        them into the env's residual action, at the env kwargs' effort scale."""
         limits = np.asarray(
             self.env_kwargs.get("effort_limits", task.DEFAULT_EFFORT_LIMITS), dtype=np.float64
         )
         self.gain_scale = limits * float(self.env_kwargs.get("residual_scale", 1.0))
+
+    def use_braking_actions(self, **kwargs: Any) -> None:
+        """The network drives ``agents.wrappers.BrakingActions`` with these keyword arguments:
+        ``predict`` applies the braking law, with each episode's inertias from the observation
+        where it starts and its I_C3 (:meth:`observe_reset`)."""
+        self.use_gain_actions()
+        self.braking = braking_settings(**kwargs)
 
     def preprocess(
         self, observation: NDArray[Any], episode_start: Any = None
@@ -244,7 +269,19 @@ class TrainedPolicy:
             self._last_action = np.clip(np.asarray(action, dtype=np.float32), -1.0, 1.0).reshape(
                 np.asarray(observation).shape[:-1] + (-1,)
             )
-        if self.gain_scale is not None:
+        if self.braking is not None:
+            assert self.gain_scale is not None
+            obs = np.asarray(observation, dtype=np.float32)
+            batch = obs.shape[:-1]
+            if self._inertia is None or self._inertia.shape[:-1] != batch:
+                self._inertia = braking_inertia(obs, self._episode_i_c3(batch))
+            elif episode_start is not None:
+                rows = np.asarray(episode_start, dtype=np.bool_).reshape(batch)
+                if rows.any():
+                    fresh = braking_inertia(obs[rows], self._episode_i_c3(batch)[rows])
+                    self._inertia[rows] = fresh
+            action = braking_residual(obs, action, self.gain_scale, self._inertia, **self.braking)
+        elif self.gain_scale is not None:
             offset: Any = self.gain_offset
             if is_scheduled(self.gain_schedule, self.gain_lighter):
                 i_c3 = self._episode_i_c3(np.asarray(observation).shape[:-1])
@@ -270,7 +307,7 @@ def load_vec_normalize(path: str | Path) -> VecNormalize:
     return vec_normalize
 
 
-#: The ``algo`` of a ``config.yml`` that names a fixed gain law, with no network
+#: The ``algo`` of a ``config.yml`` that names a fixed law (gain or braking), with no network
 #: (:class:`ZeroGains`): a controller, evaluated as the trained policies are.
 LAW = "law"
 
@@ -278,7 +315,8 @@ LAW = "law"
 class ZeroGains:
     """A stand-in for the network of a gain-action policy that always outputs 0: with
     ``GainActions``' offset and I_C3 schedule (``agents.wrappers.scheduled_offset``) the policy
-    is then the fixed gain law the trained networks start from, untrained. SB3's ``predict``
+    is then the fixed gain law the trained networks start from, untrained (with ``BrakingActions``
+    the braking law of its settings). SB3's ``predict``
     signature; one action of 6 zeros per observation row."""
 
     def predict(
@@ -297,14 +335,16 @@ def load_policy(
 ) -> TrainedPolicy:
     """The policy of a run folder or committed policy folder (``config.yml``, ``model_file``,
     ``stats_file`` if the run normalized its observations). A ``config.yml`` with ``algo:
-    law`` (:data:`LAW`) is a fixed gain law: its ``GainActions`` wrapper with
+    law`` (:data:`LAW`) is a fixed law: its ``GainActions`` or ``BrakingActions`` wrapper with
     :class:`ZeroGains` for the network, no model file, no statistics."""
     run = Path(run_dir)
     cfg = load_config(run)
     if cfg["algo"] == LAW:
         policy = make_policy(cfg, ZeroGains(), None, name=run.name)  # type: ignore[arg-type]
         if policy.gain_scale is None:
-            raise ValueError(f"{run}: a gain law needs agents.wrappers.GainActions")
+            raise ValueError(
+                f"{run}: a law needs agents.wrappers.GainActions or agents.wrappers.BrakingActions"
+            )
         return policy
     model = ALGOS[cfg["algo"]].load(run / model_file, device="cpu")
     vec_normalize = None
@@ -330,7 +370,9 @@ def make_policy(
         name=name,
     )
     for n, kwargs in wrapper_specs(wrappers):
-        if n in ACTION_WRAPPERS:
+        if n == BRAKING_WRAPPER:
+            policy.use_braking_actions(**kwargs)
+        elif n == GAIN_WRAPPER:
             policy.use_gain_actions()
             policy.gain_offset = gain_offset(kwargs.get("offset", 0.0))
             policy.gain_schedule = gain_offset(kwargs.get("i_c3_schedule", 0.0))

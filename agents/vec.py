@@ -29,6 +29,10 @@ from agents.wrappers import (
     VecMotionHistory,
     VecObserveIC3,
     VecTravelDirection,
+    braking_inertia,
+    braking_residual,
+    braking_settings,
+    check_braking_arm,
     effort_rate_penalty,
     effort_scale,
     gain_offset,
@@ -200,8 +204,60 @@ class VecGainActions(VecEnvWrapper):
         return obs, rewards, dones, infos
 
 
+class VecBrakingActions(VecEnvWrapper):
+    """:class:`agents.wrappers.BrakingActions` for every sub-env of a ``VecEnv`` whose innermost
+    env is the native vector env (its settings give the effort scale, its ``reset_infos`` each
+    sub-env's I_C3; each row's inertias are taken where its episode starts)."""
+
+    def __init__(
+        self,
+        venv: VecEnv,
+        omega: Any = None,
+        zeta: Any = None,
+        fraction: Any = None,
+    ) -> None:
+        super().__init__(venv, action_space=spaces.Box(-1.0, 1.0, shape=(6,), dtype=np.float32))
+        given = {"omega": omega, "zeta": zeta, "fraction": fraction}
+        self.settings = braking_settings(**{k: v for k, v in given.items() if v is not None})
+        inner: Any = venv
+        while not hasattr(inner, "settings"):
+            inner = inner.venv
+        self._scale = effort_scale(inner.settings)
+        native: Any = venv
+        while isinstance(native, VecEnvWrapper):
+            native = native.venv
+        self._native = native  # its reset_infos carry each sub-env's I_C3
+        check_braking_arm(inner.settings.params)
+        self._inertia = np.ones((venv.num_envs, 3))
+        self._obs: NDArray[np.float32] | None = None
+
+    def _episode_inertia(self, rows: NDArray[np.int64]) -> None:
+        if rows.size:
+            assert self._obs is not None
+            i_c3 = np.array([self._native.reset_infos[i]["I_C3"] for i in rows], dtype=np.float64)
+            self._inertia[rows] = braking_inertia(self._obs[rows], i_c3)
+
+    def reset(self) -> NDArray[np.float32]:
+        obs = self.venv.reset()
+        self._obs = np.asarray(obs, dtype=np.float32)
+        self._episode_inertia(np.arange(self.num_envs))
+        return obs
+
+    def step_async(self, actions: NDArray[Any]) -> None:
+        assert self._obs is not None, "call reset() before step()"
+        residual = braking_residual(self._obs, actions, self._scale, self._inertia, **self.settings)
+        self.venv.step_async(residual)
+
+    def step_wait(self) -> Any:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        self._obs = np.asarray(obs, dtype=np.float32)
+        self._episode_inertia(np.flatnonzero(dones))
+        return obs, rewards, dones, infos
+
+
 VEC_WRAPPERS = {
     "agents.wrappers.GainActions": VecGainActions,
+    "agents.wrappers.BrakingActions": VecBrakingActions,
     "agents.wrappers.OvershootPenalty": VecOvershootPenalty,
     "agents.wrappers.PrecisionBonus": VecPrecisionBonus,
     "agents.wrappers.EffortRatePenalty": VecEffortRatePenalty,

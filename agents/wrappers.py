@@ -824,3 +824,179 @@ class GainActions(gym.Wrapper):  # type: ignore[type-arg]
         obs, reward, terminated, truncated, info = self.env.step(a)
         self._obs = np.asarray(obs, dtype=np.float32)
         return obs, reward, terminated, truncated, info
+
+
+# ---- A near-time-optimal law: braking curves on each coordinate ----
+#
+# The gain laws above are linear PD feedback with learned gains: fast from far away means high
+# gains, and at the actuators' limits those overshoot, most where the arm is light (I_C3 = 0).
+# The braking law is the proximate time-optimal servomechanism of servo control (Workman,
+# Franklin and Powell): per coordinate, linear feedback ``kp e + kd de`` near the target and,
+# beyond a switching error ``e_l``, the position term replaced by one that grows as sqrt(|e|),
+# so that the law brakes on the parabola of constant deceleration ``a`` (the bang-bang
+# trajectory) rather than along a straight line; and a static decoupling of q2 from q1
+# (absolute angles: M_c12 acts on q1 too, and q1's acceleration drives q2 through M12).
+
+#: The braking law's defaults (rad/s, -, -; per coordinate q1, q2, q3), chosen on the
+#: validation split (agents/README.md, "Exploration for law-braking"). ``omega``: natural
+#: frequency of the linear region (10 ms control period: omega dt <= 0.45); ``zeta``: its
+#: damping ratio; ``fraction``: the deceleration ``a`` the braking curve assumes, as a fraction
+#: of the residual's range over the coordinate's largest inertia.
+BRAKING_OMEGA = (40.0, 45.0, 30.0)
+BRAKING_ZETA = (1.0, 1.0, 1.4)
+BRAKING_FRACTION = (0.7, 0.7, 0.7)
+#: Decades of omega and zeta per unit of the network's action (``BrakingActions``).
+BRAKING_DECADES = 0.5
+#: The arm the law's inertias are computed for (the registered ids' arm, at each episode's I_C3).
+_BRAKING_ARM = ArmParams()
+_INERTIAL_FIELDS = ("L1", "L2", "m1", "m2", "m3", "I_C1", "I_C2", "kinematics", "q3_min", "q3_max")
+
+
+def check_braking_arm(params: ArmParams) -> None:
+    """The braking law's inertias are those of the registered ids' arm (any I_C3 and friction):
+    raise ``ValueError`` for an env whose arm differs in any other parameter."""
+    differ = [f for f in _INERTIAL_FIELDS if getattr(params, f) != getattr(_BRAKING_ARM, f)]
+    if differ:
+        raise ValueError(
+            f"the braking law is for the registered ids' arm; this env's {differ} differ"
+        )
+
+
+def _configuration(o: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(q1, q2, q3) of observations (..., >= 11)."""
+    return np.stack(
+        [np.arctan2(o[..., 1], o[..., 0]), np.arctan2(o[..., 3], o[..., 2]), o[..., 4]], axis=-1
+    )
+
+
+def braking_inertia(obs: NDArray[np.floating], i_c3: Any) -> NDArray[np.float64]:
+    """Each coordinate's largest inertia (M11, M22, M33 of ``prismatic_arm.dynamics``' mass
+    matrix; kg·m², kg·m², kg) between the configuration of ``obs`` (..., 11) and its target
+    (``q - e``), for the episode's I_C3 (one, or one per row): M11 and M33 are constant, M22
+    grows with q3², so its largest value is at the end with the larger |q3|."""
+    from prismatic_arm import dynamics  # the compiled kernel: imported where it is used
+
+    o = np.asarray(obs, dtype=np.float64)
+    q = _configuration(o)
+    q3 = np.maximum(np.abs(q[..., 2]), np.abs(q[..., 2] - o[..., ERR][..., 2]))
+    flat_q, flat_q3 = q.reshape(-1, 3), q3.reshape(-1)
+    ic3 = np.broadcast_to(np.asarray(i_c3, dtype=np.float64), q3.shape).reshape(-1)
+    out = np.empty((flat_q3.size, 3))
+    for i in range(flat_q3.size):
+        params = ArmParams(I_C3=float(ic3[i]))
+        m = dynamics.mass_matrix(params, (flat_q[i, 0], flat_q[i, 1], flat_q3[i]))
+        out[i] = np.diag(m)
+    return out.reshape(q.shape)
+
+
+def _coupling(o: NDArray[np.float64]) -> NDArray[np.float64]:
+    """M12(q) of the mass matrix at each observation's configuration (kg·m²)."""
+    from prismatic_arm import dynamics
+
+    q = _configuration(o).reshape(-1, 3)
+    packed = _BRAKING_ARM.packed()  # M12 does not depend on I_C3
+    m12 = np.array([dynamics.entry._model(packed, *qi, 0.0, 0.0, 0.0)[1] for qi in q])
+    return m12.reshape(o.shape[:-1])
+
+
+def braking_residual(
+    obs: NDArray[np.floating],
+    u: NDArray[np.floating],
+    effort_scale: NDArray[np.float64],
+    inertia: NDArray[np.float64],
+    omega: Any = BRAKING_OMEGA,
+    zeta: Any = BRAKING_ZETA,
+    fraction: Any = BRAKING_FRACTION,
+) -> NDArray[np.float32]:
+    """The env's residual action of the braking law at observation ``obs`` (..., 11), for the
+    network's action ``u`` (..., 6; 0: the law as given) and the episode's ``inertia`` (...,
+    3; :func:`braking_inertia`): efforts per coordinate
+
+        e_ff = -kp phi(e) - kd de/dt,   kp = J omega²,  kd = 2 zeta J omega,
+        phi(e) = e                              where |e| <= e_l,
+                 sign(e) (2 sqrt(e_l |e|) - e_l)   beyond (C¹ at e_l),
+        e_l = 2 a zeta² / omega²,  a = fraction * effort_scale / J,
+
+    with ``omega`` and ``zeta`` times ``10^(BRAKING_DECADES u)`` (``u[:3]``, ``u[3:]``, clipped
+    to [-1, 1]). Far from the target the effort vanishes on the curve ``de/dt = -sign(e)
+    (sqrt(2 a |e|) - omega e_l / (2 zeta))``, the bang-bang braking parabola of deceleration
+    ``a`` shifted by a constant: the law accelerates until the arm reaches it and brakes along
+    it, and the linear region settles the last ``e_l``. Then q2's effort gets ``M12 u1 / J1``
+    (q1's commanded acceleration through the inertial coupling) and q1's gets q2's effort (the
+    reaction of M_c12 on link 1), each within the residual's range; all are divided by
+    ``effort_scale`` (the efforts at residual action ±1) and clipped to [-1, 1]. It vanishes at
+    the target at rest, as :func:`gain_residual` does.
+    """
+    o = np.asarray(obs, dtype=np.float64)
+    w = np.clip(np.asarray(u, dtype=np.float64), -1.0, 1.0)
+    scale = np.asarray(effort_scale, dtype=np.float64)
+    J = np.asarray(inertia, dtype=np.float64)
+    om = np.asarray(omega, dtype=np.float64) * 10.0 ** (BRAKING_DECADES * w[..., :3])
+    ze = np.asarray(zeta, dtype=np.float64) * 10.0 ** (BRAKING_DECADES * w[..., 3:6])
+    e, de = o[..., ERR], o[..., SPEED]
+    a = np.asarray(fraction, dtype=np.float64) * scale / J
+    e_l = 2.0 * a * ze * ze / (om * om)
+    ae = np.abs(e)
+    phi = np.where(ae <= e_l, e, np.sign(e) * (2.0 * np.sqrt(e_l * ae) - e_l))
+    effort = -J * om * om * phi - 2.0 * ze * J * om * de
+    u1 = np.clip(effort[..., 0], -scale[0], scale[0])
+    effort[..., 1] += _coupling(o) * u1 / J[..., 0]
+    effort[..., 0] += np.clip(effort[..., 1], -scale[1], scale[1])
+    return np.clip(effort / scale, -1.0, 1.0).astype(np.float32)
+
+
+def braking_settings(
+    omega: Any = BRAKING_OMEGA, zeta: Any = BRAKING_ZETA, fraction: Any = BRAKING_FRACTION
+) -> dict[str, NDArray[np.float64]]:
+    """``BrakingActions``' keyword arguments (one number or three each), validated (all > 0)."""
+    out = {
+        k: np.broadcast_to(np.asarray(v, dtype=np.float64), (3,)).copy()
+        for k, v in (("omega", omega), ("zeta", zeta), ("fraction", fraction))
+    }
+    if not all(np.all(np.isfinite(v) & (v > 0.0)) for v in out.values()):
+        raise ValueError(
+            f"omega, zeta and fraction must be > 0, got {omega!r}, {zeta!r}, {fraction!r}"
+        )
+    return out
+
+
+class BrakingActions(gym.Wrapper):  # type: ignore[type-arg]
+    """The policy's action is 6 numbers in [-1, 1] that scale the braking law's omega and zeta
+    (:func:`braking_residual`; 0: the law of ``omega``, ``zeta``, ``fraction``, one number or
+    three each), turned into the env's residual action from the latest observation and the
+    episode's inertias (:func:`braking_inertia`, from the reset's observation and I_C3). Part of
+    the policy, not of the task: ``agents.policy.TrainedPolicy`` applies the same map."""
+
+    #: The size of the action the policy sends.
+    ACTION_DIM = 6
+
+    def __init__(
+        self,
+        env: gym.Env,  # type: ignore[type-arg]
+        omega: Any = BRAKING_OMEGA,
+        zeta: Any = BRAKING_ZETA,
+        fraction: Any = BRAKING_FRACTION,
+    ) -> None:
+        super().__init__(env)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.ACTION_DIM,), dtype=np.float32)
+        self._scale = effort_scale(env.unwrapped)
+        self.settings = braking_settings(omega, zeta, fraction)
+        self._obs: NDArray[np.float32] | None = None
+        self._inertia: NDArray[np.float64] | None = None
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        check_braking_arm(self.env.unwrapped.params)
+        self._obs = np.asarray(obs, dtype=np.float32)
+        self._inertia = braking_inertia(self._obs, info["I_C3"])
+        return obs, info
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        if self._obs is None or self._inertia is None:
+            raise RuntimeError("call reset() before step()")
+        a = braking_residual(
+            self._obs, np.asarray(action), self._scale, self._inertia, **self.settings
+        )
+        obs, reward, terminated, truncated, info = self.env.step(a)
+        self._obs = np.asarray(obs, dtype=np.float32)
+        return obs, reward, terminated, truncated, info

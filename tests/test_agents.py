@@ -11,12 +11,14 @@ import dataclasses
 import math
 import sys
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import pytest
 import torch
 import yaml
+from numpy.typing import NDArray
 
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
@@ -28,6 +30,7 @@ import prismatic_arm  # noqa: E402
 from agents import common, train  # noqa: E402
 from agents.policy import TrainedPolicy, load_policy  # noqa: E402
 from agents.wrappers import (  # noqa: E402
+    BrakingActions,
     EffortRatePenalty,
     ErrorFeatures,
     ErrorIntegral,
@@ -37,12 +40,14 @@ from agents.wrappers import (  # noqa: E402
     ObserveIC3,
     OvershootPenalty,
     TravelDirection,
+    VecEnvWrapper,
     VecErrorFeatures,
     VecErrorIntegral,
     VecLastAction,
     VecMotionHistory,
     VecObserveIC3,
     VecTravelDirection,
+    braking_residual,
     error_features,
     integrate_errors,
     q2_inertia,
@@ -246,30 +251,40 @@ def _step_three_ways(envs, model, policy, draw, check=None):  # type: ignore[no-
     raise AssertionError("row 0's episode did not end")
 
 
-def test_i_c3_observation_and_schedule_are_the_same_in_training_and_in_the_policy() -> None:
-    # ObserveIC3 and GainActions' I_C3 schedule: the Gymnasium wrappers, the VecEnv wrappers (on
-    # the native vector env) and TrainedPolicy (given the reset info by observe_reset) give the
-    # network the same inputs and the env the same residual, bit for bit, over an episode and
-    # its automatic reset, where RandomIC3 draws a new I_C3.
-    from agents.vec import VecGainActions
+@pytest.mark.parametrize("action_wrapper", ["GainActions", "BrakingActions"])
+def test_i_c3_observation_and_schedule_are_the_same_in_training_and_in_the_policy(
+    action_wrapper: str,
+) -> None:
+    # ObserveIC3 with GainActions' I_C3 schedule, or with BrakingActions (whose inertias depend
+    # on I_C3 and on the episode's start and target): the Gymnasium wrappers, the VecEnv
+    # wrappers (on the native vector env) and TrainedPolicy (given the reset info by
+    # observe_reset) give the network the same inputs and the env the same residual, bit for
+    # bit, over an episode and its automatic reset, where RandomIC3 draws a new I_C3.
+    from agents.vec import VecBrakingActions, VecGainActions
     from prismatic_arm.sb3 import NativeVecEnv
     from prismatic_arm.vector import make_vec
 
     vid = "PrismaticArm-RandomIC3-v0"
     kw = {"action_mode": "residual", "residual_scale": 0.35, "max_episode_steps": 6}
-    offset = [0.0, 0.0, 0.0, 0.2, 0.2, 0.2]
-    sched = [0.0, 1.0, 0.0, 0.0, 1.0, 0.0]
-    light = [1.0, 0.0, 0.0, 1.0, 0.0, 0.0]
-    env = ObserveIC3(ErrorFeatures(GainActions(gym.make(vid, **kw), offset, sched, light), 0.05))
     native = NativeVecEnv(vid, 2, 3, **kw)
-    gains = VecGainActions(native, offset, sched, light)
-    venv = VecObserveIC3(VecErrorFeatures(gains, horizon=0.05))
-
     model, policy = _gain_model_policy("agents.wrappers.ObserveIC3")
-    policy.gain_offset = np.array(offset)
-    policy.gain_schedule = np.array(sched)
-    policy.gain_lighter = np.array(light)
-    arm = make_vec(vid, 2, max_episode_steps=6, action_mode="residual", residual_scale=0.35)
+    if action_wrapper == "GainActions":
+        offset = [0.0, 0.0, 0.0, 0.2, 0.2, 0.2]
+        sched = [0.0, 1.0, 0.0, 0.0, 1.0, 0.0]
+        light = [1.0, 0.0, 0.0, 1.0, 0.0, 0.0]
+        inner = GainActions(gym.make(vid, **kw), offset, sched, light)
+        actions: VecEnvWrapper = VecGainActions(native, offset, sched, light)
+        policy.gain_offset = np.array(offset)
+        policy.gain_schedule = np.array(sched)
+        policy.gain_lighter = np.array(light)
+    else:
+        law = {"omega": [20.0, 30.0, 25.0], "zeta": 1.1, "fraction": 0.6}
+        inner = BrakingActions(gym.make(vid, **kw), **law)
+        actions = VecBrakingActions(native, **law)
+        policy.use_braking_actions(**law)
+    env = ObserveIC3(ErrorFeatures(inner, 0.05))
+    venv = VecObserveIC3(VecErrorFeatures(actions, horizon=0.05))
+    arm = make_vec(vid, 2, autoreset_mode="same_step", **kw)  # as the SB3 adapter resets
     obs_p, info_p = arm.reset(seed=[3, 4])
     with pytest.raises(RuntimeError, match="observe_reset"):
         policy.predict(obs_p)
@@ -281,22 +296,29 @@ def test_i_c3_observation_and_schedule_are_the_same_in_training_and_in_the_polic
     np.testing.assert_array_equal(obs_g, obs_v[0])
     rng = np.random.default_rng(1)
     start = np.ones(2, dtype=bool)
-    for _ in range(8):
+    after = -1  # steps into the episodes after the automatic reset
+    while after < 3:
         model.u = rng.uniform(-1, 1, (2, 6)).astype(np.float32)
         action, _ = policy.predict(obs_p, episode_start=start)
-        start = np.zeros(2, dtype=bool)
         np.testing.assert_array_equal(model.x, obs_v)
-        obs_g, _, term, trunc, info_g = env.step(model.u[0])
+        if after < 0:  # the Gymnasium env plays row 0's first episode
+            obs_g, _, term, trunc, info_g = env.step(model.u[0])
         obs_v, _, dones, infos = venv.step(model.u)
         obs_p, _, term_p, trunc_p, info_p = arm.step(action)
-        if dones[0]:
+        start = term_p | trunc_p  # the vector env resets them in this step (same-step)
+        if start.any():
+            policy.observe_reset(info_p, rows=start)
+        np.testing.assert_array_equal(arm.states, native.venv.states)  # the same residual
+        if dones[0] and after < 0:
             np.testing.assert_array_equal(infos[0]["terminal_observation"], obs_g)
             new = native.reset_infos[0]["I_C3"]
             assert new != info_g["I_C3"] and obs_v[0, -1] == np.float32(new / 0.15)
-            break
-        np.testing.assert_array_equal(arm.states, native.venv.states)  # the same residual
-        np.testing.assert_array_equal(obs_g, obs_v[0])
-    assert dones[0]
+            after = 0
+        elif after < 0:
+            np.testing.assert_array_equal(obs_g, obs_v[0])
+        else:
+            after += 1
+    assert after == 3
 
 
 def test_error_integral_integrates_near_the_target_only_and_saturates() -> None:
@@ -390,6 +412,94 @@ def test_i_c3_schedule_scales_the_q2_gains_with_the_link_inertia() -> None:
     np.testing.assert_allclose(ratio[0, [0, 3]], [light, light])
     np.testing.assert_allclose(ratio[1, [0, 3]], [1.0, 1.0])
     np.testing.assert_array_equal(both[:, [1, 4]], got[:, [1, 4]])
+
+
+def _observation(q: Any, e: Any, de: Any) -> NDArray[np.float64]:
+    """An env observation (11,) at configuration q, errors e and speeds de."""
+    q = np.asarray(q, dtype=np.float64)
+    trig = [np.cos(q[0]), np.sin(q[0]), np.cos(q[1]), np.sin(q[1])]
+    return np.concatenate([trig, [q[2]], de, e])
+
+
+def test_braking_law_is_pd_near_the_target_and_brakes_on_the_parabola_beyond() -> None:
+    from agents.wrappers import BRAKING_DECADES, braking_inertia
+    from prismatic_arm import dynamics
+
+    scale = np.array([1.4, 0.525, 1.75])  # the residual's range at residual_scale 0.35
+    J = np.array([0.06, 0.03, 0.2])
+    omega, zeta, fraction = np.array([40.0, 45.0, 30.0]), np.array([1.0, 1.0, 1.4]), 0.7
+    law = {"omega": omega, "zeta": zeta, "fraction": fraction}
+    a = fraction * scale / J
+    e_l = 2.0 * a * zeta**2 / omega**2
+
+    def coupled(pd: NDArray[np.float64], m12: float) -> NDArray[np.float64]:
+        # q2's effort gets M12 u1 / J1, q1's effort gets q2's (each within the range).
+        out = pd + [0.0, m12 * np.clip(pd[0], -scale[0], scale[0]) / J[0], 0.0]
+        out[0] += np.clip(out[1], -scale[1], scale[1])
+        return np.clip(out / scale, -1.0, 1.0)
+
+    # q1 - q2 = pi/2: M12 = 0, so q2 and q3 are each on their own (q1 still takes up q2's
+    # effort, the reaction of M_c12 on link 1).
+    q = [np.pi / 2, 0.0, 0.05]
+    assert dynamics.mass_matrix(ArmParams(), q)[0, 1] == pytest.approx(0.0, abs=1e-17)
+    zero = np.zeros(6)
+    at_rest = braking_residual(_observation(q, [0, 0, 0], [0, 0, 0]), zero, scale, J, **law)
+    np.testing.assert_array_equal(at_rest, 0.0)
+    # Inside e_l: the PD law kp = J omega², kd = 2 zeta J omega.
+    e, de = 0.05 * e_l, np.array([-0.002, 0.003, -0.001])
+    pd = -J * omega**2 * e - 2.0 * zeta * J * omega * de
+    assert np.all(np.abs(pd) < 0.5 * scale)  # no clipping in this check
+    got = braking_residual(_observation(q, e, de), zero, scale, J, **law)
+    np.testing.assert_allclose(got, coupled(pd, 0.0), rtol=1e-6)
+    # At e_l the two pieces meet with the same slope (C¹): phi(e_l (1 ± h)) ~ e_l (1 ± h).
+    # (A smaller deceleration, so that the effort at e_l, 2 fraction zeta² of the range, is
+    # inside it.)
+    soft = dict(law, fraction=0.2)
+    soft_l = 2.0 * 0.2 * scale / J * zeta**2 / omega**2
+    for side in (1.0 - 1e-6, 1.0 + 1e-6):
+        y = braking_residual(_observation(q, side * soft_l, [0, 0, 0]), zero, scale, J, **soft)
+        np.testing.assert_allclose(y[1:], (-J * omega**2 * side * soft_l / scale)[1:], rtol=1e-5)
+    # Far away the effort vanishes on the braking parabola, shifted by omega e_l / (2 zeta):
+    # de = -sign(e) (sqrt(2 a |e|) - omega e_l / (2 zeta)); faster than it, the law brakes.
+    far = 40.0 * e_l
+    on_curve = -(np.sqrt(2.0 * a * far) - omega * e_l / (2.0 * zeta))
+    got = braking_residual(_observation(q, far, on_curve), zero, scale, J, **law)
+    np.testing.assert_allclose(got[1:], 0.0, atol=1e-6)
+    faster = braking_residual(_observation(q, far, 1.2 * on_curve), zero, scale, J, **law)
+    assert np.all(faster[1:] > 0.0)  # braking: opposite to the motion
+    # The network's action scales omega and zeta by 10^(BRAKING_DECADES u).
+    u = np.array([1.0, -1.0, 0.5, -0.5, 1.0, 0.0])
+    scaled = dict(law, omega=omega * 10 ** (BRAKING_DECADES * u[:3]))
+    scaled["zeta"] = zeta * 10 ** (BRAKING_DECADES * u[3:])
+    obs = _observation(q, 0.3 * e_l, de)
+    np.testing.assert_array_equal(
+        braking_residual(obs, u, scale, J, **law), braking_residual(obs, zero, scale, J, **scaled)
+    )
+    # With M12 != 0: the coupling as the docstring gives it.
+    q = [0.4, 0.1, 0.05]
+    m12 = dynamics.mass_matrix(ArmParams(), q)[0, 1]
+    assert m12 > 0.005
+    got = braking_residual(_observation(q, e, de), zero, scale, J, **law)
+    np.testing.assert_allclose(got, coupled(pd, m12), rtol=1e-6)
+    # The inertias: the largest of M's diagonal between the configuration and its target, as
+    # the bang-bang bound finds them on its grid (the largest |q3| is at a corner).
+    obs = _observation([0.3, -0.6, 0.02], [0.5, -0.4, -0.09], [0, 0, 0])
+    for i_c3 in (0.0, 0.1):
+        start = (0.3, -0.6, 0.02)
+        bound = bang_bang_bound(i_c3, start, (-0.2, -0.2, 0.11), grid=5)
+        np.testing.assert_allclose(braking_inertia(obs, i_c3), bound.inertia, rtol=1e-12)
+
+
+def test_braking_actions_refuse_another_arm_and_bad_settings() -> None:
+    from agents.wrappers import braking_settings
+
+    env = BrakingActions(gym.make("PrismaticArm-v0", action_mode="residual", kinematics="paper"))
+    with pytest.raises(ValueError, match="kinematics"):
+        env.reset(seed=0)
+    with pytest.raises(ValueError, match="> 0"):
+        braking_settings(zeta=[1.0, 0.0, 1.0])
+    with pytest.raises(ValueError, match="residual"):
+        BrakingActions(gym.make("PrismaticArm-v0"))
 
 
 def test_a_policy_that_uses_i_c3_gets_it_from_both_evaluation_paths() -> None:
@@ -722,9 +832,9 @@ def test_baseline_and_policy_evaluations_give_the_same_fields() -> None:
     assert a.to_rows()[0].keys() == b.to_rows()[0].keys()
 
 
-def test_a_fixed_law_is_its_gain_actions_with_the_network_at_zero() -> None:
+def test_a_fixed_law_is_its_action_wrapper_with_the_network_at_zero() -> None:
     from agents.policy import ZeroGains
-    from agents.wrappers import effort_scale, gain_residual
+    from agents.wrappers import braking_inertia, braking_settings, effort_scale, gain_residual
 
     assert LAWS, "no committed laws"
     for law in LAWS:
@@ -736,23 +846,25 @@ def test_a_fixed_law_is_its_gain_actions_with_the_network_at_zero() -> None:
             "action_mode": "residual",
             "residual_scale": 0.35,
         }
-        (gains,) = [kw for n, kw in common.wrapper_specs(cfg["hyperparams"]["env_wrapper"])]
+        ((name, kw),) = common.wrapper_specs(cfg["hyperparams"]["env_wrapper"])
         env = gym.make("PrismaticArm-RandomIC3-v0", **policy.env_kwargs)
         obs, info = env.reset(seed=3)
         policy.observe_reset(info)
         a, _ = policy.predict(obs[None])
-        off = scheduled_offset(
-            gains["offset"], gains["i_c3_schedule"], info["I_C3"], gains["i_c3_lighter"]
-        )
-        want = gain_residual(obs, np.zeros(6), effort_scale(env.unwrapped.settings), off)
+        scale = effort_scale(env.unwrapped.settings)
+        inner = gym.make("PrismaticArm-RandomIC3-v0", **policy.env_kwargs)
+        wrapped: gym.Wrapper  # type: ignore[type-arg]
+        if name == "agents.wrappers.GainActions":
+            sched = (kw["offset"], kw["i_c3_schedule"], info["I_C3"], kw["i_c3_lighter"])
+            want = gain_residual(obs, np.zeros(6), scale, scheduled_offset(*sched))
+            wrapped = GainActions(inner, kw["offset"], kw["i_c3_schedule"], kw["i_c3_lighter"])
+        else:
+            assert name == "agents.wrappers.BrakingActions", name
+            inertia = braking_inertia(obs, info["I_C3"])
+            want = braking_residual(obs, np.zeros(6), scale, inertia, **braking_settings(**kw))
+            wrapped = BrakingActions(inner, **kw)
         np.testing.assert_array_equal(a[0], want)
-        # The same law as the training env's GainActions with a zero action.
-        wrapped = GainActions(
-            gym.make("PrismaticArm-RandomIC3-v0", **policy.env_kwargs),
-            gains["offset"],
-            gains["i_c3_schedule"],
-            gains["i_c3_lighter"],
-        )
+        # The same law as the training env's action wrapper with a zero action.
         wrapped.reset(seed=3)
         obs1, *_ = wrapped.step(np.zeros(6, dtype=np.float32))
         obs2, *_ = env.step(want)
