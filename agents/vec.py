@@ -21,6 +21,9 @@ from numpy.typing import NDArray
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor
 
 from agents.wrappers import (
+    BRAKING_FRACTION,
+    BRAKING_OMEGA,
+    BRAKING_ZETA,
     ERR,
     SPEED,
     VecErrorFeatures,
@@ -152,6 +155,19 @@ class VecEffortRatePenalty(VecEnvWrapper):
         return obs, rewards.astype(np.float32), dones, infos
 
 
+def _settings_and_native(venv: VecEnv) -> tuple[Any, Any]:
+    """The env settings of the innermost VecEnv that has them (the SB3 adapter of the native
+    vector env) and the innermost VecEnv itself (whose ``reset_infos`` carry each sub-env's
+    I_C3)."""
+    inner: Any = venv
+    while not hasattr(inner, "settings"):
+        inner = inner.venv
+    native: Any = venv
+    while isinstance(native, VecEnvWrapper):
+        native = native.venv
+    return inner.settings, native
+
+
 class VecGainActions(VecEnvWrapper):
     """:class:`agents.wrappers.GainActions` for every sub-env of a ``VecEnv`` whose innermost
     env is the native vector env (its settings give the effort scale, its ``reset_infos`` each
@@ -168,14 +184,8 @@ class VecGainActions(VecEnvWrapper):
         self.offset = gain_offset(offset)
         self.i_c3_schedule = gain_offset(i_c3_schedule)
         self.i_c3_lighter = gain_offset(i_c3_lighter)
-        inner: Any = venv
-        while not hasattr(inner, "settings"):
-            inner = inner.venv
-        self._scale = effort_scale(inner.settings)
-        native: Any = venv
-        while isinstance(native, VecEnvWrapper):
-            native = native.venv
-        self._native = native  # its reset_infos carry each sub-env's I_C3
+        settings, self._native = _settings_and_native(venv)
+        self._scale = effort_scale(settings)
         self._offsets = np.broadcast_to(self.offset, (venv.num_envs, 6)).copy()
         self._obs: NDArray[np.float32] | None = None
 
@@ -212,22 +222,15 @@ class VecBrakingActions(VecEnvWrapper):
     def __init__(
         self,
         venv: VecEnv,
-        omega: Any = None,
-        zeta: Any = None,
-        fraction: Any = None,
+        omega: Any = BRAKING_OMEGA,
+        zeta: Any = BRAKING_ZETA,
+        fraction: Any = BRAKING_FRACTION,
     ) -> None:
         super().__init__(venv, action_space=spaces.Box(-1.0, 1.0, shape=(6,), dtype=np.float32))
-        given = {"omega": omega, "zeta": zeta, "fraction": fraction}
-        self.settings = braking_settings(**{k: v for k, v in given.items() if v is not None})
-        inner: Any = venv
-        while not hasattr(inner, "settings"):
-            inner = inner.venv
-        self._scale = effort_scale(inner.settings)
-        native: Any = venv
-        while isinstance(native, VecEnvWrapper):
-            native = native.venv
-        self._native = native  # its reset_infos carry each sub-env's I_C3
-        check_braking_arm(inner.settings.params)
+        self.settings = braking_settings(omega, zeta, fraction)
+        settings, self._native = _settings_and_native(venv)
+        self._scale = effort_scale(settings)
+        check_braking_arm(settings.params)
         self._inertia = np.ones((venv.num_envs, 3))
         self._obs: NDArray[np.float32] | None = None
 
