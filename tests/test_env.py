@@ -1004,6 +1004,35 @@ def test_integer_and_bool_actions_step_as_their_float_values() -> None:
         assert data_equivalence(env.step(a), twin.step(np.asarray(a, dtype=np.float32)), exact=True)
 
 
+def test_check_action_gives_a_fresh_c_contiguous_float64_copy() -> None:
+    # The fast path for arrays of the right shape and the general path for everything else:
+    # both give the same values as a fresh float64 copy, never a view of the caller's array.
+    from prismatic_arm.env import check_action
+
+    base = np.arange(12, dtype=np.float32).reshape(4, 3) / 7
+    cases = [
+        (np.array([0.25, -1.0, 3.0], dtype=np.float32), (3,)),
+        (np.array([1, 0, -1], dtype=np.int16), (3,)),
+        (np.array([True, False, True]), (3,)),
+        (np.asfortranarray(base), (4, 3)),  # Fortran order in, C order out
+        (base[::-1], (4, 3)),  # a strided view
+        (base.astype(np.float64), (4, 3)),  # float64 already: still a copy
+        (np.ma.masked_array(base), (4, 3)),  # an ndarray subclass: the general path
+        ([0.5, 0.0, -0.5], (3,)),
+    ]
+    for action, shape in cases:
+        a = check_action(action, shape)
+        assert type(a) is np.ndarray and a.dtype == np.float64 and a.flags.c_contiguous
+        assert a.shape == shape
+        np.testing.assert_array_equal(a, np.asarray(action, dtype=np.float64))
+        if isinstance(action, np.ndarray):
+            assert not np.shares_memory(a, action)
+    with pytest.raises(ValueError, match="shape"):
+        check_action(np.zeros(4, dtype=np.float32), (3,))
+    with pytest.raises(ValueError, match="real numbers"):
+        check_action(np.zeros(3, dtype=np.complex64), (3,))
+
+
 @pytest.mark.parametrize("options", [[("state", [0.1] * 6)], "state", 3, ["I_C3"], (1, 2)])
 def test_reset_options_that_are_not_a_dict_raise_naming_options(options: Any) -> None:
     env = gym.make("PrismaticArm-v0")

@@ -105,6 +105,8 @@ def check_action(action: Any, shape: tuple[int, ...], name: str = "action") -> N
     imaginary part would be lost), dicts, objects, ragged sequences, a wrong shape.
     Finiteness is checked by the compiled step.
     """
+    if type(action) is np.ndarray and action.shape == shape and action.dtype.kind in "biuf":
+        return action.astype(np.float64, order="C")  # the common case, without asarray's cost
     try:
         a = np.asarray(action)
     except (TypeError, ValueError):
