@@ -62,7 +62,7 @@ from prismatic_arm.params import ArmParams  # noqa: E402
 torch.set_num_threads(1)
 
 POLICIES = sorted(p for p in (ROOT / "agents" / "policies").glob("*") if p.is_dir())
-HEADLINE = ROOT / "agents" / "policies" / "ppo-scheduled3"
+HEADLINE = ROOT / "agents" / "policies" / "ppo-braking2"
 #: The fixed gain laws (no network) the trained networks start from, evaluated as controllers.
 LAWS = sorted(p for p in (ROOT / "agents" / "laws").glob("*") if p.is_dir())
 ENV_KWARGS = ["action_mode:residual", "residual_scale:0.35", "max_episode_steps:100"]

@@ -121,12 +121,13 @@ def test_committed_report_is_what_the_committed_evaluations_give() -> None:
     # The points (IQM / means) are deterministic; the intervals come from a seeded bootstrap.
     results = ROOT / "agents" / "results"
     data = report.load_results(results)
-    # The headline configuration (ppo-scheduled3) and the ones it replaced: five seeds each.
-    for label in ("ppo-scheduled3", "ppo-scheduled2", "ppo-scheduled", "ppo-damped"):
+    # The headline configuration (ppo-braking2) and the ones it replaced: five seeds each.
+    headlines = ("ppo-braking2", "ppo-scheduled3", "ppo-scheduled2", "ppo-scheduled", "ppo-damped")
+    for label in (*headlines, "ppo-braking"):
         assert label in data and len(data[label]) >= 5, label
     assert len(data["ppo-residual"]) >= 5
-    # The fixed laws the scheduled networks start from: one run each, no seeds.
-    for label in ("law-scheduled2", "law-scheduled3"):
+    # The fixed laws the networks start from: one run each, no seeds.
+    for label in ("law-scheduled2", "law-scheduled3", "law-braking"):
         assert len(data[label]) == 1, label
     with open(results / "results.csv") as f:
         committed = list(csv.DictReader(f))

@@ -1,0 +1,14 @@
+timesteps: 2000000.0
+time_s: 261.0
+success: 1.0
+meets: 0.99
+on_target: 1.0
+target: 0.99
+median_ratio: 0.06476612729749755
+median_settling_time: 0.66
+median_bb_multiple: 1.9226360590154572
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.98
+target_PrismaticArm-IC3-0.05-v0: 1.0
+target_PrismaticArm-IC3-0.10-v0: 1.0
+target_PrismaticArm-IC3-0.15-v0: 0.98

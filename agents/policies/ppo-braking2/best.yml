@@ -1,0 +1,14 @@
+timesteps: 400000.0
+time_s: 160.7
+success: 1.0
+meets: 0.9925
+on_target: 1.0
+target: 0.9925
+median_ratio: 0.058962730559532224
+median_settling_time: 0.58
+median_bb_multiple: 1.7289599504452982
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.99
+target_PrismaticArm-IC3-0.05-v0: 1.0
+target_PrismaticArm-IC3-0.10-v0: 1.0
+target_PrismaticArm-IC3-0.15-v0: 0.98

@@ -1,0 +1,14 @@
+timesteps: 7000064.0
+time_s: 621.9
+success: 1.0
+meets: 0.99
+on_target: 1.0
+target: 0.99
+median_ratio: 0.06716621949385651
+median_settling_time: 0.6900000000000001
+median_bb_multiple: 1.9679433384053713
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.97
+target_PrismaticArm-IC3-0.05-v0: 1.0
+target_PrismaticArm-IC3-0.10-v0: 1.0
+target_PrismaticArm-IC3-0.15-v0: 0.99

@@ -1,0 +1,14 @@
+timesteps: 9000064.0
+time_s: 804.1
+success: 1.0
+meets: 0.9775
+on_target: 1.0
+target: 0.9775
+median_ratio: 0.06834323908845003
+median_settling_time: 0.71
+median_bb_multiple: 1.966404920294801
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.94
+target_PrismaticArm-IC3-0.05-v0: 1.0
+target_PrismaticArm-IC3-0.10-v0: 0.99
+target_PrismaticArm-IC3-0.15-v0: 0.98

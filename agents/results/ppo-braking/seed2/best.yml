@@ -1,0 +1,14 @@
+timesteps: 3000064.0
+time_s: 384.6
+success: 1.0
+meets: 0.9875
+on_target: 1.0
+target: 0.9875
+median_ratio: 0.0640087895540877
+median_settling_time: 0.655
+median_bb_multiple: 1.899415969109946
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.95
+target_PrismaticArm-IC3-0.05-v0: 1.0
+target_PrismaticArm-IC3-0.10-v0: 1.0
+target_PrismaticArm-IC3-0.15-v0: 1.0

@@ -1,0 +1,14 @@
+timesteps: 3000064.0
+time_s: 283.4
+success: 1.0
+meets: 0.9875
+on_target: 1.0
+target: 0.9875
+median_ratio: 0.06374228452839717
+median_settling_time: 0.635
+median_bb_multiple: 1.8509583825884532
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.95
+target_PrismaticArm-IC3-0.05-v0: 1.0
+target_PrismaticArm-IC3-0.10-v0: 1.0
+target_PrismaticArm-IC3-0.15-v0: 1.0

@@ -1,0 +1,14 @@
+timesteps: 1000064.0
+time_s: 377.4
+success: 1.0
+meets: 0.99
+on_target: 1.0
+target: 0.99
+median_ratio: 0.058811140780611566
+median_settling_time: 0.5700000000000001
+median_bb_multiple: 1.7289599504452982
+max_effort: 0.9335072060902941
+target_PrismaticArm-IC3-0.00-v0: 0.99
+target_PrismaticArm-IC3-0.05-v0: 1.0
+target_PrismaticArm-IC3-0.10-v0: 1.0
+target_PrismaticArm-IC3-0.15-v0: 0.97
