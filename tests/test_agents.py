@@ -894,7 +894,7 @@ def test_committed_policy_reproduces_its_recorded_test_evaluation(path: Path) ->
 
 
 def test_trained_policy_applies_the_saved_statistics() -> None:
-    policy = load_policy(POLICIES[0])
+    policy = load_policy(ROOT / "agents" / "policies" / "ppo-damped")  # no state, no I_C3
     raw = TrainedPolicy(policy.model, policy.transforms, None, policy.env_kwargs)
     obs, _ = gym.make("PrismaticArm-v0").reset(seed=0)
     a, _ = policy.predict(obs)
