@@ -4,11 +4,6 @@
 # the clients extra do not pull a CUDA one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# --no-compile: pip would byte-compile every module of every package at install (torch, Ray and
-# the RL libraries hold tens of thousands), which took half of a fresh install here (137 s
-# against 74 s with the test extras); Python compiles the modules a process imports on first
-# import instead, and caches them.
-pip_install=(-m pip install --quiet --no-compile)
 extras="${1:-}"
 PY="${PYTHON:-python3}"
 if [ ! -x .venv/bin/python ]; then
@@ -20,10 +15,10 @@ fi
 torch_pin=()
 if [[ "$extras" == *sb3* || "$extras" == *clients* ]]; then
   torch_pin=("torch==2.13.0")
-  .venv/bin/python "${pip_install[@]}" "${torch_pin[@]}"
+  .venv/bin/python -m pip install --quiet "${torch_pin[@]}"
 fi
 if [ -n "$extras" ]; then
-  .venv/bin/python "${pip_install[@]}" -e ".[$extras]" ${torch_pin[@]+"${torch_pin[@]}"}
+  .venv/bin/python -m pip install --quiet -e ".[$extras]" ${torch_pin[@]+"${torch_pin[@]}"}
 else
-  .venv/bin/python "${pip_install[@]}" -e .
+  .venv/bin/python -m pip install --quiet -e .
 fi
