@@ -128,8 +128,8 @@ class TrainedPolicy:
         #: wrapper (``GainActions``, ``BrakingActions``), else None.
         self.gain_scale: NDArray[np.float64] | None = None
         #: ``BrakingActions``' settings (``agents.wrappers.braking_settings``) when the network
-        #: drives the braking law, else None; each batch row's inertias (set where its episode
-        #: starts).
+        #: drives the braking law, else None; each batch row's inertias (set by
+        #: :meth:`preprocess` where its episode starts).
         self.braking: dict[str, NDArray[np.float64]] | None = None
         self._inertia: NDArray[np.float64] | None = None
         #: GainActions' offset of the gains (6), with gain actions.
@@ -224,6 +224,7 @@ class TrainedPolicy:
             self._integral = np.zeros(now[..., :3].shape, dtype=np.float32)
             n_actions = GAIN_ACTION_DIM if self.gain_scale is not None else 3
             self._last_action = np.zeros(now.shape[:-1] + (n_actions,), dtype=np.float32)
+            self._inertia = np.ones(now[..., :3].shape)
         elif episode_start is not None:
             rows = np.asarray(episode_start, dtype=np.bool_).reshape(now.shape[:-1])
         assert self._speeds is not None and self._residual is not None
@@ -237,6 +238,10 @@ class TrainedPolicy:
             self._residual[rows] = 0.0
             self._integral[rows] = 0.0
             self._last_action[rows] = 0.0
+            if self.braking is not None and np.any(rows):  # BrakingActions: the new episodes'
+                assert self._inertia is not None
+                i_c3 = self._episode_i_c3(now.shape[:-1])
+                self._inertia[rows] = braking_inertia(now[rows], i_c3[rows])
         for name in self.stateful:
             if name == DIRECTION_WRAPPER:
                 x = np.concatenate([x, self._direction], axis=-1)
@@ -269,17 +274,9 @@ class TrainedPolicy:
             self._last_action = np.clip(np.asarray(action, dtype=np.float32), -1.0, 1.0).reshape(
                 np.asarray(observation).shape[:-1] + (-1,)
             )
-        if self.braking is not None:
-            assert self.gain_scale is not None
+        if self.braking is not None:  # the episodes' inertias: set by preprocess
+            assert self.gain_scale is not None and self._inertia is not None
             obs = np.asarray(observation, dtype=np.float32)
-            batch = obs.shape[:-1]
-            if self._inertia is None or self._inertia.shape[:-1] != batch:
-                self._inertia = braking_inertia(obs, self._episode_i_c3(batch))
-            elif episode_start is not None:
-                rows = np.asarray(episode_start, dtype=np.bool_).reshape(batch)
-                if rows.any():
-                    fresh = braking_inertia(obs[rows], self._episode_i_c3(batch)[rows])
-                    self._inertia[rows] = fresh
             action = braking_residual(obs, action, self.gain_scale, self._inertia, **self.braking)
         elif self.gain_scale is not None:
             offset: Any = self.gain_offset
