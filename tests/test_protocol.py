@@ -123,6 +123,34 @@ def test_each_episode_carries_the_bang_bang_bound_of_its_own_start_and_target() 
     assert len({e.t_bb for e in res.episodes}) == 3
 
 
+def test_the_bang_bang_bound_is_its_definition_over_the_grid() -> None:
+    # J_i = max M_ii and max |h_i| with h = (g1 + g2, g2, g3) over the box's grid points, from
+    # the public dynamics.mass_matrix and dynamics.gravity_forces, point by point; then
+    # t_i = 2 sqrt(d_i J_i / u_i).
+    from itertools import product
+
+    from prismatic_arm import dynamics
+    from prismatic_arm.params import ArmParams
+    from prismatic_arm.scenario import DEFAULT_EFFORT_LIMITS
+
+    start, target, i_c3, grid = (0.3, -0.4, 0.05), (-0.2, 0.5, 0.18), 0.1, 4
+    params = ArmParams(I_C3=i_c3)
+    axes = [np.linspace(min(a, b), max(a, b), grid) for a, b in zip(start, target, strict=True)]
+    J = np.zeros(3)
+    hold = np.zeros(3)
+    for q in product(*axes):
+        J = np.maximum(J, np.diag(dynamics.mass_matrix(params, q)))
+        g = dynamics.gravity_forces(params, q)
+        hold = np.maximum(hold, np.abs([g[0] + g[1], g[1], g[2]]))
+    net = np.asarray(DEFAULT_EFFORT_LIMITS) - hold
+    times = 2.0 * np.sqrt(np.abs(np.subtract(target, start)) * J / net)
+    b = bang_bang_bound(i_c3, start, target, grid=grid)
+    np.testing.assert_array_equal(b.inertia, J)
+    np.testing.assert_array_equal(b.holding, hold)
+    np.testing.assert_array_equal(b.times, times)
+    assert b.t_bb == times.max()
+
+
 def test_a_terminated_episode_has_no_final_error_and_does_not_succeed() -> None:
     # Full effort on the slider pushes it out of its travel within the first second.
     res = protocol.run_split(

@@ -75,12 +75,17 @@ def bang_bang_bound(
     q0 = np.asarray(start, dtype=np.float64)
     qf = np.asarray(target, dtype=np.float64)
     axes = [np.linspace(min(a, b), max(a, b), grid) for a, b in zip(q0, qf, strict=True)]
-    inertia = np.zeros(3)
-    holding = np.zeros(3)
-    for q in itertools.product(*axes):
-        inertia = np.maximum(inertia, np.diag(dynamics.mass_matrix(params, q)))
-        g = dynamics.gravity_forces(params, q)
-        holding = np.maximum(holding, np.abs([g[0] + g[1], g[1], g[2]]))
+    # One model evaluation per grid point gives both M's diagonal and g (what
+    # dynamics.mass_matrix and dynamics.gravity_forces return, without their per-call packing).
+    packed = params.packed()
+    model = dynamics.entry._model
+    rows = np.array(
+        [model(packed, q1, q2, q3, 0.0, 0.0, 0.0) for q1, q2, q3 in itertools.product(*axes)]
+    )
+    M11, M22, M33 = rows[:, 0], rows[:, 3], rows[:, 4]
+    g1, g2, g3 = rows[:, 8], rows[:, 9], rows[:, 10]
+    inertia = np.array([M11.max(), M22.max(), M33.max()])
+    holding = np.array([np.abs(g1 + g2).max(), np.abs(g2).max(), np.abs(g3).max()])
     net = np.asarray(effort_limits, dtype=np.float64) - holding
     if np.any(net <= 0.0):
         raise ValueError(f"an actuator cannot hold the arm against gravity: net effort {net}")
