@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import functools
 import math
 import sys
 from pathlib import Path
@@ -871,6 +872,13 @@ def test_a_fixed_law_is_its_action_wrapper_with_the_network_at_zero() -> None:
         np.testing.assert_array_equal(obs1, obs2)
 
 
+@functools.cache
+def _baseline_on_test(env_id: str, n_episodes: int) -> protocol.SplitResult:
+    """The baseline on the first test episodes of ``env_id``, run once per process: every
+    committed policy below is paired with the same run (as ``protocol.evaluate_ids`` caches it)."""
+    return protocol.run_baseline(env_id, "test", n_episodes)
+
+
 @pytest.mark.parametrize("path", POLICIES + LAWS, ids=[p.name for p in POLICIES + LAWS])
 def test_committed_policy_reproduces_its_recorded_test_evaluation(path: Path) -> None:
     # One id's 100 test episodes, in one batch as recorded: the network's float32 products
@@ -881,7 +889,7 @@ def test_committed_policy_reproduces_its_recorded_test_evaluation(path: Path) ->
     env_id = protocol.EVAL_IDS[1]
     want = [r for r in recorded if r["env_id"] == env_id]
     policy = load_policy(path)
-    base = protocol.run_baseline(env_id, "test", len(want))
+    base = _baseline_on_test(env_id, len(want))
     res = protocol.run_split(policy, env_id, "test", len(want), policy.env_kwargs, name=policy.name)
     got = [p.row() for p in protocol.compare(res, base)]
     assert len(got) == len(want) == protocol.N_EPISODES

@@ -25,10 +25,16 @@ SMOKE = ROOT / "agents" / "sweeps" / "smoke.yml"
 @pytest.fixture(scope="module")
 def local_ray():  # type: ignore[no-untyped-def]
     """One local Ray of 2 CPUs for every sweep of this file (each sweep.main would otherwise
-    start and stop its own: several seconds each)."""
+    start and stop its own: several seconds each).
+
+    Its workers run at the driver's priority: Ray starts them at nice 15, and in the suite, with
+    the other pytest worker busy on the second core, the trials then waited for it (82 s for
+    this file beside one busy process, against 50 s at nice 0 and 41 s alone)."""
     import ray
 
-    ray.init(num_cpus=2, include_dashboard=False, runtime_env=sweep.runtime_env())
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("RAY_worker_niceness", "0")  # read by the raylet that ray.init starts
+        ray.init(num_cpus=2, include_dashboard=False, runtime_env=sweep.runtime_env())
     yield
     ray.shutdown()
 

@@ -4,6 +4,9 @@
 
 from __future__ import annotations
 
+import multiprocessing
+from collections.abc import Iterator
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -35,7 +38,23 @@ def _make() -> gym.Env:
     return gym.make(ID, max_episode_steps=HORIZON)
 
 
+@pytest.fixture
+def platform_start_method() -> Iterator[None]:
+    """The platform's default start method for Tianshou's worker processes, as a Tianshou user
+    has it: importing torchrl (tests/clients/test_torchrl.py, in the same pytest process) sets
+    the process's default to spawn, and each spawned worker then imported Tianshou and compiled
+    its numba functions again (20-23 s a test in the suite, against 2 s). Spawned workers of
+    the env are tested in tests/test_env.py."""
+    before = multiprocessing.get_start_method(allow_none=True)
+    multiprocessing.set_start_method(None, force=True)
+    try:
+        yield
+    finally:
+        multiprocessing.set_start_method(before, force=True)
+
+
 @pytest.mark.parametrize("venv_cls", [DummyVectorEnv, SubprocVectorEnv, ShmemVectorEnv])
+@pytest.mark.usefixtures("platform_start_method")
 def test_sac_trains_on_tianshous_vector_envs(venv_cls: type) -> None:
     torch.manual_seed(0)
     train_envs = venv_cls([_make for _ in range(N_ENVS)])
