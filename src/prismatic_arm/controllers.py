@@ -16,7 +16,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from prismatic_arm.dynamics import forward_dynamics, initial_mode
+from prismatic_arm import dynamics
+from prismatic_arm.dynamics import initial_mode
 from prismatic_arm.env import PrismaticArmEnv
 from prismatic_arm.law import Law, PDGains, pack_law
 from prismatic_arm.task import OBS_DIM
@@ -84,6 +85,8 @@ class PDBaseline:
             raise ValueError(f"gains must be a PDGains or None, got {gains!r}")
         self.env = arm
         self._obs_dim = OBS_DIM
+        self._packed_for: Any = None  # the ArmParams that _packed holds (efforts)
+        self._packed = np.empty(0)
         self.law: Law = law
         self.sampled = bool(sampled)
         self.gains = arm.gains if gains is None else gains
@@ -139,18 +142,20 @@ class PDBaseline:
         o = np.asarray(observation, dtype=np.float64)
         if o.shape != (self._obs_dim,):
             raise ValueError(f"observation must have shape (11,), got {o.shape}")
-        q = np.array([math.atan2(o[1], o[0]), math.atan2(o[3], o[2]), o[4]])
-        v = o[5:8]
-        target = q - o[8:11]
+        q1, q2, q3 = math.atan2(o[1], o[0]), math.atan2(o[3], o[2]), float(o[4])
+        v1, v2, v3 = float(o[5]), float(o[6]), float(o[7])
+        target = (q1 - float(o[8]), q2 - float(o[9]), q3 - float(o[10]))
         params = self.env.params
-        d = forward_dynamics(
-            params,
-            q,
-            v,
-            mode=initial_mode(params, v[2]),
-            control=pack_law(self.law, self.gains, target),
-        )
-        return d.efforts
+        if params is not self._packed_for:
+            # The episode's arm (a new one where a reset draws I_C3), packed once.
+            self._packed_for, self._packed = params, params.packed()
+        # dynamics.forward_dynamics's right-hand side, for its efforts alone: the sampled
+        # baseline evaluates it every control step, and the rest of forward_dynamics (p, N1,
+        # N2, the record it returns) was most of the time of a step.
+        mode = float(initial_mode(params, v3))
+        C = pack_law(self.law, self.gains, target)
+        out = dynamics.entry._accel(self._packed, C, q1, q2, q3, v1, v2, v3, mode, 0.0, 0.0, 0.0)
+        return np.array(out[5:8])
 
     def _sampled_action(self, row: NDArray[np.float64]) -> NDArray[np.float32]:
         a = self.efforts(row) / self.env.effort_limits
