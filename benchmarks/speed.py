@@ -323,13 +323,14 @@ def _kernel_inputs(n: int, law: str, friction: str, rng: np.random.Generator) ->
 
 
 def fused_step(venv: Any, acts: list[NDArray[np.float64]]) -> Callable[[int], None]:
-    """``run(k)``: k steps of ``venv``'s compiled step alone (``vector.entry._step_serial``, the
-    entry point the env calls: kernel, task, autoreset; no Python infos), the actions cycling
+    """``run(k)``: k steps of ``venv``'s compiled step alone (``vector.entry._step_chunk`` over
+    every row, as the env calls it with one thread: kernel, task, autoreset; no action check, no
+    Python infos), the actions cycling
     through ``acts``. It calls the vector env's private step as the env does;
     ``tests/test_benchmark_scripts.py`` checks that it still gives the env's states."""
     from prismatic_arm.vector import Ends, Resets, entry
 
-    _step_serial = entry._step_serial
+    step_chunk = entry._step_chunk
 
     n = venv.num_envs
     resets = Resets(venv._cfg, venv._R, venv._how, venv._U, venv._ptr, venv._mode0)
@@ -344,9 +345,9 @@ def fused_step(venv: Any, acts: list[NDArray[np.float64]]) -> Callable[[int], No
         for j in range(k):
             Y = np.empty((task.N_Y, n))
             obs = np.empty((n, task.OBS_DIM), dtype=np.float32)
-            _step_serial(
-                tuple(venv._arm), tuple(resets), acts[j % len(acts)], Y.T, obs, tuple(ends),
-                venv._B,
+            step_chunk(
+                0, n, tuple(venv._arm), tuple(resets), acts[j % len(acts)], Y.T, obs,
+                tuple(ends), venv._B, 0,
             )  # fmt: skip
 
     return run

@@ -39,7 +39,7 @@ needs_aot = pytest.mark.skipif(
 def test_the_install_compiled_the_kernel_and_it_is_used() -> None:
     assert _jit.AOT_STATUS == "loaded", _jit.AOT_STATUS
     assert _jit.AOT.source_hash() == _jit.SOURCE_HASH_INT
-    assert len(_jit.ENTRY_POINTS) >= 16
+    assert len(_jit.ENTRY_POINTS) >= 15  # every module's entries (15 since one vector step)
     for module in MODULES:
         for name, fn in vars(module.entry).items():
             export = f"{module.__name__.rsplit('.', 1)[1]}__{name.lstrip('_')}"
@@ -63,7 +63,7 @@ def test_python_calls_compiled_code_only_through_entry_points() -> None:
     it (and all it calls) on first use, however complete the module compiled at install."""
     trees = {path.stem: ast.parse(path.read_text()) for path in SRC.glob("*.py")}
     jitted = {stem: _jitted_names(tree) for stem, tree in trees.items()}
-    assert {"step_batch", "reset_batch"} <= jitted["task"] and "_step_serial" in jitted["vector"]
+    assert {"step_batch", "reset_batch"} <= jitted["task"] and "_step_chunk" in jitted["vector"]
     direct = []
     for stem, tree in trees.items():
         # Names this module can call compiled functions by: its own, and those it imports.

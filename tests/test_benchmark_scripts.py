@@ -1,7 +1,7 @@
 """The benchmark scripts that reach into private APIs still measure what they say.
 
 ``benchmarks/speed.py`` times the vector env's compiled step alone (``fused_step``), calling the
-env's private ``_step_serial`` as the env does: when that call's form changes, the script must
+env's private ``_step_chunk`` as the env does: when that call's form changes, the script must
 change with it (it once kept passing the 26 arrays of an older step). Here it must give the
 env's own states, bit for bit.
 """

@@ -102,7 +102,7 @@ _jit_layer: Any = jit(fastmath=False, _nrt=False, inline="always")
 # Their arguments travel in three named bundles, so that no call passes two dozen arrays of the
 # same types by position: the rows' arm (P, C, X, S), what a reset draws from, and how the rows'
 # episodes end. Numba compiles a NamedTuple of arrays into a plain struct: no cost per access.
-# From Python the entry points (_reset_rows, _step_serial, _step_chunk) take the bundles as
+# From Python the entry points (_reset_rows, _step_chunk) take the bundles as
 # plain tuples and name them again inside: numba's dispatcher types a NamedTuple argument in
 # Python, about 1 us per bundle and call (3-4 us a step, 15 % of a step at N = 1), a plain
 # tuple in C.
@@ -281,24 +281,16 @@ def _first_bad_action(A, pending, same_step):  # type: ignore[no-untyped-def]
     return -1
 
 
-@_jit
-def _step_serial(arm, resets, A, Y, obs, ends, BB):  # type: ignore[no-untyped-def]
-    """One step of every row. Returns -1, or the first row (that steps) whose action is not
-    finite; then nothing has changed. ``arm``, ``resets`` and ``ends`` come as plain tuples."""
-    arm, resets, ends = Arm(*arm), Resets(*resets), Ends(*ends)
-    bad = _first_bad_action(A, ends.pending, ends.same_step)
-    if bad >= 0:
-        return bad
-    _rows(0, arm.X.shape[0], arm, resets, A, Y, obs, ends, BB, 0)
-    return -1
-
-
 @jit(fastmath=False, _nrt=False, nogil=True)
 def _step_chunk(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-untyped-def]
-    """Rows lo..hi-1 of a step, in scratch BB[chunk], without the GIL: one thread's share of the
-    threaded step (the actions already checked by :func:`_first_bad_action`). Each chunk's rows
-    and scratch are its own, and the code holds no reference counts, so threads share nothing
-    they write."""
+    """Rows lo..hi-1 of a step, in scratch BB[chunk], without the GIL (the actions already
+    checked by :func:`_first_bad_action`): the whole step with one thread (rows 0..n-1, chunk
+    0), or one thread's share of the threaded step. Each chunk's rows and scratch are its own,
+    and the code holds no reference counts, so threads share nothing they write.
+
+    It is the only compiled step: a second entry point for the one-thread step (as there was)
+    compiled the whole kernel once more, at install and on first use (numba optimizes each
+    entry point with everything it calls), for one call a step less."""
     _rows(lo, hi, Arm(*arm), Resets(*resets), A, Y, obs, Ends(*ends), BB, chunk)
 
 
@@ -312,7 +304,6 @@ _ENDS = (
 entry = entries(
     globals(),
     _reset_rows=f"void({I8}, {_ARM}, {_RESETS}, {F8_2F}, {F4_2}, {F8})",
-    _step_serial=f"int64({_ARM}, {_RESETS}, {F8_2}, {F8_2F}, {F4_2}, {_ENDS}, {F8_2})",
     _first_bad_action=f"int64({F8_2}, {B1}, boolean)",
     _step_chunk=(
         f"void(int64, int64, {_ARM}, {_RESETS}, {F8_2}, {F8_2F}, {F4_2}, {_ENDS}, {F8_2}, int64)"
@@ -573,12 +564,12 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         final_obs, final_err = ends.final_obs, ends.final_err
         arm, bundles = tuple(self._arm), (tuple(resets), A, Y.T, obs, tuple(ends))
         chunks = _chunks(n, self.num_threads) if self.num_threads > 1 else None
-        if chunks is not None and len(chunks) > 1:
-            bad = entry._first_bad_action(A, self._pending, same)
-            if bad < 0:
+        bad = entry._first_bad_action(A, self._pending, same)
+        if bad < 0:
+            if chunks is not None and len(chunks) > 1:
                 self._step_threads(arm, bundles, chunks)
-        else:
-            bad = entry._step_serial(arm, *bundles, self._B)
+            else:
+                entry._step_chunk(0, n, arm, *bundles, self._B, 0)
         if bad >= 0:
             raise ValueError(f"actions[{bad}] must be finite, got {A[bad].tolist()}")
         if disabled:
