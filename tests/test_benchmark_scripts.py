@@ -9,11 +9,11 @@ env's own states, bit for bit.
 from __future__ import annotations
 
 import csv
-import importlib.util
 from pathlib import Path
 
 import numpy as np
 from readme_blocks import readme_block, same_words
+from script_loading import load_script
 
 from prismatic_arm.vector import make_vec
 
@@ -22,11 +22,7 @@ SPEED = ROOT / "benchmarks" / "speed.py"
 
 
 def _load_speed():  # type: ignore[no-untyped-def]
-    spec = importlib.util.spec_from_file_location("speed_benchmark", SPEED)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script(SPEED, "speed_benchmark")
 
 
 def test_speed_benchmark_fused_step_is_the_env_step() -> None:
