@@ -4,7 +4,7 @@
 
 Runs the vector env with numba disabled (plain Python, slow, so small) and counts the calls the
 scalar integrator makes into its building blocks, per env step that stepped, for the workloads of
-``speed.py`` (the vectorized block step is switched off for the count). It explains the
+``speed.py`` (the vectorized block steps are switched off for the count). It explains the
 timings: with Coulomb friction, every located stick/slip event costs several RK4 steps.
 """
 
@@ -38,9 +38,16 @@ def _counting(name: str, fn: Callable[..., Any]) -> Callable[..., Any]:
 
 
 def _instrument() -> None:
-    # The vectorized block step off: what is counted is the scalar stepper's work, the physics
-    # each env step needs (the block step does it in vector lanes where no event occurs).
+    # The vectorized block steps off: what is counted is the scalar stepper's work, the physics
+    # each env step needs (the block steps do it in vector lanes: speculate_block where no event
+    # occurs, locate_block where one is located).
     vector.MIN_BLOCK_ROWS = 1 << 62  # type: ignore[attr-defined]
+    L, valid = integrate.LANES, integrate.B_VALID
+
+    def scalar_path_only(B: Any, dt: float, n_sub: int) -> None:
+        B[valid * L : (valid + 1) * L] = 0.0
+
+    integrate.locate_block = scalar_path_only  # type: ignore[attr-defined]
     # The integrator looks these up in its module namespace at every call.
     integrate._accel = _counting("rhs", integrate._accel)  # type: ignore[attr-defined]
     integrate._rk4_from = _counting("rk4", integrate._rk4_from)  # type: ignore[attr-defined]

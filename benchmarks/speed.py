@@ -439,6 +439,38 @@ def kernel_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str
         )
     )
 
+    # The locate block on the rows the block step leaves, gathered into full blocks as the env
+    # gathers them (integrate.locate_block: the event located in vector lanes); timed per state
+    # of all n rows, so that it adds to the block step's figure.
+    aside = []
+    for (X, m, U), blocks in zip(recorded, filled, strict=True):
+        spec = blocks.copy()
+        for b in range(spec.shape[0]):
+            integrate.speculate_block(spec[b], task.DT, 1)
+        left = np.flatnonzero(spec[:, integrate.B_VALID * L : (integrate.B_VALID + 1) * L] != 1.0)
+        k = max(1, -(-left.size // L))
+        located = np.zeros((k, integrate.E_ROWS * L))
+        for j, i in enumerate(left):
+            integrate.fill_lane(located[j // L], j % L, rec._P[i], rec._C[i], X[i], m[i], *U[i])
+        for j in range(left.size, k * L):
+            integrate.copy_lane(located[j // L], 0, j % L)
+        aside.append((located, left.size))
+    locate_share = []
+
+    def locate_run(k: int) -> None:
+        for j in range(k):
+            located, used = aside[j % len(aside)]
+            blocks = located.copy()
+            for b in range(blocks.shape[0]):
+                integrate.locate_block(blocks[b], task.DT, 1)
+            if len(locate_share) < len(aside) and used:
+                valid = blocks[:, integrate.B_VALID * L : (integrate.B_VALID + 1) * L]
+                locate_share.append(valid.ravel()[:used].mean())
+
+    cases.append(
+        Case("locate block on the rows the block step leaves (full blocks)", locate_run, n, budget)
+    )
+
     # The task's fused step (kernel + outputs + observation + reward + metrics), same rows as
     # the env: the env at N = 4096 under random efforts, resets included, minus its Python.
     venv = make_vec(ARM, n)
@@ -479,6 +511,18 @@ def kernel_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str
                 "section": "kernel",
                 "case": "block step valid share",
                 "share": statistics.mean(valid_share),
+            }
+        )
+    if locate_share:
+        lines.append(
+            f"| share of the lanes it leaves that the locate block takes (one event located) "
+            f"| {100 * statistics.mean(locate_share):.1f} % |"
+        )
+        rows.append(
+            {
+                "section": "kernel",
+                "case": "locate block valid share",
+                "share": statistics.mean(locate_share),
             }
         )
     ns_env = 1e9 * whole.sec_per_step
@@ -701,6 +745,8 @@ def summary_markdown(rows: list[dict[str, str]]) -> str:
         kns("one right-hand side, chained"),
     )
     valid = float(kern["block step valid share"]["share"])
+    locate = kns("locate block")
+    located = float(kern["locate block valid share"]["share"])
     two = {n: num("vector", f"N={n}", "two_over_one") for n in (1024, 4096, 16384)}
     busy = [num("vector", f"N={n}", "two_threads_cores_busy") for n in (1024, 4096, 16384)]
     reacher = f", {vs_reacher:.2f}×" if has_reacher else " (Reacher-v5 not installed)"
@@ -743,8 +789,11 @@ def summary_markdown(rows: list[dict[str, str]]) -> str:
         f"| the vectorized block step alone on the same rows, every lane ({BLOCK_RHS} "
         f"right-hand sides) | {block:.0f} |",
         f"| share of lanes it leaves valid (no event inside the period) | {100 * valid:.0f} % |",
-        "| the fused compiled env step (block step, scalar step of the other rows, task, "
-        f"autoreset) | {fused:.0f} |",
+        f"| the locate block alone on the rows it leaves, in full blocks | {locate:.0f} |",
+        f"| share of those rows the locate block takes (one event located) | "
+        f"{100 * located:.1f} % |",
+        "| the fused compiled env step (block step, locate block, scalar step of the rows "
+        f"left, task, autoreset) | {fused:.0f} |",
         f"| the whole vector env step (+ Python: infos, fresh arrays) | {whole:.0f} |",
         f'| the same env step with `friction="none"` (no stick/slip events) | {calm:.0f} |',
         "",
@@ -752,9 +801,11 @@ def summary_markdown(rows: list[dict[str, str]]) -> str:
         f"on independent states and {rhs_chain:.0f} ns chained on the previous one's result as "
         f"inside RK4, so the scalar kernel is bound by {bound}; in vector lanes the same work "
         f"costs about {block / BLOCK_RHS:.0f} ns per right-hand side. In "
-        f"{100 * (1 - valid):.0f} % of the lanes the slider stops or reverses inside the period, "
-        "and such a row costs the block step's lane plus the scalar step with its event "
-        f"location: under uniform random efforts an env step does "
+        f"{100 * (1 - valid):.0f} % of the lanes the slider stops or reverses inside the period; "
+        "such a row costs the block step's lane plus a lane of the locate block, which "
+        "locates the event as the scalar stepper does, in vector lanes, and takes "
+        f"{100 * located:.1f} % of them (the others take the scalar step): under uniform "
+        "random efforts an env step does "
         f"{float(uniform['rk4_per_env_step']):.2f} RK4 steps and "
         f"{float(uniform['rhs_per_env_step']):.1f} right-hand sides, against "
         f"{float(smooth['rk4_per_env_step']):.2f} and {float(smooth['rhs_per_env_step']):.1f} "

@@ -1,4 +1,5 @@
-"""The vectorized speculative step of a block of rows (``integrate.speculate_block``).
+"""The vectorized steps of a block of rows: the speculative one (``integrate.speculate_block``)
+and the one with a located event (``integrate.locate_block``).
 
 It must give, on every lane it marks valid, the bits of the scalar stepper
 (``integrate.control_step_trig``), and mark invalid every lane whose control period holds an
@@ -24,7 +25,9 @@ def _lane(B, row, k, i):
     return np.array([B[(row + j) * L + i] for j in range(k)])
 
 
-def _block_vs_scalar(p, law, n_sub, seed, effort_scale=2.0, blocks=3):
+def _block_vs_scalar(p, law, n_sub, seed, effort_scale=2.0, blocks=3, step=it.speculate_block):
+    """Lanes of random states and efforts through ``step``: (valid lanes, of which changed mode),
+    every valid lane checked against the scalar stepper bit for bit."""
     rng = np.random.default_rng(seed)
     P, C = p.packed(), pack_law(law)
     valid = changed = 0
@@ -41,10 +44,10 @@ def _block_vs_scalar(p, law, n_sub, seed, effort_scale=2.0, blocks=3):
         X[::3, 5] = 0.0  # a third of the sliders at rest
         modes = np.sign(X[:, 5]) if p.friction == "coulomb" else np.ones(L)
         U = rng.uniform(-1.0, 1.0, (L, 3)) * effort_scale
-        B = np.zeros(it.B_ROWS * L)
+        B = np.zeros(it.E_ROWS * L)
         for i in range(L):
             it.fill_lane(B, i, P, C, X[i], modes[i], *U[i])
-        it.speculate_block(B, 0.01, n_sub)
+        step(B, 0.01, n_sub)
         for i in range(L):
             x = X[i].copy()
             out = np.zeros(it.N_OUT)
@@ -77,6 +80,20 @@ def test_valid_lanes_have_the_bits_of_the_scalar_step(friction, kinematics, law)
             assert changed > 0
         else:
             assert valid == 3 * L
+
+
+@pytest.mark.parametrize("law", ["none", "exact"])
+@pytest.mark.parametrize("kinematics", ["chain", "paper"])
+def test_the_locate_block_has_the_bits_of_the_scalar_step_and_takes_most_events(kinematics, law):
+    # The same lanes through both block steps: the locate block must take most of the lanes the
+    # speculative one leaves (the slider stops inside the period), with the scalar step's bits.
+    p = ArmParams(I_C3=0.05, kinematics=kinematics)
+    for seed in range(3):
+        spec, _ = _block_vs_scalar(p, law, 1, seed=seed, blocks=4)
+        located, _ = _block_vs_scalar(p, law, 1, seed=seed, blocks=4, step=it.locate_block)
+        assert located > spec + 0.6 * (4 * L - spec), (spec, located)
+    # More than one physics step a period: every lane goes to the scalar path.
+    assert _block_vs_scalar(p, law, 3, seed=0, step=it.locate_block) == (0, 0)
 
 
 def test_lanes_with_an_event_inside_the_period_are_invalid():

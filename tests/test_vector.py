@@ -563,7 +563,8 @@ def test_memory_accounting() -> None:
 
     paper = PrismaticArmVectorEnv(100, **PAPER_MANOEUVRE)  # draws nothing
     kept = paper.nbytes()["kept"]
-    scratch = 8 * integrate.B_ROWS * integrate.LANES  # one block of the vectorized step
+    # The step's scratch: a speculative and a locate block, and the list of rows set aside.
+    scratch = 8 * (2 * integrate.E_ROWS * integrate.LANES + 100)
     assert 8 * (15 + 10 + 6 + task.N_MEM) * 100 + scratch <= kept <= 8 * 50 * 100 + scratch
     # The default draws start and target (3 + 3 uniforms a reset; RandomIC3 one more for I_C3):
     # each sub-env keeps a block of DRAW_BLOCK resets' worth of pre-drawn float64 uniforms.

@@ -20,7 +20,9 @@ it is discontinuous at ``dq3 = 0``, and the fixed-step solution chatters there.
 
 All functions are compiled; the batch step runs every state of a batch in one call, with no
 Python-level work per stage and no allocation in the inner loop. ``speculate_block`` is the
-vectorized event-free step of a block of rows that the vector env runs first (see there).
+vectorized event-free step of a block of rows that the vector env runs first, and
+``locate_block`` the vectorized step with one located event that it runs on the rows the first
+left (see there).
 """
 
 from __future__ import annotations
@@ -418,7 +420,8 @@ def control_step_trig(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: igno
 # result has the bits the scalar stepper gives. It is speculative: it assumes the control period
 # has no stick/slip event inside it and no failure (a stuck slider breaking free at its start
 # is no event: the new efforts decide it there), and clears the lane's B_VALID where that does
-# not hold; those rows are stepped again by control_step_trig.
+# not hold; those rows go through locate_block (one located event, in lanes), and the rows that
+# one leaves are stepped again by control_step_trig.
 
 LANES = 64
 B_X = 0  # (6) state in, the state at the end of the period out
@@ -431,6 +434,33 @@ B_TRIG = B_OUT + N_OUT  # (4) cos q1, sin q1, cos q2, sin q2 at the end
 B_STATUS = B_TRIG + 4  # (1) STATUS_OK or STATUS_OUT_OF_TRAVEL
 B_VALID = B_STATUS + 1  # (1) 1.0 in, 0.0 out where the lane must be stepped by the scalar path
 B_ROWS = B_VALID + 1
+# The event block's work rows (locate_block), after the rows above: its lanes carry these from
+# one of its loops over lanes to the next.
+E_X0 = B_ROWS  # (6) the state at the start of the period
+E_A = E_X0 + 6  # (3) first-stage accelerations, in the mode after a break-away
+E_S1 = E_A + 3  # (1) first-stage status
+E_LO = E_S1 + 1  # (1) the event's bracket [lo, hi], lo where the mode holds
+E_HI = E_LO + 1  # (1)
+E_GLO = E_HI + 1  # (1) the event function at lo and at hi
+E_GHI = E_GLO + 1  # (1)
+E_T = E_GHI + 1  # (1) Newton's trial time
+E_N = E_T + 1  # (6) the state kept at hi (the RK4 map from the start over hi)
+E_STATE = E_N + 6  # (1) E_* below
+# The dense output's root (_dense_root's iterates, one pass over the lanes per iteration): the
+# cubic's coefficients c1..c3, its value g0 at 0 and scale sh, the iterate and its bracket, the
+# result where converged, and 1.0 while iterating.
+E_C1 = E_STATE + 1
+E_C2 = E_C1 + 1
+E_C3 = E_C2 + 1
+E_G0 = E_C3 + 1
+E_SH = E_G0 + 1
+E_TH = E_SH + 1
+E_THLO = E_TH + 1
+E_THHI = E_THLO + 1
+E_RES = E_THHI + 1
+E_GOING = E_RES + 1
+E_ROWS = E_GOING + 1
+E_DONE, E_LOCATING, E_LOCATED, E_BRACKETED, E_SCALAR = 0.0, 1.0, 2.0, 3.0, -1.0
 
 
 @_jit_inline
@@ -496,6 +526,52 @@ def copy_lane(B, src, dst):  # type: ignore[no-untyped-def]
 
 
 @_jit
+def _finish_block(B):  # type: ignore[no-untyped-def]
+    """The end of a block's control period, for every lane: the outputs, trig and status at the
+    state in B_X (in the mode of B_MODE), and B_VALID cleared where that state is not finite,
+    the mode does not hold there, or the right-hand side failed."""
+    L = LANES
+    for i in range(L):
+        p = _lane_p(B, i)
+        c = _lane_c(B, i)
+        mode = B[B_MODE * L + i]
+        q1, q2, q3, v1, v2, v3 = _lane_x(B, i)
+        a1, a2, a3, N, F, e1, e2, e3, slack, st = _accel(
+            p, c, q1, q2, q3, v1, v2, v3, mode, B[B_U * L + i], B[(B_U + 1) * L + i],
+            B[(B_U + 2) * L + i],
+        )  # fmt: skip
+        coulomb = p[P_FRIC] == FRIC_COULOMB
+        finite = (
+            math.isfinite(q1) & math.isfinite(q2) & math.isfinite(q3)
+            & math.isfinite(v1) & math.isfinite(v2) & math.isfinite(v3)
+        )  # fmt: skip
+        ok = finite & (not (coulomb & (not _holds(slack, mode)))) & (st < STATUS_NONFINITE)
+        o = _outputs(p, q3, mode, a1, a2, a3, N, F, e1, e2, e3)
+        B[B_OUT * L + i] = o[0]
+        B[(B_OUT + 1) * L + i] = o[1]
+        B[(B_OUT + 2) * L + i] = o[2]
+        B[(B_OUT + 3) * L + i] = o[3]
+        B[(B_OUT + 4) * L + i] = o[4]
+        B[(B_OUT + 5) * L + i] = o[5]
+        B[(B_OUT + 6) * L + i] = o[6]
+        B[(B_OUT + 7) * L + i] = o[7]
+        B[(B_OUT + 8) * L + i] = o[8]
+        B[(B_OUT + 9) * L + i] = o[9]
+        B[(B_OUT + 10) * L + i] = o[10]
+        B[(B_OUT + 11) * L + i] = o[11]
+        B[(B_OUT + 12) * L + i] = o[12]
+        sa, ca = sincos(q1)
+        sb, cb = sincos(q2)
+        B[B_TRIG * L + i] = ca
+        B[(B_TRIG + 1) * L + i] = sa
+        B[(B_TRIG + 2) * L + i] = cb
+        B[(B_TRIG + 3) * L + i] = sb
+        out_of_travel = (q3 < p[P_Q3MIN]) | (q3 > p[P_Q3MAX])
+        B[B_STATUS * L + i] = float(STATUS_OUT_OF_TRAVEL) if out_of_travel else float(STATUS_OK)
+        B[B_VALID * L + i] = B[B_VALID * L + i] if ok else 0.0
+
+
+@_jit
 def speculate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
     """One event-free control period of every lane of B (see the block layout above)."""
     L = LANES
@@ -543,44 +619,237 @@ def speculate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
             B[(B_X + 4) * L + i] = n4
             B[(B_X + 5) * L + i] = n5
             B[B_VALID * L + i] = B[B_VALID * L + i] if ok else 0.0
+    _finish_block(B)
+
+
+@_jit
+def locate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
+    """One control period of every lane of B with at most one stick/slip event inside it: the
+    slider sliding to rest, located as :func:`_advance` locates it (Newton on the RK4 map from
+    the dense output's root), then at rest, breaking free or reversing for the rest of the
+    period. The same functions and operations as :func:`_advance`, lane by lane, so a lane's
+    result has the bits of the scalar stepper; loops over lanes that LLVM vectorizes, with
+    selects in place of branches (Newton's passes run while any lane still iterates).
+
+    The vector env runs it on the rows that :func:`speculate_block` could not take, gathered
+    into full blocks. A lane is left to the scalar path (B_VALID cleared) where its period needs
+    more than this: the bracketing method, a stuck slider's event, a second event, a failure,
+    or more than one physics step (``n_sub`` > 1: every lane).
+    """
+    L = LANES
+    h = dt / n_sub
+    if n_sub != 1:
+        for i in range(L):
+            B[B_VALID * L + i] = 0.0
+        return
+    # The period's first (and, without an event, only) RK4 step, as _advance's first pass.
     for i in range(L):
         p = _lane_p(B, i)
         c = _lane_c(B, i)
         mode = B[B_MODE * L + i]
-        q1, q2, q3, v1, v2, v3 = _lane_x(B, i)
-        a1, a2, a3, N, F, e1, e2, e3, slack, st = _accel(
-            p, c, q1, q2, q3, v1, v2, v3, mode, B[B_U * L + i], B[(B_U + 1) * L + i],
-            B[(B_U + 2) * L + i],
-        )  # fmt: skip
+        u1 = B[B_U * L + i]
+        u2 = B[(B_U + 1) * L + i]
+        u3 = B[(B_U + 2) * L + i]
+        x0, x1, x2, x3, x4, x5 = _lane_x(B, i)
+        a1, a2, a3, _, F, _, _, _, slack, s1 = _accel(
+            p, c, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3
+        )
         coulomb = p[P_FRIC] == FRIC_COULOMB
-        finite = (
-            math.isfinite(q1) & math.isfinite(q2) & math.isfinite(q3)
-            & math.isfinite(v1) & math.isfinite(v2) & math.isfinite(v3)
-        )  # fmt: skip
-        ok = finite & (not (coulomb & (not _holds(slack, mode)))) & (st < STATUS_NONFINITE)
-        o = _outputs(p, q3, mode, a1, a2, a3, N, F, e1, e2, e3)
-        B[B_OUT * L + i] = o[0]
-        B[(B_OUT + 1) * L + i] = o[1]
-        B[(B_OUT + 2) * L + i] = o[2]
-        B[(B_OUT + 3) * L + i] = o[3]
-        B[(B_OUT + 4) * L + i] = o[4]
-        B[(B_OUT + 5) * L + i] = o[5]
-        B[(B_OUT + 6) * L + i] = o[6]
-        B[(B_OUT + 7) * L + i] = o[7]
-        B[(B_OUT + 8) * L + i] = o[8]
-        B[(B_OUT + 9) * L + i] = o[9]
-        B[(B_OUT + 10) * L + i] = o[10]
-        B[(B_OUT + 11) * L + i] = o[11]
-        B[(B_OUT + 12) * L + i] = o[12]
-        sa, ca = sincos(q1)
-        sb, cb = sincos(q2)
-        B[B_TRIG * L + i] = ca
-        B[(B_TRIG + 1) * L + i] = sa
-        B[(B_TRIG + 2) * L + i] = cb
-        B[(B_TRIG + 3) * L + i] = sb
-        out_of_travel = (q3 < p[P_Q3MIN]) | (q3 > p[P_Q3MAX])
-        B[B_STATUS * L + i] = float(STATUS_OUT_OF_TRAVEL) if out_of_travel else float(STATUS_OK)
-        B[B_VALID * L + i] = B[B_VALID * L + i] if ok else 0.0
+        stuck = coulomb & (mode == 0.0)
+        fails = stuck & (s1 >= STATUS_NONFINITE)
+        brk = stuck & (slack < 0.0) & (not fails)
+        new_mode = (-1.0 if F > 0.0 else 1.0) if brk else mode
+        b1, b2, b3, _, _, _, _, _, t_slack, t1 = _accel(
+            p, c, x0, x1, x2, x3, x4, x5, new_mode, u1, u2, u3
+        )
+        a1 = b1 if brk else a1
+        a2 = b2 if brk else a2
+        a3 = b3 if brk else a3
+        s1 = t1 if brk else s1
+        slack = t_slack if brk else slack
+        mode = new_mode
+        n0, n1, n2, n3, n4, n5, st, k2, k3, k4 = _rk4_body(
+            p, c, (x0, x1, x2, x3, x4, x5), (a1, a2, a3), s1, mode, (u1, u2, u3), h
+        )
+        fails = fails | (st >= STATUS_NONFINITE)
+        # Sliding: the event function at the end is mode * dq3 (a stuck slider's is its slack
+        # there, which _finish_block checks on the end state, as for speculate_block's lanes).
+        g_end = mode * n5
+        sliding_event = coulomb & (mode != 0.0) & (not _holds(g_end, mode))
+        # The mode must hold at the start (else _advance probes for a point where it does), and
+        # Newton needs a strictly positive start.
+        newton = sliding_event & _holds(slack, mode) & (slack > 0.0)
+        to_scalar = fails | (sliding_event & (not newton))
+        # _dense_root's start: the cubic of the step's dense output, and its secant root.
+        B[E_C1 * L + i] = a3
+        B[E_C2 * L + i] = -1.5 * a3 + (k2 + k3) - 0.5 * k4
+        B[E_C3 * L + i] = (2.0 / 3.0) * (a3 - (k2 + k3) + k4)
+        B[E_G0 * L + i] = slack
+        B[E_SH * L + i] = mode * h
+        B[E_TH * L + i] = slack / (slack - g_end)
+        B[E_THLO * L + i] = 0.0
+        B[E_THHI * L + i] = 1.0
+        B[E_RES * L + i] = 0.0
+        B[E_GOING * L + i] = 1.0
+        B[B_MODE * L + i] = mode
+        B[E_X0 * L + i] = x0
+        B[(E_X0 + 1) * L + i] = x1
+        B[(E_X0 + 2) * L + i] = x2
+        B[(E_X0 + 3) * L + i] = x3
+        B[(E_X0 + 4) * L + i] = x4
+        B[(E_X0 + 5) * L + i] = x5
+        B[E_A * L + i] = a1
+        B[(E_A + 1) * L + i] = a2
+        B[(E_A + 2) * L + i] = a3
+        B[E_S1 * L + i] = s1
+        B[E_LO * L + i] = 0.0
+        B[E_HI * L + i] = h
+        B[E_GLO * L + i] = slack
+        B[E_GHI * L + i] = g_end
+        B[E_N * L + i] = n0
+        B[(E_N + 1) * L + i] = n1
+        B[(E_N + 2) * L + i] = n2
+        B[(E_N + 3) * L + i] = n3
+        B[(E_N + 4) * L + i] = n4
+        B[(E_N + 5) * L + i] = n5
+        state = E_LOCATING if newton else E_DONE
+        B[E_STATE * L + i] = E_SCALAR if to_scalar else state
+    # _dense_root, a pass over the lanes per iteration: every pass runs (a dozen, of a few
+    # flops), and a lane's iterate is frozen from the pass where the scalar function returns,
+    # so each lane gets its bits.
+    for _k in range(12):
+        for i in range(L):
+            c1 = B[E_C1 * L + i]
+            c2 = B[E_C2 * L + i]
+            c3 = B[E_C3 * L + i]
+            g0 = B[E_G0 * L + i]
+            sh = B[E_SH * L + i]
+            th = B[E_TH * L + i]
+            lo = B[E_THLO * L + i]
+            hi = B[E_THHI * L + i]
+            going = B[E_GOING * L + i] == 1.0
+            gt = g0 + sh * (th * (c1 + th * (c2 + th * c3)))
+            pos = gt > 0.0
+            lo = th if going & pos else lo
+            hi = th if going & (not pos) else hi
+            dg = sh * (c1 + th * (2.0 * c2 + th * 3.0 * c3))
+            nxt = th - gt / dg if dg != 0.0 else 0.5 * (lo + hi)
+            nxt = nxt if (lo < nxt) & (nxt < hi) else 0.5 * (lo + hi)
+            conv = abs(nxt - th) <= 1e-15
+            B[E_THLO * L + i] = lo
+            B[E_THHI * L + i] = hi
+            B[E_RES * L + i] = nxt if going & conv else B[E_RES * L + i]
+            B[E_TH * L + i] = nxt if going & (not conv) else th
+            B[E_GOING * L + i] = 0.0 if conv else B[E_GOING * L + i]
+    for i in range(L):
+        going = B[E_GOING * L + i] == 1.0
+        B[E_T * L + i] = h * (B[E_TH * L + i] if going else B[E_RES * L + i])
+    # Newton on the RK4 map, as _advance: a pass per iteration, while any lane still iterates.
+    for _k in range(MAX_NEWTON_ITERS):
+        iterating = False
+        for i in range(L):
+            iterating = iterating | (B[E_STATE * L + i] == E_LOCATING)
+        if not iterating:
+            break
+        for i in range(L):
+            p = _lane_p(B, i)
+            c = _lane_c(B, i)
+            mode = B[B_MODE * L + i]
+            u1 = B[B_U * L + i]
+            u2 = B[(B_U + 1) * L + i]
+            u3 = B[(B_U + 2) * L + i]
+            x = (
+                B[E_X0 * L + i], B[(E_X0 + 1) * L + i], B[(E_X0 + 2) * L + i],
+                B[(E_X0 + 3) * L + i], B[(E_X0 + 4) * L + i], B[(E_X0 + 5) * L + i],
+            )  # fmt: skip
+            a = (B[E_A * L + i], B[(E_A + 1) * L + i], B[(E_A + 2) * L + i])
+            s1 = B[E_S1 * L + i]
+            lo = B[E_LO * L + i]
+            hi = B[E_HI * L + i]
+            t = B[E_T * L + i]
+            state = B[E_STATE * L + i]
+            locating = state == E_LOCATING
+            inside = (lo < t) & (t < hi)
+            act = locating & inside
+            p0, p1, p2, p3, p4, p5, _s, _b, _c, _d = _rk4_body(
+                p, c, x, a, s1, mode, (u1, u2, u3), t
+            )
+            gt = mode * p5
+            pos = gt > 0.0
+            dg = mode * _accel(p, c, p0, p1, p2, p3, p4, p5, mode, u1, u2, u3)[2]
+            simple = dg < 0.0
+            correction = -gt / dg
+            conv = act & simple & (abs(correction) <= EVENT_TOL * h)
+            keep = (act & (not pos)) | conv  # the trial becomes the kept end of the bracket
+            B[E_LO * L + i] = t if act & pos else lo
+            B[E_GLO * L + i] = gt if act & pos else B[E_GLO * L + i]
+            B[E_HI * L + i] = t if keep else hi
+            B[E_GHI * L + i] = gt if act & (not pos) else B[E_GHI * L + i]
+            B[E_N * L + i] = p0 if keep else B[E_N * L + i]
+            B[(E_N + 1) * L + i] = p1 if keep else B[(E_N + 1) * L + i]
+            B[(E_N + 2) * L + i] = p2 if keep else B[(E_N + 2) * L + i]
+            B[(E_N + 3) * L + i] = p3 if keep else B[(E_N + 3) * L + i]
+            B[(E_N + 4) * L + i] = p4 if keep else B[(E_N + 4) * L + i]
+            B[(E_N + 5) * L + i] = p5 if keep else B[(E_N + 5) * L + i]
+            B[E_T * L + i] = t + correction if act & simple & (not conv) else t
+            # Out of the bracket, or no simple crossing: _advance leaves it to the bracketing
+            # method, which stops at once where the bracket is already below EVENT_TOL.
+            left = locating & ((not inside) | (act & (not simple)))
+            new_state = E_LOCATED if conv else (E_BRACKETED if left else state)
+            B[E_STATE * L + i] = new_state
+    # The rest of the period, from the event (the second pass of _advance's loop).
+    for i in range(L):
+        p = _lane_p(B, i)
+        c = _lane_c(B, i)
+        u1 = B[B_U * L + i]
+        u2 = B[(B_U + 1) * L + i]
+        u3 = B[(B_U + 2) * L + i]
+        state = B[E_STATE * L + i]
+        lo = B[E_LO * L + i]
+        hi = B[E_HI * L + i]
+        # Unconverged after MAX_NEWTON_ITERS, or handed over: the bracketing method's first
+        # test accepts the bracket's end hi where the bracket is below EVENT_TOL.
+        tight = hi - lo <= EVENT_TOL * h
+        unfinished = (state == E_LOCATING) | (state == E_BRACKETED)
+        located = (state == E_LOCATED) | (unfinished & tight)
+        to_scalar = (state == E_SCALAR) | (unfinished & (not tight))
+        n0 = B[E_N * L + i]
+        n1 = B[(E_N + 1) * L + i]
+        n2 = B[(E_N + 2) * L + i]
+        n3 = B[(E_N + 3) * L + i]
+        n4 = B[(E_N + 4) * L + i]
+        n5 = B[(E_N + 5) * L + i]
+        mode = B[B_MODE * L + i]
+        remaining = h - hi
+        remaining = 0.0 if remaining < 0.0 else remaining
+        # At rest (mode 0, dq3 = 0), then the stiction test of the new first stage.
+        m0 = 0.0
+        r1, r2, r3, _, F, _, _, _, slack, s1 = _accel(p, c, n0, n1, n2, n3, n4, 0.0, m0, u1, u2, u3)
+        fails = s1 >= STATUS_NONFINITE
+        brk = (slack < 0.0) & (not fails)
+        m1 = (-1.0 if F > 0.0 else 1.0) if brk else m0
+        b1, b2, b3, _, _, _, _, _, _, t1 = _accel(p, c, n0, n1, n2, n3, n4, 0.0, m1, u1, u2, u3)
+        r1 = b1 if brk else r1
+        r2 = b2 if brk else r2
+        r3 = b3 if brk else r3
+        s1 = t1 if brk else s1
+        w0, w1, w2, w3, w4, w5, st, _b, _c, _d = _rk4_body(
+            p, c, (n0, n1, n2, n3, n4, 0.0), (r1, r2, r3), s1, m1, (u1, u2, u3), remaining
+        )
+        fails = fails | (st >= STATUS_NONFINITE)
+        # A slider that slides again must not stop again within the period (a second event);
+        # one that stays stuck is checked at the end by _finish_block.
+        again = (m1 != 0.0) & (not _holds(m1 * w5, m1)) & (remaining != 0.0)
+        to_scalar = to_scalar | (located & (fails | again))
+        B[B_X * L + i] = w0 if located else n0
+        B[(B_X + 1) * L + i] = w1 if located else n1
+        B[(B_X + 2) * L + i] = w2 if located else n2
+        B[(B_X + 3) * L + i] = w3 if located else n3
+        B[(B_X + 4) * L + i] = w4 if located else n4
+        B[(B_X + 5) * L + i] = w5 if located else n5
+        B[B_MODE * L + i] = m1 if located else mode
+        B[B_VALID * L + i] = 0.0 if to_scalar else B[B_VALID * L + i]
+    _finish_block(B)
 
 
 #: Chunks of rows per parallel batch step (a compile-time constant: numba cannot cache a

@@ -13,9 +13,10 @@ Rows are stepped in blocks of ``integrate.LANES``: a block's rows first go throu
 ``integrate.speculate_block``, a loop over lanes that LLVM vectorizes and that runs the same
 kernel functions on the assumption that the control period holds no stick/slip event; the rows
 where that fails (about one in six under uniform random efforts: the valid share in
-``results/speed.md``) are stepped by the scalar
-``task.step_row``. Both give the same bits, so the choice never shows in the results. Blocks with
-fewer than ``MIN_BLOCK_ROWS`` stepping rows take the scalar path.
+``results/speed.md``) are set aside, then go in full blocks through ``integrate.locate_block``,
+which locates one event in vector lanes as the scalar stepper does; the few it cannot take are
+stepped by the scalar ``task.step_row``. All three give the same bits, so the choice never shows
+in the results. Blocks with fewer than ``MIN_BLOCK_ROWS`` stepping rows skip the first.
 
 Seeding: ``reset(seed=s)`` seeds sub-env ``i`` with ``s + i`` (as ``SyncVectorEnv`` does), through
 the same ``gymnasium.utils.seeding.np_random`` as the single env. Sub-env ``i`` then draws exactly
@@ -219,39 +220,89 @@ def _row(i, arm, resets, A, Y, obs, ends, B, lane):  # type: ignore[no-untyped-d
 
 @_jit
 def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-untyped-def]
-    """Rows lo..hi-1, in blocks of integrate.LANES: the block's rows that step go through the
-    vectorized speculative step first (in scratch BB[chunk]); the rows it could not step (an
-    event, a failure) and blocks of fewer than MIN_BLOCK_ROWS stepping rows take the scalar
-    path."""
+    """Rows lo..hi-1, in blocks of integrate.LANES, in scratch BB[chunk] (:func:`scratch`).
+
+    A block's rows that step go through the vectorized speculative step first
+    (``integrate.speculate_block``, in the block's lanes of the scratch). The rows it could not
+    step (an event inside the period, about one in six under uniform random efforts; every row
+    of a block of fewer than MIN_BLOCK_ROWS stepping rows) are set aside and, once every block
+    is done, go in full blocks through ``integrate.locate_block``, which steps a period with one
+    located event in vector lanes. Only the rows neither could step take the scalar path. Rows
+    are independent (each its own state, draws and outputs), so the order changes no result.
+    One loop over these units of work calls the row step, so that numba compiles it once.
+    """
     P, C, X, S = arm
     cfg = resets.cfg
     pending = ends.pending
     same_step = ends.same_step
-    B = BB[chunk]
     L = integrate.LANES
+    R = integrate.E_ROWS * L
+    B = BB[chunk, :R]
+    B2 = BB[chunk, R : 2 * R]
+    aside = BB[chunk, 2 * R :]  # the rows set aside, as float64 (exact below 2**53)
     dt = cfg[task.CFG_DT]
     n_sub = int(cfg[task.CFG_NSUB])
-    for b0 in range(lo, hi, L):
-        b1 = min(b0 + L, hi)
-        stepping = 0
-        for i in range(b0, b1):
-            if same_step or not pending[i]:
-                stepping += 1
-        first = -1
-        for lane in range(L):
-            B[integrate.B_VALID * L + lane] = 0.0
-        if stepping >= MIN_BLOCK_ROWS:
-            for i in range(b0, b1):
+    n_blocks = (hi - lo + L - 1) // L
+    n_aside = 0
+    taken = 0  # rows set aside that a locate block has stepped
+    unit = 0
+    while True:
+        if unit < n_blocks:
+            b0 = lo + unit * L
+            count = min(b0 + L, hi) - b0
+            stepping = 0
+            for i in range(b0, b0 + count):
                 if same_step or not pending[i]:
-                    task.fill_block_row(B, i - b0, P[i], C[i], X[i], S[i], A[i], cfg)
-                    if first < 0:
-                        first = i - b0
+                    stepping += 1
+            first = -1
             for lane in range(L):
-                if B[integrate.B_VALID * L + lane] != 1.0:
-                    integrate.copy_lane(B, first, lane)
-            integrate.speculate_block(B, dt, n_sub)
-        for i in range(b0, b1):
-            _row(i, arm, resets, A, Y, obs, ends, B, i - b0)
+                B[integrate.B_VALID * L + lane] = 0.0
+            if stepping >= MIN_BLOCK_ROWS:
+                for i in range(b0, b0 + count):
+                    if same_step or not pending[i]:
+                        task.fill_block_row(B, i - b0, P[i], C[i], X[i], S[i], A[i], cfg)
+                        if first < 0:
+                            first = i - b0
+                for lane in range(L):
+                    if B[integrate.B_VALID * L + lane] != 1.0:
+                        integrate.copy_lane(B, first, lane)
+                integrate.speculate_block(B, dt, n_sub)
+            Bu = B
+            from_aside = False
+        elif taken < n_aside:
+            count = min(L, n_aside - taken)
+            for lane in range(count):
+                i = int(aside[taken + lane])
+                task.fill_block_row(B2, lane, P[i], C[i], X[i], S[i], A[i], cfg)
+            for lane in range(count, L):
+                integrate.copy_lane(B2, 0, lane)
+            integrate.locate_block(B2, dt, n_sub)
+            Bu = B2
+            from_aside = True
+            b0 = 0
+        else:
+            break
+        for lane in range(count):
+            if from_aside:
+                i = int(aside[taken + lane])
+            else:
+                i = b0 + lane
+                steps = same_step or not pending[i]
+                if steps and n_sub == 1 and B[integrate.B_VALID * L + lane] != 1.0:
+                    aside[n_aside] = i
+                    n_aside += 1
+                    continue
+            _row(i, arm, resets, A, Y, obs, ends, Bu, lane)
+        if from_aside:
+            taken += count
+        unit += 1
+
+
+def scratch(n_rows: int, n_chunks: int = 1) -> NDArray[np.float64]:
+    """The step's scratch for ``n_chunks`` chunks of at most ``n_rows`` rows each: per chunk, the
+    lanes of a speculative block and of a locate block (``integrate.E_ROWS`` rows of
+    ``integrate.LANES`` each) and the list of rows set aside (:func:`_rows`)."""
+    return np.zeros((n_chunks, 2 * integrate.E_ROWS * integrate.LANES + n_rows))
 
 
 #: Fewest rows for a chunk of the threaded step: below it, handing a chunk to a thread costs
@@ -473,8 +524,8 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         self._gens: list[np.random.Generator | None] = [None] * n
         self._last_Y: NDArray[np.float64] | None = None
         self._running = False
-        # Scratch of the vectorized block step: one block per chunk of rows (1 when serial).
-        self._B = np.zeros((1, integrate.B_ROWS * integrate.LANES))
+        # Scratch of the vectorized block steps: one per chunk of rows (1 when serial).
+        self._B = scratch(n)
         self._pool: ThreadPoolExecutor | None = None
 
     # ---- Gymnasium API ----
@@ -746,7 +797,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         threads); this thread takes the first chunk. The chunks never split a block, so the rows
         give the one-thread step's bits."""
         if self._B.shape[0] < len(chunks):
-            self._B = np.zeros((len(chunks), integrate.B_ROWS * integrate.LANES))
+            self._B = scratch(self.num_envs, len(chunks))
         if self._pool is None:
             self._pool = ThreadPoolExecutor(self.num_threads - 1, "prismatic_arm")
         step, B = entry._step_chunk, self._B
