@@ -499,6 +499,27 @@ def _lane_c(B, i):  # type: ignore[no-untyped-def]
     )  # fmt: skip
 
 
+@_jit_inline
+def _lane_inputs(B, i):  # type: ignore[no-untyped-def]
+    """Lane i's packed parameters and law (tuples), friction mode and efforts (u1, u2, u3)."""
+    L = LANES
+    u = (B[B_U * L + i], B[(B_U + 1) * L + i], B[(B_U + 2) * L + i])
+    return _lane_p(B, i), _lane_c(B, i), B[B_MODE * L + i], u
+
+
+@_jit_inline
+def _lane_put6(B, row, i, v):  # type: ignore[no-untyped-def]
+    """Write the 6-tuple v into rows row .. row + 5 of lane i (a state)."""
+    L = LANES
+    v0, v1, v2, v3, v4, v5 = v
+    B[row * L + i] = v0
+    B[(row + 1) * L + i] = v1
+    B[(row + 2) * L + i] = v2
+    B[(row + 3) * L + i] = v3
+    B[(row + 4) * L + i] = v4
+    B[(row + 5) * L + i] = v5
+
+
 @_jit
 def fill_lane(B, i, P, C, x, mode, u1, u2, u3):  # type: ignore[no-untyped-def]
     """Put one row's inputs into lane i of the block B, and mark the lane valid."""
@@ -571,6 +592,46 @@ def _finish_block(B):  # type: ignore[no-untyped-def]
         B[B_VALID * L + i] = B[B_VALID * L + i] if ok else 0.0
 
 
+@_jit_inline
+def _break_away(p, c, x, mode, u, a, F, slack, s1, allowed):  # type: ignore[no-untyped-def]
+    """As in _advance: a stuck slider that the efforts break free (``allowed``: stuck, and its
+    first stage did not fail; slack < 0) slides from the start, in the direction of the force it
+    was held against. Returns (mode, (a1, a2, a3), slack, status) of the first stage in the mode
+    that holds, with selects rather than branches, for loops over lanes."""
+    x0, x1, x2, x3, x4, x5 = x
+    u1, u2, u3 = u
+    brk = allowed & (slack < 0.0)
+    new_mode = (-1.0 if F > 0.0 else 1.0) if brk else mode
+    b1, b2, b3, _, _, _, _, _, t_slack, t1 = _accel(
+        p, c, x0, x1, x2, x3, x4, x5, new_mode, u1, u2, u3
+    )
+    a1, a2, a3 = a
+    return (
+        new_mode,
+        (b1 if brk else a1, b2 if brk else a2, b3 if brk else a3),
+        t_slack if brk else slack,
+        t1 if brk else s1,
+    )
+
+
+@_jit_inline
+def _first_stage(p, c, x, mode, u, may_break):  # type: ignore[no-untyped-def]
+    """The first RK4 stage at x (a 6-tuple) under efforts u, as _advance takes it: in the mode
+    that holds from x, a stuck slider breaking free where ``may_break``
+    (:func:`_break_away`). Returns (mode, (a1, a2, a3), slack, status, failed, coulomb):
+    ``failed`` where a stuck slider's right-hand side failed there (_advance returns then)."""
+    x0, x1, x2, x3, x4, x5 = x
+    u1, u2, u3 = u
+    a1, a2, a3, _, F, _, _, _, slack, s1 = _accel(p, c, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3)
+    coulomb = p[P_FRIC] == FRIC_COULOMB
+    stuck = coulomb & (mode == 0.0)
+    failed = stuck & (s1 >= STATUS_NONFINITE)
+    mode, a, slack, s1 = _break_away(
+        p, c, x, mode, u, (a1, a2, a3), F, slack, s1, may_break & stuck & (not failed)
+    )
+    return mode, a, slack, s1, failed, coulomb
+
+
 @_jit
 def speculate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
     """One event-free control period of every lane of B (see the block layout above)."""
@@ -578,32 +639,14 @@ def speculate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
     h = dt / n_sub
     for k in range(n_sub):
         for i in range(L):
-            p = _lane_p(B, i)
-            c = _lane_c(B, i)
-            mode = B[B_MODE * L + i]
-            u1 = B[B_U * L + i]
-            u2 = B[(B_U + 1) * L + i]
-            u3 = B[(B_U + 2) * L + i]
+            p, c, mode, (u1, u2, u3) = _lane_inputs(B, i)
             x0, x1, x2, x3, x4, x5 = _lane_x(B, i)
-            a1, a2, a3, _, F, _, _, _, slack, s1 = _accel(
-                p, c, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3
+            # A stuck slider that the new efforts break free slides from the period's start.
+            mode, (a1, a2, a3), slack, s1, failed, coulomb = _first_stage(
+                p, c, (x0, x1, x2, x3, x4, x5), mode, (u1, u2, u3), k == 0
             )
-            coulomb = p[P_FRIC] == FRIC_COULOMB
-            stuck = coulomb & (mode == 0.0)
-            starts_ok = not (stuck & (s1 >= STATUS_NONFINITE))
+            starts_ok = not failed
             if k == 0:
-                # As _advance: a stuck slider that the new efforts break free slides from the
-                # start of the period, in the direction of the force it was held against.
-                brk = stuck & (slack < 0.0) & starts_ok
-                new_mode = (-1.0 if F > 0.0 else 1.0) if brk else mode
-                b1, b2, b3, _, _, _, _, _, _, t1 = _accel(
-                    p, c, x0, x1, x2, x3, x4, x5, new_mode, u1, u2, u3
-                )
-                a1 = b1 if brk else a1
-                a2 = b2 if brk else a2
-                a3 = b3 if brk else a3
-                s1 = t1 if brk else s1
-                mode = new_mode
                 B[B_MODE * L + i] = mode
             else:
                 # The mode must hold at the end of the previous physics step (_event there).
@@ -612,12 +655,7 @@ def speculate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
                 p, c, (x0, x1, x2, x3, x4, x5), (a1, a2, a3), s1, mode, (u1, u2, u3), h
             )
             ok = starts_ok & (st < STATUS_NONFINITE)
-            B[B_X * L + i] = n0
-            B[(B_X + 1) * L + i] = n1
-            B[(B_X + 2) * L + i] = n2
-            B[(B_X + 3) * L + i] = n3
-            B[(B_X + 4) * L + i] = n4
-            B[(B_X + 5) * L + i] = n5
+            _lane_put6(B, B_X, i, (n0, n1, n2, n3, n4, n5))
             B[B_VALID * L + i] = B[B_VALID * L + i] if ok else 0.0
     _finish_block(B)
 
@@ -644,30 +682,11 @@ def locate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
         return
     # The period's first (and, without an event, only) RK4 step, as _advance's first pass.
     for i in range(L):
-        p = _lane_p(B, i)
-        c = _lane_c(B, i)
-        mode = B[B_MODE * L + i]
-        u1 = B[B_U * L + i]
-        u2 = B[(B_U + 1) * L + i]
-        u3 = B[(B_U + 2) * L + i]
+        p, c, mode, (u1, u2, u3) = _lane_inputs(B, i)
         x0, x1, x2, x3, x4, x5 = _lane_x(B, i)
-        a1, a2, a3, _, F, _, _, _, slack, s1 = _accel(
-            p, c, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3
+        mode, (a1, a2, a3), slack, s1, fails, coulomb = _first_stage(
+            p, c, (x0, x1, x2, x3, x4, x5), mode, (u1, u2, u3), True
         )
-        coulomb = p[P_FRIC] == FRIC_COULOMB
-        stuck = coulomb & (mode == 0.0)
-        fails = stuck & (s1 >= STATUS_NONFINITE)
-        brk = stuck & (slack < 0.0) & (not fails)
-        new_mode = (-1.0 if F > 0.0 else 1.0) if brk else mode
-        b1, b2, b3, _, _, _, _, _, t_slack, t1 = _accel(
-            p, c, x0, x1, x2, x3, x4, x5, new_mode, u1, u2, u3
-        )
-        a1 = b1 if brk else a1
-        a2 = b2 if brk else a2
-        a3 = b3 if brk else a3
-        s1 = t1 if brk else s1
-        slack = t_slack if brk else slack
-        mode = new_mode
         n0, n1, n2, n3, n4, n5, st, k2, k3, k4 = _rk4_body(
             p, c, (x0, x1, x2, x3, x4, x5), (a1, a2, a3), s1, mode, (u1, u2, u3), h
         )
@@ -692,12 +711,7 @@ def locate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
         B[E_RES * L + i] = 0.0
         B[E_GOING * L + i] = 1.0
         B[B_MODE * L + i] = mode
-        B[E_X0 * L + i] = x0
-        B[(E_X0 + 1) * L + i] = x1
-        B[(E_X0 + 2) * L + i] = x2
-        B[(E_X0 + 3) * L + i] = x3
-        B[(E_X0 + 4) * L + i] = x4
-        B[(E_X0 + 5) * L + i] = x5
+        _lane_put6(B, E_X0, i, (x0, x1, x2, x3, x4, x5))
         B[E_A * L + i] = a1
         B[(E_A + 1) * L + i] = a2
         B[(E_A + 2) * L + i] = a3
@@ -706,12 +720,7 @@ def locate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
         B[E_HI * L + i] = h
         B[E_GLO * L + i] = slack
         B[E_GHI * L + i] = g_end
-        B[E_N * L + i] = n0
-        B[(E_N + 1) * L + i] = n1
-        B[(E_N + 2) * L + i] = n2
-        B[(E_N + 3) * L + i] = n3
-        B[(E_N + 4) * L + i] = n4
-        B[(E_N + 5) * L + i] = n5
+        _lane_put6(B, E_N, i, (n0, n1, n2, n3, n4, n5))
         state = E_LOCATING if newton else E_DONE
         B[E_STATE * L + i] = E_SCALAR if to_scalar else state
     # _dense_root, a pass over the lanes per iteration: every pass runs (a dozen, of a few
@@ -752,12 +761,7 @@ def locate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
         if not iterating:
             break
         for i in range(L):
-            p = _lane_p(B, i)
-            c = _lane_c(B, i)
-            mode = B[B_MODE * L + i]
-            u1 = B[B_U * L + i]
-            u2 = B[(B_U + 1) * L + i]
-            u3 = B[(B_U + 2) * L + i]
+            p, c, mode, (u1, u2, u3) = _lane_inputs(B, i)
             x = (
                 B[E_X0 * L + i], B[(E_X0 + 1) * L + i], B[(E_X0 + 2) * L + i],
                 B[(E_X0 + 3) * L + i], B[(E_X0 + 4) * L + i], B[(E_X0 + 5) * L + i],
@@ -799,11 +803,7 @@ def locate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
             B[E_STATE * L + i] = new_state
     # The rest of the period, from the event (the second pass of _advance's loop).
     for i in range(L):
-        p = _lane_p(B, i)
-        c = _lane_c(B, i)
-        u1 = B[B_U * L + i]
-        u2 = B[(B_U + 1) * L + i]
-        u3 = B[(B_U + 2) * L + i]
+        p, c, mode, (u1, u2, u3) = _lane_inputs(B, i)
         state = B[E_STATE * L + i]
         lo = B[E_LO * L + i]
         hi = B[E_HI * L + i]
@@ -819,34 +819,24 @@ def locate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
         n3 = B[(E_N + 3) * L + i]
         n4 = B[(E_N + 4) * L + i]
         n5 = B[(E_N + 5) * L + i]
-        mode = B[B_MODE * L + i]
         remaining = h - hi
         remaining = 0.0 if remaining < 0.0 else remaining
         # At rest (mode 0, dq3 = 0), then the stiction test of the new first stage.
-        m0 = 0.0
-        r1, r2, r3, _, F, _, _, _, slack, s1 = _accel(p, c, n0, n1, n2, n3, n4, 0.0, m0, u1, u2, u3)
-        fails = s1 >= STATUS_NONFINITE
-        brk = (slack < 0.0) & (not fails)
-        m1 = (-1.0 if F > 0.0 else 1.0) if brk else m0
-        b1, b2, b3, _, _, _, _, _, _, t1 = _accel(p, c, n0, n1, n2, n3, n4, 0.0, m1, u1, u2, u3)
-        r1 = b1 if brk else r1
-        r2 = b2 if brk else r2
-        r3 = b3 if brk else r3
-        s1 = t1 if brk else s1
+        rest = (n0, n1, n2, n3, n4, 0.0)
+        m1, (r1, r2, r3), _, s1, fails, _ = _first_stage(p, c, rest, 0.0, (u1, u2, u3), True)
         w0, w1, w2, w3, w4, w5, st, _b, _c, _d = _rk4_body(
-            p, c, (n0, n1, n2, n3, n4, 0.0), (r1, r2, r3), s1, m1, (u1, u2, u3), remaining
+            p, c, rest, (r1, r2, r3), s1, m1, (u1, u2, u3), remaining
         )
         fails = fails | (st >= STATUS_NONFINITE)
         # A slider that slides again must not stop again within the period (a second event);
         # one that stays stuck is checked at the end by _finish_block.
         again = (m1 != 0.0) & (not _holds(m1 * w5, m1)) & (remaining != 0.0)
         to_scalar = to_scalar | (located & (fails | again))
-        B[B_X * L + i] = w0 if located else n0
-        B[(B_X + 1) * L + i] = w1 if located else n1
-        B[(B_X + 2) * L + i] = w2 if located else n2
-        B[(B_X + 3) * L + i] = w3 if located else n3
-        B[(B_X + 4) * L + i] = w4 if located else n4
-        B[(B_X + 5) * L + i] = w5 if located else n5
+        end = (
+            w0 if located else n0, w1 if located else n1, w2 if located else n2,
+            w3 if located else n3, w4 if located else n4, w5 if located else n5,
+        )  # fmt: skip
+        _lane_put6(B, B_X, i, end)
         B[B_MODE * L + i] = m1 if located else mode
         B[B_VALID * L + i] = 0.0 if to_scalar else B[B_VALID * L + i]
     _finish_block(B)
