@@ -79,6 +79,8 @@ MAX_ROOT_ITERS = 60
 # converges quadratically from that start (a few steps when it works), so more steps than this
 # mean it is not converging.
 MAX_NEWTON_ITERS = 8
+# Safeguarded Newton iterations on the dense output's cubic (_dense_root).
+DENSE_ROOT_ITERS = 12
 
 # Layout of the per-step output row.
 O_N, O_P, O_P_DEFINED, O_FRICTION, O_STUCK, O_M01, O_M12, O_F23, O_A1, O_A2, O_A3 = range(11)
@@ -161,26 +163,37 @@ def _dense_root(g0, g1, k1, k2, k3, k4, sh):  # type: ignore[no-untyped-def]
     g0 + sh (c1 θ + c2 θ² + c3 θ³), g0 > 0 and g1 <= 0 its values at θ = 0 and 1. Safeguarded
     Newton on the cubic; no right-hand side is evaluated. Returns θ.
     """
-    c1 = k1
-    c2 = -1.5 * k1 + (k2 + k3) - 0.5 * k4
-    c3 = (2.0 / 3.0) * (k1 - (k2 + k3) + k4)
+    c1, c2, c3 = _dense_cubic(k1, k2, k3, k4)
     lo = 0.0
     hi = 1.0
     th = g0 / (g0 - g1)
-    for _ in range(12):
-        gt = g0 + sh * (th * (c1 + th * (c2 + th * c3)))
-        if gt > 0.0:
-            lo = th
-        else:
-            hi = th
-        dg = sh * (c1 + th * (2.0 * c2 + th * 3.0 * c3))
-        nxt = th - gt / dg if dg != 0.0 else 0.5 * (lo + hi)
-        if not (lo < nxt < hi):
-            nxt = 0.5 * (lo + hi)
+    for _ in range(DENSE_ROOT_ITERS):
+        lo, hi, nxt = _dense_root_pass(g0, sh, c1, c2, c3, th, lo, hi)
         if abs(nxt - th) <= 1e-15:
             return nxt
         th = nxt
     return th
+
+
+@_jit_inline
+def _dense_cubic(k1, k2, k3, k4):  # type: ignore[no-untyped-def]
+    """The coefficients (c1, c2, c3) of :func:`_dense_root`'s cubic from the slider's stage
+    accelerations k1..k4."""
+    return k1, -1.5 * k1 + (k2 + k3) - 0.5 * k4, (2.0 / 3.0) * (k1 - (k2 + k3) + k4)
+
+
+@_jit_inline
+def _dense_root_pass(g0, sh, c1, c2, c3, th, lo, hi):  # type: ignore[no-untyped-def]
+    """One safeguarded Newton iteration of :func:`_dense_root` from th in the bracket [lo, hi]:
+    (lo, hi, next iterate). Selects rather than branches, for the lanes of locate_block."""
+    gt = g0 + sh * (th * (c1 + th * (c2 + th * c3)))
+    pos = gt > 0.0
+    lo = th if pos else lo
+    hi = hi if pos else th
+    dg = sh * (c1 + th * (2.0 * c2 + th * 3.0 * c3))
+    nxt = th - gt / dg if dg != 0.0 else 0.5 * (lo + hi)
+    nxt = nxt if (lo < nxt) & (nxt < hi) else 0.5 * (lo + hi)
+    return lo, hi, nxt
 
 
 @_jit
@@ -464,13 +477,19 @@ E_DONE, E_LOCATING, E_LOCATED, E_BRACKETED, E_SCALAR = 0.0, 1.0, 2.0, 3.0, -1.0
 
 
 @_jit_inline
-def _lane_x(B, i):  # type: ignore[no-untyped-def]
-    """Lane i's state (q1, q2, q3, dq1, dq2, dq3)."""
+def _lane_get6(B, row, i):  # type: ignore[no-untyped-def]
+    """Rows row .. row + 5 of lane i, as a 6-tuple (a state)."""
     L = LANES
     return (
-        B[B_X * L + i], B[(B_X + 1) * L + i], B[(B_X + 2) * L + i],
-        B[(B_X + 3) * L + i], B[(B_X + 4) * L + i], B[(B_X + 5) * L + i],
+        B[row * L + i], B[(row + 1) * L + i], B[(row + 2) * L + i],
+        B[(row + 3) * L + i], B[(row + 4) * L + i], B[(row + 5) * L + i],
     )  # fmt: skip
+
+
+@_jit_inline
+def _lane_x(B, i):  # type: ignore[no-untyped-def]
+    """Lane i's state (q1, q2, q3, dq1, dq2, dq3)."""
+    return _lane_get6(B, B_X, i)
 
 
 @_jit_inline
@@ -615,20 +634,25 @@ def _break_away(p, c, x, mode, u, a, F, slack, s1, allowed):  # type: ignore[no-
 
 
 @_jit_inline
-def _first_stage(p, c, x, mode, u, may_break):  # type: ignore[no-untyped-def]
-    """The first RK4 stage at x (a 6-tuple) under efforts u, as _advance takes it: in the mode
-    that holds from x, a stuck slider breaking free where ``may_break``
-    (:func:`_break_away`). Returns (mode, (a1, a2, a3), slack, status, failed, coulomb):
-    ``failed`` where a stuck slider's right-hand side failed there (_advance returns then)."""
+def _stage(p, c, x, mode, u):  # type: ignore[no-untyped-def]
+    """The first RK4 stage at x (a 6-tuple) in ``mode`` under efforts u: ((a1, a2, a3), F, slack,
+    status, failed, coulomb); ``failed`` where a stuck slider's right-hand side failed there
+    (_advance returns then)."""
     x0, x1, x2, x3, x4, x5 = x
     u1, u2, u3 = u
     a1, a2, a3, _, F, _, _, _, slack, s1 = _accel(p, c, x0, x1, x2, x3, x4, x5, mode, u1, u2, u3)
     coulomb = p[P_FRIC] == FRIC_COULOMB
+    failed = coulomb & (mode == 0.0) & (s1 >= STATUS_NONFINITE)
+    return (a1, a2, a3), F, slack, s1, failed, coulomb
+
+
+@_jit_inline
+def _first_stage(p, c, x, mode, u):  # type: ignore[no-untyped-def]
+    """:func:`_stage` as _advance takes it, in the mode that holds from x (a stuck slider breaking
+    free: :func:`_break_away`). Returns (mode, (a1, a2, a3), slack, status, failed, coulomb)."""
+    a, F, slack, s1, failed, coulomb = _stage(p, c, x, mode, u)
     stuck = coulomb & (mode == 0.0)
-    failed = stuck & (s1 >= STATUS_NONFINITE)
-    mode, a, slack, s1 = _break_away(
-        p, c, x, mode, u, (a1, a2, a3), F, slack, s1, may_break & stuck & (not failed)
-    )
+    mode, a, slack, s1 = _break_away(p, c, x, mode, u, a, F, slack, s1, stuck & (not failed))
     return mode, a, slack, s1, failed, coulomb
 
 
@@ -641,12 +665,16 @@ def speculate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
         for i in range(L):
             p, c, mode, (u1, u2, u3) = _lane_inputs(B, i)
             x0, x1, x2, x3, x4, x5 = _lane_x(B, i)
-            # A stuck slider that the new efforts break free slides from the period's start.
-            mode, (a1, a2, a3), slack, s1, failed, coulomb = _first_stage(
-                p, c, (x0, x1, x2, x3, x4, x5), mode, (u1, u2, u3), k == 0
+            (a1, a2, a3), F, slack, s1, failed, coulomb = _stage(
+                p, c, (x0, x1, x2, x3, x4, x5), mode, (u1, u2, u3)
             )
             starts_ok = not failed
             if k == 0:
+                # A stuck slider that the new efforts break free slides from the period's start.
+                mode, (a1, a2, a3), _, s1 = _break_away(
+                    p, c, (x0, x1, x2, x3, x4, x5), mode, (u1, u2, u3), (a1, a2, a3), F, slack,
+                    s1, coulomb & (mode == 0.0) & starts_ok,
+                )  # fmt: skip
                 B[B_MODE * L + i] = mode
             else:
                 # The mode must hold at the end of the previous physics step (_event there).
@@ -685,7 +713,7 @@ def locate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
         p, c, mode, (u1, u2, u3) = _lane_inputs(B, i)
         x0, x1, x2, x3, x4, x5 = _lane_x(B, i)
         mode, (a1, a2, a3), slack, s1, fails, coulomb = _first_stage(
-            p, c, (x0, x1, x2, x3, x4, x5), mode, (u1, u2, u3), True
+            p, c, (x0, x1, x2, x3, x4, x5), mode, (u1, u2, u3)
         )
         n0, n1, n2, n3, n4, n5, st, k2, k3, k4 = _rk4_body(
             p, c, (x0, x1, x2, x3, x4, x5), (a1, a2, a3), s1, mode, (u1, u2, u3), h
@@ -700,9 +728,10 @@ def locate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
         newton = sliding_event & _holds(slack, mode) & (slack > 0.0)
         to_scalar = fails | (sliding_event & (not newton))
         # _dense_root's start: the cubic of the step's dense output, and its secant root.
-        B[E_C1 * L + i] = a3
-        B[E_C2 * L + i] = -1.5 * a3 + (k2 + k3) - 0.5 * k4
-        B[E_C3 * L + i] = (2.0 / 3.0) * (a3 - (k2 + k3) + k4)
+        c1, c2, c3 = _dense_cubic(a3, k2, k3, k4)
+        B[E_C1 * L + i] = c1
+        B[E_C2 * L + i] = c2
+        B[E_C3 * L + i] = c3
         B[E_G0 * L + i] = slack
         B[E_SH * L + i] = mode * h
         B[E_TH * L + i] = slack / (slack - g_end)
@@ -726,27 +755,19 @@ def locate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
     # _dense_root, a pass over the lanes per iteration: every pass runs (a dozen, of a few
     # flops), and a lane's iterate is frozen from the pass where the scalar function returns,
     # so each lane gets its bits.
-    for _k in range(12):
+    for _k in range(DENSE_ROOT_ITERS):
         for i in range(L):
-            c1 = B[E_C1 * L + i]
-            c2 = B[E_C2 * L + i]
-            c3 = B[E_C3 * L + i]
-            g0 = B[E_G0 * L + i]
-            sh = B[E_SH * L + i]
             th = B[E_TH * L + i]
             lo = B[E_THLO * L + i]
             hi = B[E_THHI * L + i]
             going = B[E_GOING * L + i] == 1.0
-            gt = g0 + sh * (th * (c1 + th * (c2 + th * c3)))
-            pos = gt > 0.0
-            lo = th if going & pos else lo
-            hi = th if going & (not pos) else hi
-            dg = sh * (c1 + th * (2.0 * c2 + th * 3.0 * c3))
-            nxt = th - gt / dg if dg != 0.0 else 0.5 * (lo + hi)
-            nxt = nxt if (lo < nxt) & (nxt < hi) else 0.5 * (lo + hi)
+            new_lo, new_hi, nxt = _dense_root_pass(
+                B[E_G0 * L + i], B[E_SH * L + i], B[E_C1 * L + i], B[E_C2 * L + i],
+                B[E_C3 * L + i], th, lo, hi,
+            )  # fmt: skip
             conv = abs(nxt - th) <= 1e-15
-            B[E_THLO * L + i] = lo
-            B[E_THHI * L + i] = hi
+            B[E_THLO * L + i] = new_lo if going else lo
+            B[E_THHI * L + i] = new_hi if going else hi
             B[E_RES * L + i] = nxt if going & conv else B[E_RES * L + i]
             B[E_TH * L + i] = nxt if going & (not conv) else th
             B[E_GOING * L + i] = 0.0 if conv else B[E_GOING * L + i]
@@ -762,10 +783,7 @@ def locate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
             break
         for i in range(L):
             p, c, mode, (u1, u2, u3) = _lane_inputs(B, i)
-            x = (
-                B[E_X0 * L + i], B[(E_X0 + 1) * L + i], B[(E_X0 + 2) * L + i],
-                B[(E_X0 + 3) * L + i], B[(E_X0 + 4) * L + i], B[(E_X0 + 5) * L + i],
-            )  # fmt: skip
+            x = _lane_get6(B, E_X0, i)
             a = (B[E_A * L + i], B[(E_A + 1) * L + i], B[(E_A + 2) * L + i])
             s1 = B[E_S1 * L + i]
             lo = B[E_LO * L + i]
@@ -813,17 +831,12 @@ def locate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
         unfinished = (state == E_LOCATING) | (state == E_BRACKETED)
         located = (state == E_LOCATED) | (unfinished & tight)
         to_scalar = (state == E_SCALAR) | (unfinished & (not tight))
-        n0 = B[E_N * L + i]
-        n1 = B[(E_N + 1) * L + i]
-        n2 = B[(E_N + 2) * L + i]
-        n3 = B[(E_N + 3) * L + i]
-        n4 = B[(E_N + 4) * L + i]
-        n5 = B[(E_N + 5) * L + i]
+        n0, n1, n2, n3, n4, n5 = _lane_get6(B, E_N, i)
         remaining = h - hi
         remaining = 0.0 if remaining < 0.0 else remaining
         # At rest (mode 0, dq3 = 0), then the stiction test of the new first stage.
         rest = (n0, n1, n2, n3, n4, 0.0)
-        m1, (r1, r2, r3), _, s1, fails, _ = _first_stage(p, c, rest, 0.0, (u1, u2, u3), True)
+        m1, (r1, r2, r3), _, s1, fails, _ = _first_stage(p, c, rest, 0.0, (u1, u2, u3))
         w0, w1, w2, w3, w4, w5, st, _b, _c, _d = _rk4_body(
             p, c, rest, (r1, r2, r3), s1, m1, (u1, u2, u3), remaining
         )
