@@ -171,6 +171,29 @@ def _reset_rows(rows, arm, resets, Y, obs, modes):  # type: ignore[no-untyped-de
         _reset_one(i, arm, resets, Y[i, task.Y_ERR : task.Y_ERR + 3], obs, modes[k])
 
 
+@_jit
+def _reset_outputs_row(P, S, y):  # type: ignore[no-untyped-def]
+    """The outputs y (N_Y,) of a row reset in this step, whose parameters P (N_PARAMS,) and task
+    state S (N_MEM,) are its new episode's: no kernel outputs and no commanded efforts, reward
+    terms 0, status ok, ``stuck`` as the friction mode the episode starts in. The reward (of a
+    same-step autoreset's final step) and the errors are left as they are."""
+    for j in range(task.Y_ERR):
+        y[j] = 0.0
+    stuck = (S[task.S_MODE] == 0.0) & (P[P_FRIC] == FRIC_COULOMB)
+    y[O_STUCK] = 1.0 if stuck else 0.0
+    for j in range(_T, _T + len(task.REWARD_TERMS)):
+        y[j] = 0.0
+    y[task.Y_STATUS] = STATUS_OK
+
+
+@_jit
+def _reset_outputs(rows, P, S, Y):  # type: ignore[no-untyped-def]
+    """:func:`_reset_outputs_row` of the given rows (int array) of Y (n, N_Y)."""
+    for k in range(rows.shape[0]):
+        i = rows[k]
+        _reset_outputs_row(P[i], S[i], Y[i])
+
+
 @_jit_layer
 def _row(i, arm, resets, A, Y, obs, ends, B, lane):  # type: ignore[no-untyped-def]
     """One step of row i (its action A[i], outputs Y[i], observation obs[i]), from lane ``lane``
@@ -181,11 +204,8 @@ def _row(i, arm, resets, A, Y, obs, ends, B, lane):  # type: ignore[no-untyped-d
     if ends.pending[i] and not ends.same_step:
         # Next-step autoreset: this row ended on the previous step; its action is ignored.
         _reset_one(i, arm, resets, e, obs, resets.mode0)
-        for j in range(task.Y_ERR):
-            y[j] = math.nan
-        for j in range(task.Y_R_ERROR, task.Y_STATUS):
-            y[j] = 0.0
-        y[task.Y_STATUS] = STATUS_OK
+        _reset_outputs_row(P[i], S[i], y)
+        y[task.Y_REWARD] = 0.0
         y[task.Y_TERMINATED] = 0.0
         ends.pending[i] = False
         ends.term[i] = False
@@ -271,12 +291,17 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
             from_aside = False
         elif taken < n_aside:
             count = min(L, n_aside - taken)
-            for lane in range(count):
-                i = int(aside[taken + lane])
-                task.fill_block_row(B2, lane, P[i], C[i], X[i], S[i], A[i], cfg)
-            for lane in range(count, L):
-                integrate.copy_lane(B2, 0, lane)
-            integrate.locate_block(B2, dt, n_sub)
+            if count >= MIN_BLOCK_ROWS:
+                for lane in range(count):
+                    i = int(aside[taken + lane])
+                    task.fill_block_row(B2, lane, P[i], C[i], X[i], S[i], A[i], cfg)
+                for lane in range(count, L):
+                    integrate.copy_lane(B2, 0, lane)
+                integrate.locate_block(B2, dt, n_sub)
+            else:
+                # Too few for a block of LANES lanes: the scalar path is cheaper.
+                for lane in range(L):
+                    B2[integrate.B_VALID * L + lane] = 0.0
             Bu = B2
             from_aside = True
             b0 = 0
@@ -356,6 +381,7 @@ entry = entries(
     globals(),
     _reset_rows=f"void({I8}, {_ARM}, {_RESETS}, {F8_2F}, {F4_2}, {F8})",
     _first_bad_action=f"int64({F8_2}, {B1}, boolean)",
+    _reset_outputs=f"void({I8}, {F8_2}, {F8_2}, {F8_2F})",
     _step_chunk=(
         f"void(int64, int64, {_ARM}, {_RESETS}, {F8_2}, {F8_2F}, {F4_2}, {_ENDS}, {F8_2}, int64)"
     ),
@@ -633,8 +659,8 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             self._refill(np.flatnonzero(self._ptr > self._U.shape[1] - self._k), self._k)
         undefined = np.flatnonzero(Y[O_P_DEFINED] != 1.0)
         if undefined.size:
-            # NaN where undefined (p at N ~ 0, every output of an undone step, and the rows
-            # autoreset in next-step mode) reads 0 in infos, as in the single env's.
+            # NaN where undefined (p at N ~ 0, every output of an undone step) reads 0 in
+            # infos, as in the single env's.
             sub = Y[: task.Y_U, undefined]
             sub[np.isnan(sub)] = 0.0
             Y[: task.Y_U, undefined] = sub
@@ -645,7 +671,9 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             else:
                 final_info = _infos(Y.copy(), ended, self._P[:, P_IC3].copy(), self.targets)
             final_info["errors"] = final_err
-        if any_reset:
+        if same and any_reset:
+            # (The compiled step wrote them for the rows it reset in next-step mode; here they
+            # come after the final step's values have been copied to final_info.)
             self._set_reset_outputs(Y, np.flatnonzero(reset_now))
         self._last_Y = Y
         infos = _infos(Y, np.ones(n, dtype=np.bool_), self._P[:, P_IC3].copy(), self.targets)
@@ -943,14 +971,8 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         """Write the reset infos' values of ``rows`` into the output block Y (N_Y, n): kernel
         outputs and reward terms 0, status ok, stuck as the friction mode the episode starts in.
         The reward (of a same-step autoreset's final step) and the errors are left as they are."""
-        if rows.size == 0:
-            return
-        Y[: task.Y_ERR, rows] = 0.0  # no kernel outputs, no commanded efforts
-        Y[O_STUCK, rows] = (self._S[rows, task.S_MODE] == 0.0) & (
-            self._P[rows, P_FRIC] == FRIC_COULOMB
-        )
-        Y[_T : _T + len(task.REWARD_TERMS), rows] = 0.0
-        Y[task.Y_STATUS, rows] = STATUS_OK
+        if rows.size:
+            entry._reset_outputs(rows.astype(np.int64, copy=False), self._P, self._S, Y.T)
 
     def _episode_metrics(self, i: int) -> dict[str, Any]:
         """Sub-env i's metrics of its episode so far (``PrismaticArmEnv.episode_metrics``)."""
@@ -969,16 +991,17 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         width = self._U.shape[1]
         if k == 0 or width == 0:
             return
-        for i in rows[self._ptr[rows] > width - k]:
-            gen = self._gens[i]
+        U, ptr, gens = self._U, self._ptr, self._gens
+        for i in rows[ptr[rows] > width - k].tolist():
+            gen = gens[i]
             if gen is None:
                 gen, _ = seeding.np_random(self._seeds[i])
-                self._gens[i] = gen
-            start = self._ptr[i]
-            keep = width - start
-            self._U[i, :keep] = self._U[i, start:]
-            self._U[i, keep:] = gen.random(width - keep)
-            self._ptr[i] = 0
+                gens[i] = gen
+            row = U[i]
+            keep = width - int(ptr[i])
+            row[:keep] = row[width - keep :]
+            gen.random(out=row[keep:])  # what gen.random(width - keep) draws, in place
+            ptr[i] = 0
 
 
 def make_vec(env_id: str, num_envs: int = 1, **kwargs: Any) -> PrismaticArmVectorEnv:
