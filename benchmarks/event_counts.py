@@ -38,16 +38,11 @@ def _counting(name: str, fn: Callable[..., Any]) -> Callable[..., Any]:
 
 
 def _instrument() -> None:
-    # The vectorized block steps off: what is counted is the scalar stepper's work, the physics
-    # each env step needs (the block steps do it in vector lanes: speculate_block where no event
-    # occurs, locate_block where one is located).
+    # The vectorized block steps off (no block is stepped in lanes, so none is set aside for
+    # locate_block either): what is counted is the scalar stepper's work, the physics each env
+    # step needs (the block steps do it in vector lanes: speculate_block where no event occurs,
+    # locate_block where one is located).
     vector.MIN_BLOCK_ROWS = 1 << 62  # type: ignore[attr-defined]
-    L, valid = integrate.LANES, integrate.B_VALID
-
-    def scalar_path_only(B: Any, dt: float, n_sub: int) -> None:
-        B[valid * L : (valid + 1) * L] = 0.0
-
-    integrate.locate_block = scalar_path_only  # type: ignore[attr-defined]
     # The integrator looks these up in its module namespace at every call.
     integrate._accel = _counting("rhs", integrate._accel)  # type: ignore[attr-defined]
     integrate._rk4_from = _counting("rk4", integrate._rk4_from)  # type: ignore[attr-defined]

@@ -414,15 +414,36 @@ def kernel_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str
     L = integrate.LANES
     filled = []
     for X, m, U in recorded:
-        blocks = np.zeros((n // L, integrate.B_ROWS * L))
+        blocks = np.zeros((n // L, integrate.E_ROWS * L))
         for i in range(n):
             integrate.fill_lane(blocks[i // L], i % L, rec._P[i], rec._C[i], X[i], m[i], *U[i])
         filled.append(blocks)
     valid_share = []
+    # Each timed pass starts from the recorded inputs again: the rows a block step reads and
+    # changes are put back (not the whole block, whose copy would be timed with it).
+    changed = [
+        slice(integrate.B_X * L, (integrate.B_X + 6) * L),
+        slice(integrate.B_MODE * L, (integrate.B_MODE + 1) * L),
+        slice(integrate.B_VALID * L, (integrate.B_VALID + 1) * L),
+    ]
+    work_rows = [*changed, slice(integrate.E_X0 * L, integrate.E_ROWS * L)]  # locate_block's
+
+    def restored(
+        j: int,
+        sources: list[NDArray[np.float64]],
+        work: list[NDArray[np.float64]],
+        rows: list[slice],
+    ) -> NDArray[np.float64]:
+        blocks = work[j % len(work)]
+        for r in rows:
+            blocks[:, r] = sources[j % len(sources)][:, r]
+        return blocks
+
+    block_work = [blocks.copy() for blocks in filled]
 
     def block_run(k: int) -> None:
         for j in range(k):
-            blocks = filled[j % len(filled)].copy()
+            blocks = restored(j, filled, block_work, changed)
             for b in range(blocks.shape[0]):
                 integrate.speculate_block(blocks[b], task.DT, 1)
             if len(valid_share) < len(filled):
@@ -440,8 +461,9 @@ def kernel_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str
     )
 
     # The locate block on the rows the block step leaves, gathered into full blocks as the env
-    # gathers them (integrate.locate_block: the event located in vector lanes); timed per state
-    # of all n rows, so that it adds to the block step's figure.
+    # gathers them, with the first RK4 step the block step took (integrate.locate_block: the
+    # event located in vector lanes); timed per state of all n rows, so that it adds to the block
+    # step's figure.
     aside = []
     for (X, m, U), blocks in zip(recorded, filled, strict=True):
         spec = blocks.copy()
@@ -452,15 +474,18 @@ def kernel_section(quick: bool, repeats: int) -> tuple[list[dict[str, Any]], str
         located = np.zeros((k, integrate.E_ROWS * L))
         for j, i in enumerate(left):
             integrate.fill_lane(located[j // L], j % L, rec._P[i], rec._C[i], X[i], m[i], *U[i])
+            integrate.take_first_step(located[j // L], j % L, spec[i // L], i % L)
         for j in range(left.size, k * L):
             integrate.copy_lane(located[j // L], 0, j % L)
         aside.append((located, left.size))
     locate_share = []
+    sources = [located for located, _ in aside]
+    locate_work = [located.copy() for located in sources]
 
     def locate_run(k: int) -> None:
         for j in range(k):
-            located, used = aside[j % len(aside)]
-            blocks = located.copy()
+            used = aside[j % len(aside)][1]
+            blocks = restored(j, sources, locate_work, work_rows)
             for b in range(blocks.shape[0]):
                 integrate.locate_block(blocks[b], task.DT, 1)
             if len(locate_share) < len(aside) and used:

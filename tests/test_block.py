@@ -82,6 +82,17 @@ def test_valid_lanes_have_the_bits_of_the_scalar_step(friction, kinematics, law)
             assert valid == 3 * L
 
 
+def _located(B, dt, n_sub):
+    # As the vector env steps a lane that the block step leaves: its inputs in a lane of a
+    # locate block, with the first RK4 step the block step took (take_first_step).
+    located = B.copy()
+    it.speculate_block(B, dt, n_sub)
+    for i in range(L):
+        it.take_first_step(located, i, B, i)
+    it.locate_block(located, dt, n_sub)
+    B[:] = located
+
+
 @pytest.mark.parametrize("law", ["none", "exact"])
 @pytest.mark.parametrize("kinematics", ["chain", "paper"])
 def test_the_locate_block_has_the_bits_of_the_scalar_step_and_takes_most_events(kinematics, law):
@@ -90,10 +101,10 @@ def test_the_locate_block_has_the_bits_of_the_scalar_step_and_takes_most_events(
     p = ArmParams(I_C3=0.05, kinematics=kinematics)
     for seed in range(3):
         spec, _ = _block_vs_scalar(p, law, 1, seed=seed, blocks=4)
-        located, _ = _block_vs_scalar(p, law, 1, seed=seed, blocks=4, step=it.locate_block)
+        located, _ = _block_vs_scalar(p, law, 1, seed=seed, blocks=4, step=_located)
         assert located > spec + 0.6 * (4 * L - spec), (spec, located)
     # More than one physics step a period: every lane goes to the scalar path.
-    assert _block_vs_scalar(p, law, 3, seed=0, step=it.locate_block) == (0, 0)
+    assert _block_vs_scalar(p, law, 3, seed=0, step=_located) == (0, 0)
 
 
 def test_lanes_with_an_event_inside_the_period_are_invalid():
@@ -101,7 +112,7 @@ def test_lanes_with_an_event_inside_the_period_are_invalid():
     # slider slow enough to stop only after the period (no event).
     p = ArmParams(I_C1=1e12, I_C2=1e12, mu=0.4, mu_s=0.6)
     P, C = p.packed(), pack_law("none")
-    B = np.zeros(it.B_ROWS * L)
+    B = np.zeros(it.E_ROWS * L)
     for i in range(L):
         v3 = 0.03 if i % 2 == 0 else 0.3
         x = np.array([0.2, 0.3, 0.05, 0.0, 0.0, v3])

@@ -434,7 +434,9 @@ def control_step_trig(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: igno
 # has no stick/slip event inside it and no failure (a stuck slider breaking free at its start
 # is no event: the new efforts decide it there), and clears the lane's B_VALID where that does
 # not hold; those rows go through locate_block (one located event, in lanes), and the rows that
-# one leaves are stepped again by control_step_trig.
+# one leaves are stepped again by control_step_trig. The period's first RK4 step is the same in
+# both (_first_step): the block step keeps it in the first-step rows below, and locate_block
+# starts from them (take_first_step gathers them with the rows).
 
 LANES = 64
 B_X = 0  # (6) state in, the state at the end of the period out
@@ -448,20 +450,22 @@ B_STATUS = B_TRIG + 4  # (1) STATUS_OK or STATUS_OUT_OF_TRAVEL
 B_VALID = B_STATUS + 1  # (1) 1.0 in, 0.0 out where the lane must be stepped by the scalar path
 B_ROWS = B_VALID + 1
 # The event block's work rows (locate_block), after the rows above: its lanes carry these from
-# one of its loops over lanes to the next.
+# one of its loops over lanes to the next. The first-step rows (E_A, E_S1, E_GLO, E_GHI, E_C1..
+# E_C3, E_STATE; B_MODE) hold the period's first RK4 step (_put_first_step), with E_X0 its
+# start and E_N its end.
 E_X0 = B_ROWS  # (6) the state at the start of the period
 E_A = E_X0 + 6  # (3) first-stage accelerations, in the mode after a break-away
 E_S1 = E_A + 3  # (1) first-stage status
 E_LO = E_S1 + 1  # (1) the event's bracket [lo, hi], lo where the mode holds
 E_HI = E_LO + 1  # (1)
-E_GLO = E_HI + 1  # (1) the event function at lo and at hi
+E_GLO = E_HI + 1  # (1) the event function at lo and at hi (first step: at 0 and h)
 E_GHI = E_GLO + 1  # (1)
 E_T = E_GHI + 1  # (1) Newton's trial time
 E_N = E_T + 1  # (6) the state kept at hi (the RK4 map from the start over hi)
-E_STATE = E_N + 6  # (1) E_* below
+E_STATE = E_N + 6  # (1) E_* below (first step: E_SCALAR where it failed, else E_DONE)
 # The dense output's root (_dense_root's iterates, one pass over the lanes per iteration): the
-# cubic's coefficients c1..c3, its value g0 at 0 and scale sh, the iterate and its bracket, the
-# result where converged, and 1.0 while iterating.
+# cubic's coefficients c1..c3 (of the first step), its value g0 at 0 and scale sh, the iterate
+# and its bracket, the result where converged, and 1.0 while iterating.
 E_C1 = E_STATE + 1
 E_C2 = E_C1 + 1
 E_C3 = E_C2 + 1
@@ -558,11 +562,26 @@ def fill_lane(B, i, P, C, x, mode, u1, u2, u3):  # type: ignore[no-untyped-def]
 
 @_jit
 def copy_lane(B, src, dst):  # type: ignore[no-untyped-def]
-    """Copy lane src's inputs into lane dst, invalid (padding: finite, never read back)."""
+    """Copy lane src into lane dst, invalid (padding: finite where src is, never read back)."""
     L = LANES
-    for r in range(B_MODE + 1 + 3):
+    for r in range(E_ROWS):
         B[r * L + dst] = B[r * L + src]
     B[B_VALID * L + dst] = 0.0
+
+
+@_jit
+def take_first_step(B, dst, src_block, src):  # type: ignore[no-untyped-def]
+    """Into lane dst of B, whose inputs fill_lane has put there (the state at the period's
+    start included), the first-step rows of lane src of ``src_block`` after speculate_block:
+    the friction mode after a break-away, the first RK4 step, and its end state (n_sub == 1:
+    the block step's state out), for locate_block."""
+    L = LANES
+    B[B_MODE * L + dst] = src_block[B_MODE * L + src]
+    for r in (E_A, E_A + 1, E_A + 2, E_S1, E_GLO, E_GHI, E_C1, E_C2, E_C3, E_STATE):
+        B[r * L + dst] = src_block[r * L + src]
+    for j in range(6):
+        B[(E_X0 + j) * L + dst] = B[(B_X + j) * L + dst]
+        B[(E_N + j) * L + dst] = src_block[(B_X + j) * L + src]
 
 
 @_jit
@@ -656,33 +675,64 @@ def _first_stage(p, c, x, mode, u):  # type: ignore[no-untyped-def]
     return mode, a, slack, s1, failed, coulomb
 
 
+@_jit_inline
+def _first_step(p, c, x, mode, u, h):  # type: ignore[no-untyped-def]
+    """The period's first RK4 step from x (a 6-tuple) over h, as _advance takes it: the first
+    stage in the mode that holds (:func:`_first_stage`), then the rest of RK4. Returns (mode,
+    (a1, a2, a3), slack, status of the first stage, fails, coulomb, the end state (6-tuple),
+    (k2, k3, k4) of dq3); ``fails`` where a stage's right-hand side failed."""
+    mode, a, slack, s1, fails, coulomb = _first_stage(p, c, x, mode, u)
+    n0, n1, n2, n3, n4, n5, st, k2, k3, k4 = _rk4_body(p, c, x, a, s1, mode, u, h)
+    fails = fails | (st >= STATUS_NONFINITE)
+    return mode, a, slack, s1, fails, coulomb, (n0, n1, n2, n3, n4, n5), (k2, k3, k4)
+
+
+@_jit_inline
+def _put_first_step(B, i, mode, a, slack, s1, fails, n5, k):  # type: ignore[no-untyped-def]
+    """Write lane i's first step (:func:`_first_step`) into its first-step rows: the mode, the
+    first stage, the event function at the step's two ends (the stuck slider's slack at the
+    start, mode * dq3 at the end), the cubic of the step's dense output (_dense_root's), and
+    E_SCALAR where the step failed."""
+    L = LANES
+    a1, a2, a3 = a
+    k2, k3, k4 = k
+    B[B_MODE * L + i] = mode
+    B[E_A * L + i] = a1
+    B[(E_A + 1) * L + i] = a2
+    B[(E_A + 2) * L + i] = a3
+    B[E_S1 * L + i] = s1
+    B[E_GLO * L + i] = slack
+    B[E_GHI * L + i] = mode * n5
+    c1, c2, c3 = _dense_cubic(a3, k2, k3, k4)
+    B[E_C1 * L + i] = c1
+    B[E_C2 * L + i] = c2
+    B[E_C3 * L + i] = c3
+    B[E_STATE * L + i] = E_SCALAR if fails else E_DONE
+
+
 @_jit
 def speculate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
-    """One event-free control period of every lane of B (see the block layout above)."""
+    """One event-free control period of every lane of B (E_ROWS rows of LANES: see the block
+    layout above); the period's first RK4 step stays in the first-step rows."""
     L = LANES
     h = dt / n_sub
-    for k in range(n_sub):
+    # The first physics step. A stuck slider that the new efforts break free slides from the
+    # period's start.
+    for i in range(L):
+        p, c, mode, u = _lane_inputs(B, i)
+        mode, a, slack, s1, fails, _, n, k = _first_step(p, c, _lane_x(B, i), mode, u, h)
+        _put_first_step(B, i, mode, a, slack, s1, fails, n[5], k)
+        _lane_put6(B, B_X, i, n)
+        B[B_VALID * L + i] = 0.0 if fails else B[B_VALID * L + i]
+    for _k in range(1, n_sub):
         for i in range(L):
-            p, c, mode, (u1, u2, u3) = _lane_inputs(B, i)
-            x0, x1, x2, x3, x4, x5 = _lane_x(B, i)
-            (a1, a2, a3), F, slack, s1, failed, coulomb = _stage(
-                p, c, (x0, x1, x2, x3, x4, x5), mode, (u1, u2, u3)
-            )
-            starts_ok = not failed
-            if k == 0:
-                # A stuck slider that the new efforts break free slides from the period's start.
-                mode, (a1, a2, a3), _, s1 = _break_away(
-                    p, c, (x0, x1, x2, x3, x4, x5), mode, (u1, u2, u3), (a1, a2, a3), F, slack,
-                    s1, coulomb & (mode == 0.0) & starts_ok,
-                )  # fmt: skip
-                B[B_MODE * L + i] = mode
-            else:
-                # The mode must hold at the end of the previous physics step (_event there).
-                starts_ok = starts_ok & (not (coulomb & (not _holds(slack, mode))))
-            n0, n1, n2, n3, n4, n5, st, _b, _c, _d = _rk4_body(
-                p, c, (x0, x1, x2, x3, x4, x5), (a1, a2, a3), s1, mode, (u1, u2, u3), h
-            )
-            ok = starts_ok & (st < STATUS_NONFINITE)
+            p, c, mode, u = _lane_inputs(B, i)
+            x = _lane_x(B, i)
+            a, _, slack, s1, failed, coulomb = _stage(p, c, x, mode, u)
+            # The mode must hold at the end of the previous physics step (_event there).
+            ok = (not failed) & (not (coulomb & (not _holds(slack, mode))))
+            n0, n1, n2, n3, n4, n5, st, _b, _c, _d = _rk4_body(p, c, x, a, s1, mode, u, h)
+            ok = ok & (st < STATUS_NONFINITE)
             _lane_put6(B, B_X, i, (n0, n1, n2, n3, n4, n5))
             B[B_VALID * L + i] = B[B_VALID * L + i] if ok else 0.0
     _finish_block(B)
@@ -698,9 +748,11 @@ def locate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
     selects in place of branches (Newton's passes run while any lane still iterates).
 
     The vector env runs it on the rows that :func:`speculate_block` could not take, gathered
-    into full blocks. A lane is left to the scalar path (B_VALID cleared) where its period needs
-    more than this: the bracketing method, a stuck slider's event, a second event, a failure,
-    or more than one physics step (``n_sub`` > 1: every lane).
+    into full blocks with the period's first RK4 step that the block step took
+    (:func:`take_first_step`: the first-step rows, E_X0 and E_N, which it starts from). A lane
+    is left to the scalar path (B_VALID cleared) where its period needs more than this: the
+    bracketing method, a stuck slider's event, a second event, a failure, or more than one
+    physics step (``n_sub`` > 1: every lane).
     """
     L = LANES
     h = dt / n_sub
@@ -708,30 +760,22 @@ def locate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
         for i in range(L):
             B[B_VALID * L + i] = 0.0
         return
-    # The period's first (and, without an event, only) RK4 step, as _advance's first pass.
+    # From the period's first (and, without an event, only) RK4 step, as _advance's first pass.
     for i in range(L):
-        p, c, mode, (u1, u2, u3) = _lane_inputs(B, i)
-        x0, x1, x2, x3, x4, x5 = _lane_x(B, i)
-        mode, (a1, a2, a3), slack, s1, fails, coulomb = _first_stage(
-            p, c, (x0, x1, x2, x3, x4, x5), mode, (u1, u2, u3)
-        )
-        n0, n1, n2, n3, n4, n5, st, k2, k3, k4 = _rk4_body(
-            p, c, (x0, x1, x2, x3, x4, x5), (a1, a2, a3), s1, mode, (u1, u2, u3), h
-        )
-        fails = fails | (st >= STATUS_NONFINITE)
+        mode = B[B_MODE * L + i]
+        coulomb = B[(B_P + P_FRIC) * L + i] == FRIC_COULOMB
+        slack = B[E_GLO * L + i]
         # Sliding: the event function at the end is mode * dq3 (a stuck slider's is its slack
         # there, which _finish_block checks on the end state, as for speculate_block's lanes).
-        g_end = mode * n5
+        g_end = B[E_GHI * L + i]
         sliding_event = coulomb & (mode != 0.0) & (not _holds(g_end, mode))
         # The mode must hold at the start (else _advance probes for a point where it does), and
         # Newton needs a strictly positive start.
         newton = sliding_event & _holds(slack, mode) & (slack > 0.0)
+        fails = B[E_STATE * L + i] == E_SCALAR
         to_scalar = fails | (sliding_event & (not newton))
-        # _dense_root's start: the cubic of the step's dense output, and its secant root.
-        c1, c2, c3 = _dense_cubic(a3, k2, k3, k4)
-        B[E_C1 * L + i] = c1
-        B[E_C2 * L + i] = c2
-        B[E_C3 * L + i] = c3
+        # _dense_root's start: the cubic of the step's dense output (in E_C1..E_C3), and its
+        # secant root.
         B[E_G0 * L + i] = slack
         B[E_SH * L + i] = mode * h
         B[E_TH * L + i] = slack / (slack - g_end)
@@ -739,17 +783,8 @@ def locate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
         B[E_THHI * L + i] = 1.0
         B[E_RES * L + i] = 0.0
         B[E_GOING * L + i] = 1.0
-        B[B_MODE * L + i] = mode
-        _lane_put6(B, E_X0, i, (x0, x1, x2, x3, x4, x5))
-        B[E_A * L + i] = a1
-        B[(E_A + 1) * L + i] = a2
-        B[(E_A + 2) * L + i] = a3
-        B[E_S1 * L + i] = s1
         B[E_LO * L + i] = 0.0
         B[E_HI * L + i] = h
-        B[E_GLO * L + i] = slack
-        B[E_GHI * L + i] = g_end
-        _lane_put6(B, E_N, i, (n0, n1, n2, n3, n4, n5))
         state = E_LOCATING if newton else E_DONE
         B[E_STATE * L + i] = E_SCALAR if to_scalar else state
     # _dense_root, a pass over the lanes per iteration: every pass runs (a dozen, of a few

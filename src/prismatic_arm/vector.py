@@ -13,10 +13,11 @@ Rows are stepped in blocks of ``integrate.LANES``: a block's rows first go throu
 ``integrate.speculate_block``, a loop over lanes that LLVM vectorizes and that runs the same
 kernel functions on the assumption that the control period holds no stick/slip event; the rows
 where that fails (about one in six under uniform random efforts: the valid share in
-``results/speed.md``) are set aside, then go in full blocks through ``integrate.locate_block``,
-which locates one event in vector lanes as the scalar stepper does; the few it cannot take are
-stepped by the scalar ``task.step_row``. All three give the same bits, so the choice never shows
-in the results. Blocks with fewer than ``MIN_BLOCK_ROWS`` stepping rows skip the first.
+``results/speed.md``) are set aside with the period's first RK4 step and go in full blocks
+through ``integrate.locate_block``, which locates one event in vector lanes as the scalar stepper
+does; the few it cannot take are stepped by the scalar ``task.step_row``. All three give the
+same bits, so the choice never shows in the results. The rows of a block with fewer than
+``MIN_BLOCK_ROWS`` stepping rows take the scalar path alone.
 
 Seeding: ``reset(seed=s)`` seeds sub-env ``i`` with ``s + i`` (as ``SyncVectorEnv`` does), through
 the same ``gymnasium.utils.seeding.np_random`` as the single env. Sub-env ``i`` then draws exactly
@@ -244,11 +245,13 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
 
     A block's rows that step go through the vectorized speculative step first
     (``integrate.speculate_block``, in the block's lanes of the scratch). The rows it could not
-    step (an event inside the period, about one in six under uniform random efforts; every row
-    of a block of fewer than MIN_BLOCK_ROWS stepping rows) are set aside and, once every block
-    is done, go in full blocks through ``integrate.locate_block``, which steps a period with one
-    located event in vector lanes. Only the rows neither could step take the scalar path. Rows
-    are independent (each its own state, draws and outputs), so the order changes no result.
+    step (an event inside the period, about one in six under uniform random efforts) are set
+    aside, with the period's first RK4 step the block step took, into the lanes of one of two
+    locate blocks; each time one is full, it goes through ``integrate.locate_block``, which
+    steps a period with one located event in vector lanes, and so does the last, partial one
+    if it holds at least MIN_BLOCK_ROWS rows. Only the rows neither could step take the scalar
+    path, as do all the rows of a block of fewer than MIN_BLOCK_ROWS stepping rows. Rows are
+    independent (each its own state, draws and outputs), so the order changes no result.
     One loop over these units of work calls the row step, so that numba compiles it once.
     """
     P, C, X, S = arm
@@ -258,16 +261,24 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
     L = integrate.LANES
     R = integrate.E_ROWS * L
     B = BB[chunk, :R]
-    B2 = BB[chunk, R : 2 * R]
-    aside = BB[chunk, 2 * R :]  # the rows set aside, as float64 (exact below 2**53)
+    ids = BB[chunk, 3 * R :]  # the rows in the locate blocks' lanes, as float64 (exact)
     dt = cfg[task.CFG_DT]
     n_sub = int(cfg[task.CFG_NSUB])
     n_blocks = (hi - lo + L - 1) // L
-    n_aside = 0
-    taken = 0  # rows set aside that a locate block has stepped
     unit = 0
+    cur = 0  # the locate block being filled,
+    fill = 0  # its lanes in use,
+    ready = -1  # and a full one to step, or -1
     while True:
-        if unit < n_blocks:
+        speculated = False
+        b0 = 0
+        if ready >= 0:
+            q = ready
+            Bu = BB[chunk, (1 + q) * R : (2 + q) * R]
+            integrate.locate_block(Bu, dt, n_sub)
+            count = L
+            ready = -1
+        elif unit < n_blocks:
             b0 = lo + unit * L
             count = min(b0 + L, hi) - b0
             stepping = 0
@@ -287,47 +298,53 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
                     if B[integrate.B_VALID * L + lane] != 1.0:
                         integrate.copy_lane(B, first, lane)
                 integrate.speculate_block(B, dt, n_sub)
+                speculated = n_sub == 1
+            q = -1
             Bu = B
-            from_aside = False
-        elif taken < n_aside:
-            count = min(L, n_aside - taken)
+            unit += 1
+        elif fill > 0:
+            q = cur
+            Bu = BB[chunk, (1 + q) * R : (2 + q) * R]
+            count = fill
+            fill = 0
             if count >= MIN_BLOCK_ROWS:
-                for lane in range(count):
-                    i = int(aside[taken + lane])
-                    task.fill_block_row(B2, lane, P[i], C[i], X[i], S[i], A[i], cfg)
                 for lane in range(count, L):
-                    integrate.copy_lane(B2, 0, lane)
-                integrate.locate_block(B2, dt, n_sub)
+                    integrate.copy_lane(Bu, 0, lane)
+                integrate.locate_block(Bu, dt, n_sub)
             else:
                 # Too few for a block of LANES lanes: the scalar path is cheaper.
                 for lane in range(L):
-                    B2[integrate.B_VALID * L + lane] = 0.0
-            Bu = B2
-            from_aside = True
-            b0 = 0
+                    Bu[integrate.B_VALID * L + lane] = 0.0
         else:
             break
         for lane in range(count):
-            if from_aside:
-                i = int(aside[taken + lane])
+            if q >= 0:
+                i = int(ids[q * L + lane])
             else:
                 i = b0 + lane
-                steps = same_step or not pending[i]
-                if steps and n_sub == 1 and B[integrate.B_VALID * L + lane] != 1.0:
-                    aside[n_aside] = i
-                    n_aside += 1
-                    continue
+                if speculated and B[integrate.B_VALID * L + lane] != 1.0:
+                    if same_step or not pending[i]:
+                        # Set aside, with the block step's first RK4 step, for a locate block.
+                        Q = BB[chunk, (1 + cur) * R : (2 + cur) * R]
+                        task.fill_block_row(Q, fill, P[i], C[i], X[i], S[i], A[i], cfg)
+                        integrate.take_first_step(Q, fill, B, lane)
+                        ids[cur * L + fill] = i
+                        fill += 1
+                        if fill == L:
+                            # (A block fills at most one: the other has room for the rest.)
+                            ready = cur
+                            cur = 1 - cur
+                            fill = 0
+                        continue
             _row(i, arm, resets, A, Y, obs, ends, Bu, lane)
-        if from_aside:
-            taken += count
-        unit += 1
 
 
-def scratch(n_rows: int, n_chunks: int = 1) -> NDArray[np.float64]:
-    """The step's scratch for ``n_chunks`` chunks of at most ``n_rows`` rows each: per chunk, the
-    lanes of a speculative block and of a locate block (``integrate.E_ROWS`` rows of
-    ``integrate.LANES`` each) and the list of rows set aside (:func:`_rows`)."""
-    return np.zeros((n_chunks, 2 * integrate.E_ROWS * integrate.LANES + n_rows))
+def scratch(n_chunks: int = 1) -> NDArray[np.float64]:
+    """The step's scratch for ``n_chunks`` chunks of rows: per chunk, the lanes of a speculative
+    block and of two locate blocks (``integrate.E_ROWS`` rows of ``integrate.LANES`` each), and
+    the rows in the locate blocks' lanes (:func:`_rows`)."""
+    n = integrate.E_ROWS * integrate.LANES
+    return np.zeros((n_chunks, 3 * n + 2 * integrate.LANES))
 
 
 #: Fewest rows for a chunk of the threaded step: below it, handing a chunk to a thread costs
@@ -551,7 +568,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         self._last_Y: NDArray[np.float64] | None = None
         self._running = False
         # Scratch of the vectorized block steps: one per chunk of rows (1 when serial).
-        self._B = scratch(n)
+        self._B = scratch()
         self._pool: ThreadPoolExecutor | None = None
 
     # ---- Gymnasium API ----
@@ -825,7 +842,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         threads); this thread takes the first chunk. The chunks never split a block, so the rows
         give the one-thread step's bits."""
         if self._B.shape[0] < len(chunks):
-            self._B = scratch(self.num_envs, len(chunks))
+            self._B = scratch(len(chunks))
         if self._pool is None:
             self._pool = ThreadPoolExecutor(self.num_threads - 1, "prismatic_arm")
         step, B = entry._step_chunk, self._B
