@@ -57,6 +57,7 @@ _PACKAGE = Path(__file__).resolve().parent
 _COMPILED_SOURCES = (
     "_jit.py",
     "_sincos.py",
+    "_log1p.py",
     "params.py",
     "dynamics.py",
     "integrate.py",

@@ -54,6 +54,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from prismatic_arm._jit import F4_2, F8, F8_2, entries, jit
+from prismatic_arm._log1p import log1p
 from prismatic_arm._sincos import sincos
 from prismatic_arm.dynamics import C_Q1F, C_Q2F, C_Q3F, N_CONTROL, STATUS_OK
 from prismatic_arm.integrate import (
@@ -346,7 +347,7 @@ def reward_row(e, a1, a2, a3, terminated, cfg, y):  # type: ignore[no-untyped-de
     for j in range(3):
         ae = abs(e[j])
         b = cfg[CFG_BAND + j]
-        s += math.log1p(ae / b) / cfg[CFG_LOGREF + j]
+        s += log1p(ae / b) / cfg[CFG_LOGREF + j]
         if not ae < b:
             inside = False
     r_error = -s / 3.0
