@@ -334,7 +334,8 @@ def test_alive_bonus_exceeds_the_largest_penalty() -> None:
     cfg = env._cfg
     y = np.zeros(task.N_Y)
     worst = np.array([-np.pi, -np.pi, env.params.q3_max - env.params.q3_min])
-    task.reward_row(worst, 1.0, -1.0, 1.0, False, cfg, y)
+    r_error, r_band = task.error_terms(*worst, cfg)
+    task.reward_row(r_error, r_band, 1.0, -1.0, 1.0, False, cfg, y)
     assert y[task.Y_R_ERROR] < -1.07  # the bound is nearly reached: the check is not slack
     assert y[task.Y_REWARD] > 0.0
 

@@ -564,7 +564,7 @@ def test_memory_accounting() -> None:
     paper = PrismaticArmVectorEnv(100, **PAPER_MANOEUVRE)  # draws nothing
     kept = paper.nbytes()["kept"]
     # The step's scratch: a speculative and two locate blocks, and the rows in the latter.
-    scratch = 8 * (3 * integrate.E_ROWS * integrate.LANES + 2 * integrate.LANES)
+    scratch = 8 * (3 * task.T_ROWS * integrate.LANES + 2 * integrate.LANES)
     assert 8 * (15 + 10 + 6 + task.N_MEM) * 100 + scratch <= kept <= 8 * 50 * 100 + scratch
     # The default draws start and target (3 + 3 uniforms a reset; RandomIC3 one more for I_C3):
     # each sub-env keeps a block of DRAW_BLOCK resets' worth of pre-drawn float64 uniforms.

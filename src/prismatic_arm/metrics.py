@@ -39,9 +39,11 @@ ACC_COUNT = 9  # number of samples folded so far
 N_ACC = 10
 
 _jit = jit(fastmath=False, _nrt=False)
+# Inlined by LLVM into the env's step, which folds every row's errors every step.
+_jit_inline = jit(fastmath=False, _nrt=False, forceinline=True)
 
 
-@_jit
+@_jit_inline
 def accumulate_row(acc, e, band):  # type: ignore[no-untyped-def]
     """Fold one sample ``e`` (3,) into the accumulator ``acc`` (N_ACC,) with ``band`` (3,).
 

@@ -58,11 +58,13 @@ from prismatic_arm._log1p import log1p
 from prismatic_arm._sincos import sincos
 from prismatic_arm.dynamics import C_Q1F, C_Q2F, C_Q3F, N_CONTROL, STATUS_OK
 from prismatic_arm.integrate import (
+    B_C,
     B_MODE,
     B_OUT,
     B_STATUS,
     B_TRIG,
     B_X,
+    E_ROWS,
     LANES,
     N_OUT,
     control_step_trig,
@@ -105,6 +107,12 @@ Y_STATUS = Y_REWARD + 1  # dynamics.STATUS_* code
 Y_TERMINATED = Y_STATUS + 1  # 1.0 where the step ends the episode
 N_Y = Y_TERMINATED + 1
 
+# T: the task's rows of a block of lanes (after integrate's, E_ROWS), error_terms_block's.
+T_ERR = E_ROWS  # (3) errors e of the lane's end state
+T_R_ERROR = T_ERR + 3  # (1) the reward's error term
+T_R_BAND = T_R_ERROR + 1  # (1) the reward's band term
+T_ROWS = T_R_BAND + 1
+
 # cfg: task constants shared by every row.
 CFG_DT = 0
 CFG_NSUB = 1
@@ -141,6 +149,9 @@ _jit: Any = jit(fastmath=False, _nrt=False)
 # Thin layers over the kernel, inlined by numba into their callers (see integrate.py: each
 # compiled layer would optimize and generate the whole kernel again).
 _jit_layer: Any = jit(fastmath=False, _nrt=False, inline="always")
+# Inlined by LLVM where called: the functions that loops over lanes call (a call keeps a loop
+# from being vectorized).
+_jit_inline: Any = jit(fastmath=False, _nrt=False, forceinline=True)
 
 
 # ---- Python-level constructors ----
@@ -298,20 +309,37 @@ def draw_initial_row(R, how, u, p, c, x):  # type: ignore[no-untyped-def]
     return j
 
 
-@_jit
+@_jit_inline
 def wrap_angle(a):  # type: ignore[no-untyped-def]
-    """a wrapped to [-pi, pi) (exactly a where it already lies there)."""
-    if -math.pi <= a < math.pi:
-        return a
-    return a - _TWO_PI * math.floor((a + math.pi) / _TWO_PI)
+    """a wrapped to [-pi, pi) (exactly a where it already lies there); a select, not a branch,
+    for loops over lanes."""
+    wrapped = a - _TWO_PI * math.floor((a + math.pi) / _TWO_PI)
+    return a if (-math.pi <= a) & (a < math.pi) else wrapped
+
+
+@_jit_inline
+def errors(q1, q2, q3, t1, t2, t3):  # type: ignore[no-untyped-def]
+    """(wrap(q1 - t1), wrap(q2 - t2), q3 - t3): the errors of (q1, q2, q3) from the target."""
+    return wrap_angle(q1 - t1), wrap_angle(q2 - t2), q3 - t3
 
 
 @_jit
 def errors_row(x, c, e):  # type: ignore[no-untyped-def]
     """e (3,) = (wrap(q1 - q1f), wrap(q2 - q2f), q3 - q3f) of state x (6,) and law row c."""
-    e[0] = wrap_angle(x[0] - c[C_Q1F])
-    e[1] = wrap_angle(x[1] - c[C_Q2F])
-    e[2] = x[2] - c[C_Q3F]
+    e[0], e[1], e[2] = errors(x[0], x[1], x[2], c[C_Q1F], c[C_Q2F], c[C_Q3F])
+
+
+@_jit_inline
+def error_terms(e1, e2, e3, cfg):  # type: ignore[no-untyped-def]
+    """The reward's error and band terms (r_error, r_band) of the errors (e1, e2, e3)."""
+    s = 0.0
+    inside = True
+    for j, ej in enumerate((e1, e2, e3)):
+        ae = abs(ej)
+        b = cfg[CFG_BAND + j]
+        s += log1p(ae / b) / cfg[CFG_LOGREF + j]
+        inside = inside & (ae < b)
+    return -s / 3.0, 1.0 if inside else 0.0
 
 
 @_jit
@@ -340,18 +368,9 @@ def observation_row_trig(c1, s1, c2, s2, x, e, cfg, ob):  # type: ignore[no-unty
 
 
 @_jit
-def reward_row(e, a1, a2, a3, terminated, cfg, y):  # type: ignore[no-untyped-def]
-    """Write the reward terms and the reward into y (N_Y,) for errors e and clipped action a."""
-    s = 0.0
-    inside = True
-    for j in range(3):
-        ae = abs(e[j])
-        b = cfg[CFG_BAND + j]
-        s += log1p(ae / b) / cfg[CFG_LOGREF + j]
-        if not ae < b:
-            inside = False
-    r_error = -s / 3.0
-    r_band = 1.0 if inside else 0.0
+def reward_row(r_error, r_band, a1, a2, a3, terminated, cfg, y):  # type: ignore[no-untyped-def]
+    """Write the reward terms and the reward into y (N_Y,), given the error and band terms
+    (:func:`error_terms`) and the clipped action a."""
     r_effort = -cfg[CFG_EFFORT_W] * ((a1 * a1 + a2 * a2 + a3 * a3) / 3.0)
     r_alive = 0.0 if terminated else cfg[CFG_ALIVE]
     y[Y_R_ERROR] = r_error
@@ -378,7 +397,10 @@ def step_row(p, c, x, s, a, y, ob, cfg):  # type: ignore[no-untyped-def]
     mode, status, c1, s1, c2, s2 = control_step_trig(
         p, c, x, s[S_MODE], u, cfg[CFG_DT], int(cfg[CFG_NSUB]), y[:N_OUT], True
     )
-    _finish_row(c, x, s, (a1, a2, a3), mode, status, (c1, s1, c2, s2), y, ob, cfg)
+    e1, e2, e3 = errors(x[0], x[1], x[2], c[C_Q1F], c[C_Q2F], c[C_Q3F])
+    r_error, r_band = error_terms(e1, e2, e3, cfg)
+    terms = (e1, e2, e3, r_error, r_band)
+    _finish_row(x, s, (a1, a2, a3), mode, status, (c1, s1, c2, s2), terms, y, ob, cfg)
 
 
 @_jit
@@ -397,10 +419,30 @@ def fill_block_row(B, lane, p, c, x, s, a, cfg):  # type: ignore[no-untyped-def]
     fill_lane(B, lane, p, c, x, s[S_MODE], u1, u2, u3)
 
 
+@_jit
+def error_terms_block(B, cfg):  # type: ignore[no-untyped-def]
+    """The errors and the reward's error and band terms of every lane's state in B (a block
+    stepped by ``integrate.speculate_block`` or ``locate_block``), into its task rows T_*: the
+    task's part that runs in vector lanes (its logarithms are most of the task's work)."""
+    L = LANES
+    for i in range(L):
+        e1, e2, e3 = errors(
+            B[B_X * L + i], B[(B_X + 1) * L + i], B[(B_X + 2) * L + i],
+            B[(B_C + C_Q1F) * L + i], B[(B_C + C_Q2F) * L + i], B[(B_C + C_Q3F) * L + i],
+        )  # fmt: skip
+        r_error, r_band = error_terms(e1, e2, e3, cfg)
+        B[T_ERR * L + i] = e1
+        B[(T_ERR + 1) * L + i] = e2
+        B[(T_ERR + 2) * L + i] = e3
+        B[T_R_ERROR * L + i] = r_error
+        B[T_R_BAND * L + i] = r_band
+
+
 @_jit_layer
-def step_row_from_block(c, x, s, a, y, ob, cfg, B, lane):  # type: ignore[no-untyped-def]
-    """:func:`step_row` for a row whose control period the vectorized block pass
-    (``integrate.speculate_block``) has stepped: lane ``lane`` of B is valid."""
+def step_row_from_block(x, s, a, y, ob, cfg, B, lane):  # type: ignore[no-untyped-def]
+    """:func:`step_row` for a row whose control period a vectorized block step
+    (``integrate.speculate_block`` or ``locate_block``, then :func:`error_terms_block`) has
+    stepped: lane ``lane`` of B is valid."""
     L = LANES
     a1, a2, a3, u1, u2, u3 = efforts_row(a, cfg)
     y[Y_U] = u1
@@ -416,21 +458,29 @@ def step_row_from_block(c, x, s, a, y, ob, cfg, B, lane):  # type: ignore[no-unt
     s2 = B[(B_TRIG + 3) * L + lane]
     status = int(B[B_STATUS * L + lane])
     trig = (c1, s1, c2, s2)
-    _finish_row(c, x, s, (a1, a2, a3), B[B_MODE * L + lane], status, trig, y, ob, cfg)
+    terms = (
+        B[T_ERR * L + lane], B[(T_ERR + 1) * L + lane], B[(T_ERR + 2) * L + lane],
+        B[T_R_ERROR * L + lane], B[T_R_BAND * L + lane],
+    )  # fmt: skip
+    _finish_row(x, s, (a1, a2, a3), B[B_MODE * L + lane], status, trig, terms, y, ob, cfg)
 
 
 @_jit
-def _finish_row(c, x, s, a, mode, status, trig, y, ob, cfg):  # type: ignore[no-untyped-def]
-    """The task's part of a step, after the physics: errors, observation, reward, metrics; a is
-    the clipped action (a1, a2, a3), trig (cos q1, sin q1, cos q2, sin q2) of the new state."""
+def _finish_row(x, s, a, mode, status, trig, terms, y, ob, cfg):  # type: ignore[no-untyped-def]
+    """The task's part of a step, after the physics: observation, reward, metrics; a is the
+    clipped action (a1, a2, a3), trig (cos q1, sin q1, cos q2, sin q2) of the new state, terms
+    its errors and the reward's error and band terms (e1, e2, e3, r_error, r_band)."""
     a1, a2, a3 = a
     c1, s1, c2, s2 = trig
+    e1, e2, e3, r_error, r_band = terms
     s[S_MODE] = mode
     e = y[Y_ERR : Y_ERR + 3]
-    errors_row(x, c, e)
+    e[0] = e1
+    e[1] = e2
+    e[2] = e3
     observation_row_trig(c1, s1, c2, s2, x, e, cfg, ob)
     done = terminal(status)
-    reward_row(e, a1, a2, a3, done, cfg, y)
+    reward_row(r_error, r_band, a1, a2, a3, done, cfg, y)
     y[Y_STATUS] = status
     y[Y_TERMINATED] = 1.0 if done else 0.0
     s[S_STEPS] += 1.0

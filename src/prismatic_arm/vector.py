@@ -214,7 +214,7 @@ def _row(i, arm, resets, A, Y, obs, ends, B, lane):  # type: ignore[no-untyped-d
         ends.reset_now[i] = True
         return
     if B[integrate.B_VALID * integrate.LANES + lane] == 1.0:
-        task.step_row_from_block(C[i], X[i], S[i], A[i], y, obs[i], resets.cfg, B, lane)
+        task.step_row_from_block(X[i], S[i], A[i], y, obs[i], resets.cfg, B, lane)
     else:
         task.step_row(P[i], C[i], X[i], S[i], A[i], y, obs[i], resets.cfg)
     s = S[i]
@@ -259,7 +259,7 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
     pending = ends.pending
     same_step = ends.same_step
     L = integrate.LANES
-    R = integrate.E_ROWS * L
+    R = task.T_ROWS * L
     B = BB[chunk, :R]
     ids = BB[chunk, 3 * R :]  # the rows in the locate blocks' lanes, as float64 (exact)
     dt = cfg[task.CFG_DT]
@@ -276,6 +276,7 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
             q = ready
             Bu = BB[chunk, (1 + q) * R : (2 + q) * R]
             integrate.locate_block(Bu, dt, n_sub)
+            task.error_terms_block(Bu, cfg)
             count = L
             ready = -1
         elif unit < n_blocks:
@@ -298,6 +299,7 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
                     if B[integrate.B_VALID * L + lane] != 1.0:
                         integrate.copy_lane(B, first, lane)
                 integrate.speculate_block(B, dt, n_sub)
+                task.error_terms_block(B, cfg)
                 speculated = n_sub == 1
             q = -1
             Bu = B
@@ -311,6 +313,7 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
                 for lane in range(count, L):
                     integrate.copy_lane(Bu, 0, lane)
                 integrate.locate_block(Bu, dt, n_sub)
+                task.error_terms_block(Bu, cfg)
             else:
                 # Too few for a block of LANES lanes: the scalar path is cheaper.
                 for lane in range(L):
@@ -341,9 +344,9 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
 
 def scratch(n_chunks: int = 1) -> NDArray[np.float64]:
     """The step's scratch for ``n_chunks`` chunks of rows: per chunk, the lanes of a speculative
-    block and of two locate blocks (``integrate.E_ROWS`` rows of ``integrate.LANES`` each), and
-    the rows in the locate blocks' lanes (:func:`_rows`)."""
-    n = integrate.E_ROWS * integrate.LANES
+    block and of two locate blocks (``task.T_ROWS`` rows of ``integrate.LANES`` each), and the
+    rows in the locate blocks' lanes (:func:`_rows`)."""
+    n = task.T_ROWS * integrate.LANES
     return np.zeros((n_chunks, 3 * n + 2 * integrate.LANES))
 
 
