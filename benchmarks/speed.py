@@ -338,7 +338,8 @@ def fused_step(venv: Any, acts: list[NDArray[np.float64]]) -> Callable[[int], No
         False, venv.max_episode_steps, venv._pending, np.empty(n, dtype=np.bool_),
         np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_),
         np.zeros((0, task.OBS_DIM), dtype=np.float32), np.zeros((0, 3)), np.zeros((n, 3)),
-        np.zeros((n, 3)), np.zeros(n), np.zeros(n, dtype=np.int64),
+        np.zeros((n, 3)), np.zeros(n), np.zeros(n, dtype=np.int64), np.zeros(n),
+        np.zeros((3, n)).T,
     )  # fmt: skip
 
     def run(k: int) -> None:

@@ -82,8 +82,11 @@ AUTORESET_MODES: dict[str, AutoresetMode] = {
     "disabled": AutoresetMode.DISABLED,
 }
 
-#: Resets' worth of uniform draws fetched at once from a sub-env's generator.
-DRAW_BLOCK = 16
+#: Resets' worth of uniform draws fetched at once from a sub-env's generator. Each fetch is a
+#: Python call per sub-env: under uniform random efforts (an episode ends in about 25 steps) the
+#: fetches took 75 us a step at N = 4096 with 16 resets' worth, 10-17 us with 64 (an ad-hoc
+#: timing, not committed), for 6 x 8 x 48 = 2304 more bytes per env kept.
+DRAW_BLOCK = 64
 
 _E = task.Y_ERR
 _T = task.Y_R_ERROR
@@ -135,7 +138,8 @@ class Resets(NamedTuple):
 class Ends(NamedTuple):
     """How the rows' episodes end: the autoreset mode and time limit in, ``pending`` (a row ended
     on the previous step, reset on this one) in and out, the step's flags, final observations
-    and errors (same-step autoreset) and episode metrics out."""
+    and errors (same-step autoreset) and episode metrics out, and each row's I_C3 and target
+    after the step (for infos)."""
 
     same_step: bool
     max_steps: int
@@ -149,6 +153,8 @@ class Ends(NamedTuple):
     m_settle: NDArray[np.float64]
     m_ret: NDArray[np.float64]
     m_len: NDArray[np.int64]
+    ic3: NDArray[np.float64]
+    target: NDArray[np.float64]
 
 
 @_jit
@@ -195,6 +201,14 @@ def _reset_outputs(rows, P, S, Y):  # type: ignore[no-untyped-def]
         _reset_outputs_row(P[i], S[i], Y[i])
 
 
+@_jit
+def _task_info(i, P, C, ends):  # type: ignore[no-untyped-def]
+    """Row i's I_C3 and target, as its infos give them after the step."""
+    ends.ic3[i] = P[i, P_IC3]
+    for j in range(3):
+        ends.target[i, j] = C[i, C_Q1F + j]
+
+
 @_jit_layer
 def _row(i, arm, resets, A, Y, obs, ends, B, lane):  # type: ignore[no-untyped-def]
     """One step of row i (its action A[i], outputs Y[i], observation obs[i]), from lane ``lane``
@@ -212,11 +226,17 @@ def _row(i, arm, resets, A, Y, obs, ends, B, lane):  # type: ignore[no-untyped-d
         ends.term[i] = False
         ends.trunc[i] = False
         ends.reset_now[i] = True
+        _task_info(i, P, C, ends)
         return
     if B[integrate.B_VALID * integrate.LANES + lane] == 1.0:
         task.step_row_from_block(X[i], S[i], A[i], y, obs[i], resets.cfg, B, lane)
     else:
         task.step_row(P[i], C[i], X[i], S[i], A[i], y, obs[i], resets.cfg)
+    if y[O_P_DEFINED] != 1.0:
+        # NaN where undefined (p at N ~ 0, every output of an undone step) reads 0 in infos, as
+        # in the single env's.
+        for j in range(task.Y_U):
+            y[j] = 0.0 if math.isnan(y[j]) else y[j]
     s = S[i]
     done = y[task.Y_TERMINATED] != 0.0
     # The time limit, as gymnasium's TimeLimit counts it (truncated also on a terminating step).
@@ -237,6 +257,7 @@ def _row(i, arm, resets, A, Y, obs, ends, B, lane):  # type: ignore[no-untyped-d
             ends.reset_now[i] = True
         else:
             ends.pending[i] = True
+    _task_info(i, P, C, ends)
 
 
 @_jit
@@ -393,7 +414,8 @@ def _step_chunk(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignor
 _ARM = f"UniTuple({F8_2}, 4)"
 _RESETS = f"Tuple(({F8}, {F8}, {F8}, {F8_2}, {I8}, float64))"
 _ENDS = (
-    f"Tuple((boolean, int64, {B1}, {B1}, {B1}, {B1}, {F4_2}, {F8_2}, {F8_2F}, {F8_2F}, {F8}, {I8}))"
+    f"Tuple((boolean, int64, {B1}, {B1}, {B1}, {B1}, {F4_2}, {F8_2}, {F8_2F}, {F8_2F}, {F8}, {I8}, "
+    f"{F8}, {F8_2F}))"
 )
 #: The functions Python calls: compiled at install where current, else on first use
 #: (:func:`prismatic_arm._jit.entries`).
@@ -677,13 +699,6 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         any_reset = bool(reset_now.any())
         if self._k and any_reset:
             self._refill(np.flatnonzero(self._ptr > self._U.shape[1] - self._k), self._k)
-        undefined = np.flatnonzero(Y[O_P_DEFINED] != 1.0)
-        if undefined.size:
-            # NaN where undefined (p at N ~ 0, every output of an undone step) reads 0 in
-            # infos, as in the single env's.
-            sub = Y[: task.Y_U, undefined]
-            sub[np.isnan(sub)] = 0.0
-            Y[: task.Y_U, undefined] = sub
         final_info: dict[str, Any] | None = None
         if same and ended.any():
             if self._draws_task:
@@ -696,7 +711,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             # come after the final step's values have been copied to final_info.)
             self._set_reset_outputs(Y, np.flatnonzero(reset_now))
         self._last_Y = Y
-        infos = _infos(Y, np.ones(n, dtype=np.bool_), self._P[:, P_IC3].copy(), self.targets)
+        infos = _infos(Y, np.ones(n, dtype=np.bool_), ends.ic3, ends.target)
         if ended.any():
             em = {
                 "overshoot": m_over,
@@ -815,12 +830,14 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         """(Y, obs, resets, ends) for one compiled step: fresh output arrays (what the step
         returns are views of them), with ``same`` for same-step autoreset."""
         n = self.num_envs
-        block = np.empty((task.N_Y + 7, n))
+        block = np.empty((task.N_Y + 11, n))
         Y = block[: task.N_Y]  # every entry written by the step
-        block[task.N_Y :] = 0.0
+        block[task.N_Y : task.N_Y + 7] = 0.0
         m_over = block[task.N_Y : task.N_Y + 3].T
         m_settle = block[task.N_Y + 3 : task.N_Y + 6].T
         m_ret = block[task.N_Y + 6]
+        ic3 = block[task.N_Y + 7]  # written by the step, as are the targets
+        target = block[task.N_Y + 8 : task.N_Y + 11].T
         m_len = np.zeros(n, dtype=np.int64)
         flags = np.empty((3, n), dtype=np.bool_)
         term, trunc, reset_now = flags[0], flags[1], flags[2]
@@ -833,7 +850,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         resets = Resets(self._cfg, self._R, self._how, self._U, self._ptr, self._mode0)
         ends = Ends(
             same, self.max_episode_steps, self._pending, term, trunc, reset_now, final_obs,
-            final_err, m_over, m_settle, m_ret, m_len,
+            final_err, m_over, m_settle, m_ret, m_len, ic3, target,
         )  # fmt: skip
         return Y, obs, resets, ends
 
