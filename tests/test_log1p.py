@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from numba import njit
 
 from prismatic_arm._log1p import log1p
@@ -49,3 +50,18 @@ def test_log1p_of_nan_and_infinity() -> None:
     got = np.empty(3)
     _log1p_all(np.array([np.nan, np.inf, 0.0]), got)
     assert np.isnan(got[0]) and got[1] == np.inf and got[2] == 0.0
+
+
+def test_log1p_runs_as_python_with_the_same_results(monkeypatch: pytest.MonkeyPatch) -> None:
+    # With NUMBA_DISABLE_JIT (benchmarks/event_counts.py) the bit casts are struct's.
+    from prismatic_arm import _log1p as m
+
+    monkeypatch.setattr(m, "_bits", m._bits_py)
+    monkeypatch.setattr(m, "_from_bits", m._from_bits_py)
+    rng = np.random.default_rng(1)
+    xs = np.concatenate([rng.uniform(0.0, 4000.0, 300), [0.0, 1e-300, 0.41421, 1e308]])
+    got = np.empty_like(xs)
+    _log1p_all(xs, got)
+    for x, want in zip(xs.tolist(), got.tolist(), strict=True):
+        assert m._from_bits_py(m._bits_py(x)) == x
+        assert m.log1p.py_func(x) == want, x

@@ -5,7 +5,7 @@ calls an env step, ``perf record`` of ``benchmarks/speed.py``'s fused step), and
 LLVM from vectorizing a loop. This is musl's ``log1p`` (fdlibm's algorithm: 1 + x split into
 2^k (1 + f) with f in [sqrt(2)/2 - 1, sqrt(2) - 1], a correction term for the rounding of 1 + x,
 and the minimax polynomial of ``__log`` in s = f / (2 + f)) written without calls or branches:
-the reduction by integer operations on the bits (through :func:`_bits` and :func:`_from_bits`),
+the reduction by integer operations on the bits (through ``_bits`` and ``_from_bits``),
 the cases by selects. Scalar code and vectorized loops run the same operations and give the same
 bits.
 
@@ -17,8 +17,10 @@ x < -1).
 
 from __future__ import annotations
 
+import struct
 from typing import Any
 
+import numba
 from llvmlite import ir
 from numba.core import types
 from numba.extending import intrinsic
@@ -29,8 +31,7 @@ _jit_inline: Any = jit(fastmath=False, _nrt=False, forceinline=True)
 
 
 @intrinsic
-def _bits(typingctx: Any, x: Any) -> Any:
-    """The bits of a float64, as an int64 (a bit cast: no conversion)."""
+def _bits_cast(typingctx: Any, x: Any) -> Any:
     if not isinstance(x, types.Float):
         return None
 
@@ -41,8 +42,7 @@ def _bits(typingctx: Any, x: Any) -> Any:
 
 
 @intrinsic
-def _from_bits(typingctx: Any, i: Any) -> Any:
-    """The float64 whose bits are the int64 i (a bit cast: no conversion)."""
+def _from_bits_cast(typingctx: Any, i: Any) -> Any:
     if not isinstance(i, types.Integer):
         return None
 
@@ -50,6 +50,22 @@ def _from_bits(typingctx: Any, i: Any) -> Any:
         return builder.bitcast(args[0], ir.DoubleType())
 
     return types.float64(types.int64), codegen
+
+
+def _bits_py(x: float) -> int:
+    return int(struct.unpack("<q", struct.pack("<d", x))[0])
+
+
+def _from_bits_py(i: int) -> float:
+    return float(struct.unpack("<d", struct.pack("<q", i))[0])
+
+
+# The bits of a float64 as an int64, and back: bit casts, no conversion. An intrinsic cannot run
+# as Python, so with NUMBA_DISABLE_JIT (benchmarks/event_counts.py runs the kernel so) they are
+# struct's, which give the same integers.
+_AS_PYTHON = bool(getattr(numba.config, "DISABLE_JIT", False))
+_bits: Any = _bits_py if _AS_PYTHON else _bits_cast
+_from_bits: Any = _from_bits_py if _AS_PYTHON else _from_bits_cast
 
 
 _LN2_HI = 6.93147180369123816490e-01  # 3fe62e42 fee00000
