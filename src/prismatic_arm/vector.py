@@ -293,13 +293,32 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
     while True:
         speculated = False
         b0 = 0
+        q = -1
+        count = 0
+        if ready < 0 and unit >= n_blocks and fill > 0:
+            # The last locate block, partial: padded and stepped as a full one, or with too few
+            # rows for a block of LANES lanes, left to the scalar path (it is cheaper then).
+            q = cur
+            Bu = BB[chunk, (1 + q) * R : (2 + q) * R]
+            count = fill
+            fill = 0
+            if count >= MIN_BLOCK_ROWS:
+                for lane in range(count, L):
+                    integrate.copy_lane(Bu, 0, lane)
+                ready = q
+            else:
+                for lane in range(L):
+                    Bu[integrate.B_VALID * L + lane] = 0.0
         if ready >= 0:
+            # (One call of the locate block: numba and LLVM compile a call site each.)
             q = ready
             Bu = BB[chunk, (1 + q) * R : (2 + q) * R]
             integrate.locate_block(Bu, dt, n_sub)
             task.error_terms_block(Bu, cfg)
-            count = L
+            count = L if count == 0 else count
             ready = -1
+        elif q >= 0:
+            pass
         elif unit < n_blocks:
             b0 = lo + unit * L
             count = min(b0 + L, hi) - b0
@@ -322,23 +341,8 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
                 integrate.speculate_block(B, dt, n_sub)
                 task.error_terms_block(B, cfg)
                 speculated = n_sub == 1
-            q = -1
             Bu = B
             unit += 1
-        elif fill > 0:
-            q = cur
-            Bu = BB[chunk, (1 + q) * R : (2 + q) * R]
-            count = fill
-            fill = 0
-            if count >= MIN_BLOCK_ROWS:
-                for lane in range(count, L):
-                    integrate.copy_lane(Bu, 0, lane)
-                integrate.locate_block(Bu, dt, n_sub)
-                task.error_terms_block(Bu, cfg)
-            else:
-                # Too few for a block of LANES lanes: the scalar path is cheaper.
-                for lane in range(L):
-                    Bu[integrate.B_VALID * L + lane] = 0.0
         else:
             break
         for lane in range(count):
