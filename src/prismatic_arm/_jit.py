@@ -67,7 +67,7 @@ _COMPILED_SOURCES = (
 )
 #: About how long the first use compiles, measured on the 2-core machine of the README's figures
 #: (``benchmarks/compile_time.py``): the single env's step, then the vector env's step.
-COMPILE_SECONDS = {"kernel": 9, "vector": 19}
+COMPILE_SECONDS = {"kernel": 9, "vector": 24}
 
 
 class CacheWarning(RuntimeWarning):
