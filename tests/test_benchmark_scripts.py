@@ -71,3 +71,26 @@ def test_speed_summary_reads_its_figures_and_judges_the_targets() -> None:
     assert "(Reacher-v5 not installed)" in speed.summary_markdown(rows)
     assert speed._missed(0.08, 0.25) == "missed by 3.1×"
     assert speed._missed(1.64, 1.7) == "missed by 4 %"
+
+
+def test_event_counts_runs_the_kernel_as_python_and_counts() -> None:
+    # It runs the kernel with numba disabled, so everything it calls must run as Python (the
+    # branch-free log1p's bit casts once did not). Small: the counts are only plausible here.
+    import json
+    import subprocess
+    import sys
+
+    script = ROOT / "benchmarks" / "event_counts.py"
+    proc = subprocess.run(
+        [sys.executable, str(script), "--n", "8", "--steps", "2", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    counts = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert len(counts) >= 4
+    for label, c in counts.items():
+        assert c["rk4_steps"] >= 1.0 and c["rhs"] >= 4.0 * c["rk4_steps"], (label, c)
+    smooth = [c for label, c in counts.items() if "friction='none'" in label]
+    assert smooth and smooth[0]["rk4_steps"] == 1.0
