@@ -554,8 +554,8 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         ):
             raise ValueError(f"action must be finite, got {a.tolist()}")
         y = self._Y[0].copy()  # fresh: the info's arrays are views of it
-        if y[O_P_DEFINED] != 1.0:
-            zero_undefined_outputs(y)
+        if y[O_P_DEFINED] != 1.0:  # rare: the test here spares the call
+            task.entry.zero_undefined_outputs(y)
         status = int(y[task.Y_STATUS])
         info: dict[str, Any] = {
             "N": y[O_N],
@@ -667,17 +667,6 @@ def draw_arm(
         size=FRAME_SIZE,
         bearing=bearing,
     )
-
-
-def zero_undefined_outputs(y: NDArray[np.float64]) -> None:
-    """Replace the NaN kernel outputs of a step's row(s) ``y`` (N_Y first) by 0, in place.
-
-    The kernel writes NaN where a value is undefined (p where |N| <= 1e-12 N, every output of a
-    step it undid); infos carry 0 there instead, with ``p_defined`` False and the status saying
-    why, so that no library that rejects NaN in its buffers (Tianshou) stops on them.
-    """
-    out = y[: task.Y_U]
-    out[np.isnan(out)] = 0.0
 
 
 def reset_info(

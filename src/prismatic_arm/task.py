@@ -67,6 +67,7 @@ from prismatic_arm.integrate import (
     E_ROWS,
     LANES,
     N_OUT,
+    O_P_DEFINED,
     control_step_trig,
     fill_lane,
 )
@@ -509,6 +510,22 @@ def step_batch(P, C, X, S, A, Y, obs, cfg):  # type: ignore[no-untyped-def]
 
 
 @_jit
+def zero_undefined_outputs(y):  # type: ignore[no-untyped-def]
+    """Replace by 0 the NaN kernel outputs of a step's row y (N_Y,) that has an undefined value
+    (``y[O_P_DEFINED] != 1``), in place.
+
+    The kernel writes NaN where a value is undefined (p where |N| <= 1e-12 N, every output of a
+    step it undid); infos carry 0 there instead, with ``p_defined`` False and the status saying
+    why, so that no library that rejects NaN in its buffers (Tianshou) stops on them. The one
+    definition for the single env (on its info's copy of the row) and the vector env (in its
+    compiled step).
+    """
+    if y[O_P_DEFINED] != 1.0:
+        for j in range(Y_U):
+            y[j] = 0.0 if math.isnan(y[j]) else y[j]
+
+
+@_jit
 def reset_row(c, x, s, e, ob, cfg):  # type: ignore[no-untyped-def]
     """Start an episode on one row from state x (6,) and the target in c: keeps the friction mode
     ``s[S_MODE]`` (the caller sets it), clears the rest of s, writes the initial errors to e (3,)
@@ -544,4 +561,5 @@ entry = entries(
     reset_batch=f"void({F8_2}, {F8_2}, {F8_2}, {F8_2}, {F4_2}, {F8})",
     draw_initial_row=f"int64({F8}, {F8}, {F8}, {F8}, {F8}, {F8})",
     observation_batch=f"void({F8_2}, {F8_2}, {F8}, {F4_2}, {F8})",
+    zero_undefined_outputs=f"void({F8})",
 )

@@ -232,11 +232,7 @@ def _row(i, arm, resets, A, Y, obs, ends, B, lane):  # type: ignore[no-untyped-d
         task.step_row_from_block(X[i], S[i], A[i], y, obs[i], resets.cfg, B, lane)
     else:
         task.step_row(P[i], C[i], X[i], S[i], A[i], y, obs[i], resets.cfg)
-    if y[O_P_DEFINED] != 1.0:
-        # NaN where undefined (p at N ~ 0, every output of an undone step) reads 0 in infos, as
-        # in the single env's.
-        for j in range(task.Y_U):
-            y[j] = 0.0 if math.isnan(y[j]) else y[j]
+    task.zero_undefined_outputs(y)
     s = S[i]
     done = y[task.Y_TERMINATED] != 0.0
     # The time limit, as gymnasium's TimeLimit counts it (truncated also on a terminating step).
