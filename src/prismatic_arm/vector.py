@@ -313,9 +313,7 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
             task.error_terms_block(Bu, cfg)
             count = L if count == 0 else count
             ready = -1
-        elif q >= 0:
-            pass
-        elif unit < n_blocks:
+        elif q < 0 and unit < n_blocks:
             b0 = lo + unit * L
             count = min(b0 + L, hi) - b0
             stepping = 0
@@ -339,7 +337,7 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
                 speculated = n_sub == 1
             Bu = B
             unit += 1
-        else:
+        elif q < 0:
             break
         for lane in range(count):
             if q >= 0:
