@@ -1,7 +1,7 @@
 """How long the first step takes in a fresh process, against MuJoCo's Reacher-v5 and CartPole-v1.
 
     .venv/bin/python benchmarks/compile_time.py            # Reacher-v5 needs the bench extra
-    .venv/bin/python benchmarks/compile_time.py --quick    # CI: one round, Reacher-v5 if installed
+    .venv/bin/python benchmarks/compile_time.py --quick    # CI: one round, without case 2
 
 Each figure comes from a fresh Python process, one after the other, each with an empty numba
 cache (a new temporary ``NUMBA_CACHE_DIR``) unless it says otherwise:
@@ -13,13 +13,15 @@ cache (a new temporary ``NUMBA_CACHE_DIR``) unless it says otherwise:
    that its step was split in two chunks);
 2. PrismaticArm without it (``PRISMATIC_ARM_KERNEL=jit``: numba compiles on first use, as where
    the install had no C compiler), the same make, reset and steps, then again in a process that
-   finds the cache the first one filled;
+   finds the cache the first one filled (left out by ``--quick``: it compiles for half a
+   minute, and the suite's ``test_aot.py`` and ``test_cache.py`` already run that path);
 3. ``Reacher-v5`` and ``CartPole-v1``, the same make, reset and step, from cold.
 
 Import times (gymnasium, and the package or MuJoCo) are given apart. Wall-clock seconds, and
 the process's CPU seconds beside them (on a machine shared with other jobs the wall clock also
 counts the time the process waited for a core). ``--rounds`` repeats the whole sequence and
 reports medians; without ``--quick`` the table goes to ``results/cold_start.md`` (``--out``).
+``--quick`` is one round, Reacher-v5 only if MuJoCo is installed, and no case 2.
 Exits non-zero if any process fails or prints no figures, if the first case did not run the
 kernel compiled at install, or if its first step exceeds ``--max-single`` / ``--max-vector``.
 """
@@ -116,7 +118,11 @@ def _has_mujoco() -> bool:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="one round; Reacher-v5 only if installed")
+    ap.add_argument(
+        "--quick",
+        action="store_true",
+        help="one round; Reacher-v5 only if installed; no numba-on-first-use case",
+    )
     ap.add_argument("--rounds", type=int, default=None, help="repeats (default 3, 1 with --quick)")
     ap.add_argument("--max-single", type=float, default=None, help="fail above (s, wall)")
     ap.add_argument("--max-vector", type=float, default=None, help="fail above (s, wall)")
@@ -145,14 +151,16 @@ def main() -> None:
             "pip install -e . builds it (it needs a C compiler)"
         )
     jit = dict(base, PRISMATIC_ARM_KERNEL="jit")
-    runs: Runs = {"aot": [], "jit": [], "warm": []}
+    cases = ("aot",) if args.quick else ("aot", "jit", "warm")
+    runs: Runs = {label: [] for label in cases}
     runs.update({p: [] for p in peers})
     for _ in range(rounds):
         with tempfile.TemporaryDirectory() as cache:
             runs["aot"].append(_child(ARM, dict(base, NUMBA_CACHE_DIR=cache)))
-        with tempfile.TemporaryDirectory() as cache:
-            runs["jit"].append(_child(ARM, dict(jit, NUMBA_CACHE_DIR=cache)))
-            runs["warm"].append(_child(ARM, dict(jit, NUMBA_CACHE_DIR=cache)))
+        if not args.quick:
+            with tempfile.TemporaryDirectory() as cache:
+                runs["jit"].append(_child(ARM, dict(jit, NUMBA_CACHE_DIR=cache)))
+                runs["warm"].append(_child(ARM, dict(jit, NUMBA_CACHE_DIR=cache)))
         for peer, extra in peers.items():
             runs[peer].append(_child(PEER.format(env_id=peer, extra_import=extra), base))
     if any(r["kernel"] != "loaded" for r in runs["aot"]):
@@ -169,6 +177,7 @@ def main() -> None:
         "jit": "PrismaticArm, numba on first use (PRISMATIC_ARM_KERNEL=jit), empty numba cache",
         "warm": "PrismaticArm, numba on first use, cache filled",
     }
+    names = {label: name for label, name in names.items() if label in runs}
     print(f"medians of {rounds} round(s), wall clock (CPU of the process):")
     for label, name in names.items():
         print(
@@ -177,7 +186,7 @@ def main() -> None:
             f"{fig(label, 'threads')} more"
         )
     ref = next(iter(peers))
-    for label in ("aot", "jit"):
+    for label in [c for c in ("aot", "jit") if c in runs]:
         print(
             f"{names[label]}, from the start of the process to its first step: "
             f"{total(label, 0):.3f} s (CPU {total(label, 1):.3f} s)"
@@ -187,8 +196,12 @@ def main() -> None:
             f"{peer}: import {fig(peer, 'import')}, first step {fig(peer, 'single')}, in all "
             f"{total(peer, 0):.3f} s; PrismaticArm's cold start (import and first step) is "
             f"{total('aot', 0) / total(peer, 0):.1f}x it ({total('aot', 1) / total(peer, 1):.1f}x"
-            f" in CPU), {total('jit', 0) / total(peer, 0):.1f}x without the kernel compiled at "
-            "install"
+            " in CPU)"
+            + (
+                f", {total('jit', 0) / total(peer, 0):.1f}x without the kernel compiled at install"
+                if "jit" in runs
+                else ""
+            )
         )
     if not args.quick or args.out is not None:
         out = args.out or DEFAULT_OUT
@@ -261,15 +274,19 @@ def summary(runs: Runs, ref: str) -> str:
         return _seconds(wall(label, key))
 
     ratio = _total(runs, "aot") / _total(runs, ref)
+    without = (
+        f" Without it (numba compiling the same source on first use) the first step takes "
+        f"{fig('jit', 'single')} and a vector env's {fig('jit', 'vector')} more."
+        if "jit" in runs
+        else ""
+    )
     single_ok = wall("aot", "single") <= TARGET_SINGLE_S and ratio <= TARGET_SINGLE_PEER
     return (
         "With the kernel compiled at install, a fresh process with an empty numba cache compiles "
         f"nothing: its import takes {fig('aot', 'import')} (gymnasium's and numba's own), its "
         f"first step {fig('aot', 'single')} more, {ratio:.1f}× {ref}'s cold make-and-step; a "
         f"vector env's first step takes {fig('aot', 'vector')} more and a threaded one's "
-        f"{fig('aot', 'threads')}. Without it (numba compiling the same source on first use) "
-        f"the first step takes {fig('jit', 'single')} and a vector env's "
-        f"{fig('jit', 'vector')} more. Against the cold-start issue's targets, first "
+        f"{fig('aot', 'threads')}.{without} Against the cold-start issue's targets, first "
         f"single-env step ≤ {TARGET_SINGLE_S:g} s and ≤ {TARGET_SINGLE_PEER:g}× {ref}'s: "
         f"{verdict(single_ok)}; first vector-env step ≤ {TARGET_VECTOR_S:g} s more: "
         f"{verdict(wall('aot', 'vector') <= TARGET_VECTOR_S)}."

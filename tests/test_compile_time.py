@@ -2,7 +2,9 @@
 
 Bounds: with the kernel compiled at install the cold first steps take milliseconds (numba compiling
 on first use took 5-10 s each, and 50 s and 145 s before that); 5 s catches any compilation
-creeping back into a first step and leaves room for a CI machine far slower or busier.
+creeping back into a first step and leaves room for a CI machine far slower or busier. The quick
+form leaves out numba's first-use case (half a minute of compiling, which the suite already pays
+in ``test_aot.py`` and ``test_cache.py``).
 """
 
 from __future__ import annotations
@@ -40,18 +42,15 @@ def test_compile_time_quick_measures_the_cold_start_against_its_peers(tmp_path: 
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     out = proc.stdout
-    # numba compiling on first use takes seconds where the kernel compiled at install takes none
-    # (no cache either way); the cache filled by the first process is then used.
-    jit = _figures(out, "numba on first use (PRISMATIC_ARM_KERNEL=jit), empty numba cache")
-    single_jit, single_jit_cpu, vector_jit, _ = jit
-    assert single_jit > 0.5 and single_jit_cpu > 0.5 and vector_jit > 0.5
+    # The kernel compiled at install, in a fresh process with an empty numba cache (the bounds
+    # are the script's: it fails above them); numba's first-use path is left to test_aot.py and
+    # test_cache.py, which compile it anyway (the quick form does not measure it).
     aot = _figures(out, "kernel compiled at install, empty numba cache")
-    assert aot[0] < single_jit and aot[2] < vector_jit
-    warm = _figures(out, "numba on first use, cache filled")
-    assert warm[0] < single_jit
+    assert all(0.0 < x < 5.0 for x in aot), aot
+    assert "numba on first use" not in out
     assert re.search(r"CartPole-v1: .* is [\d.]+x it", out), out
     rows = [r for r in table.read_text().splitlines() if r.startswith("| `")]
-    assert len(rows) >= 4, rows
+    assert len(rows) >= 2, rows  # the arm and CartPole-v1 (and Reacher-v5 where installed)
 
 
 def test_compile_time_fails_without_the_kernel_compiled_at_install() -> None:
