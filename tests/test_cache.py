@@ -117,8 +117,15 @@ def test_corrupted_cache_entries_are_compiled_again_with_a_warning(
 ) -> None:
     cache = tmp_path / "cache"
     shutil.copytree(filled_cache, cache)
-    files = sorted(cache.rglob("*.nb[ic]"))
-    for f in files:  # every index and data file cut to half its length: truncated writes
+    # Truncated writes: the index of one entry point the rollout calls and the data of another,
+    # cut to half their length. (Two small ones: cutting every file recompiles the whole kernel,
+    # 10 s of the suite, through the same code path.)
+    files = [
+        *cache.rglob("task.reset_batch-*.nbi"),
+        *cache.rglob("task.draw_initial_row-*.nbc"),
+    ]
+    assert len(files) == 2, sorted(f.name for f in cache.rglob("*"))
+    for f in files:
         data = f.read_bytes()
         f.write_bytes(data[: len(data) // 2])
     digest, err = _finish(_start(_env(NUMBA_CACHE_DIR=str(cache))))
