@@ -4,7 +4,10 @@ Everything else about the package is in ``pyproject.toml``. This file exists for
 module, compiled at install (``pip install .`` or ``pip install -e .``) by ``numba.pycc`` from the
 package's own numba source: the functions that Python calls, declared with their signatures by
 ``prismatic_arm._jit.entries`` at the foot of each compiled module, with everything they call.
-The package then starts without compiling anything (see ``prismatic_arm._jit``).
+The package then starts without compiling anything (see ``prismatic_arm._jit``). numba's own
+compilation of the same functions, on the way, is kept in the built package's numba cache, so that
+where the module is not used (``PRISMATIC_ARM_KERNEL=jit``, or a C compiler missing for its
+wrapper) the kernel loads from that cache rather than compile on first use.
 
 ``numba.pycc`` needs a C compiler to build the module's wrapper. Without one, or if the build fails
 for any other reason, the install goes on without the module, says so, and the kernel is compiled
@@ -18,7 +21,6 @@ from __future__ import annotations
 
 import os
 import sys
-import tempfile
 import time
 import traceback
 from pathlib import Path
@@ -30,11 +32,14 @@ _SRC = Path(__file__).resolve().parent / "src"
 _NAME = "prismatic_arm._kernel"
 
 
-def _compiler(build_temp: str):  # type: ignore[no-untyped-def]
-    """A ``numba.pycc.CC`` exporting every entry point, and ``source_hash()``."""
+def _compiler(cache_dir: Path):  # type: ignore[no-untyped-def]
+    """A ``numba.pycc.CC`` exporting every entry point, and ``source_hash()``.
+
+    numba compiles every function on the way (the exports call the dispatchers); its cache goes
+    to ``cache_dir``, the built package's own cache folder (``prismatic_arm._jit.cache_dirs``),
+    so that numba on first use, where the kernel module is not used, finds it filled."""
     os.environ["PRISMATIC_ARM_KERNEL"] = "jit"  # never load a previous build while building
-    # numba compiles the callees on the way: keep its cache out of the source tree.
-    os.environ["NUMBA_CACHE_DIR"] = str(Path(build_temp) / "numba-cache")
+    os.environ["NUMBA_CACHE_DIR"] = str(cache_dir)
     sys.path.insert(0, str(_SRC))
     import numba.pycc.compiler
     from numba.pycc import CC
@@ -96,6 +101,20 @@ class BuildKernel(build_ext):
     """build_ext that compiles the kernel module with numba.pycc, and never fails the install
     over it unless asked to (``PRISMATIC_ARM_AOT=require``)."""
 
+    def run(self) -> None:
+        # An editable install builds in a temporary folder and copies the module into the source
+        # (build_ext's run clears `inplace` while it builds): the package is imported from there.
+        self._into_source = bool(self.inplace)
+        super().run()
+
+    def _package_dir(self, ext: Extension) -> Path:
+        """The folder the installed package is imported from: the source folder for an
+        editable install, else the build's copy of the package (what goes into the wheel)."""
+        if getattr(self, "_into_source", False):
+            build_py = self.get_finalized_command("build_py")
+            return Path(build_py.get_package_dir(ext.name.rsplit(".", 1)[0])).resolve()
+        return Path(self.get_ext_fullpath(ext.name)).parent.resolve()
+
     def build_extension(self, ext: Extension) -> None:
         if ext.name != _NAME:
             super().build_extension(ext)
@@ -107,12 +126,11 @@ class BuildKernel(build_ext):
         target = Path(self.get_ext_fullpath(ext.name))
         try:
             start = time.perf_counter()
-            with tempfile.TemporaryDirectory() as temp:
-                cc, n = _compiler(temp)
-                target.parent.mkdir(parents=True, exist_ok=True)
-                cc.output_dir = str(target.parent)
-                cc.output_file = target.name
-                cc.compile()
+            target.parent.mkdir(parents=True, exist_ok=True)
+            cc, n = _compiler(self._package_dir(ext) / "__pycache__")
+            cc.output_dir = str(target.parent)
+            cc.output_file = target.name
+            cc.compile()
             print(
                 f"prismatic_arm: compiled the kernel's {n} entry points ahead of time into "
                 f"{target} in {time.perf_counter() - start:.0f} s"
@@ -120,11 +138,39 @@ class BuildKernel(build_ext):
         except Exception:
             if choice == "require":
                 raise
+            failure = traceback.format_exc()
+            filled = _fill_cache(self._package_dir(ext) / "__pycache__")
             print(
-                "prismatic_arm: WARNING: could not compile the kernel ahead of time; it will be "
-                "compiled by numba on first use instead (a few seconds, then cached):\n"
-                + traceback.format_exc()
+                "prismatic_arm: WARNING: could not compile the kernel ahead of time; numba "
+                + (
+                    "compiled it into the package's cache instead, where processes load it"
+                    if filled
+                    else "will compile it on first use instead (a few seconds, then cached)"
+                )
+                + ":\n"
+                + failure
             )
+
+
+def _fill_cache(cache_dir: Path) -> bool:
+    """Where the kernel module cannot be built (no C compiler for its wrapper), compile every
+    entry point with numba into the package's cache (what its first use would compile); True if
+    that worked. Never fails the install."""
+    try:
+        os.environ["PRISMATIC_ARM_KERNEL"] = "jit"
+        os.environ["NUMBA_CACHE_DIR"] = str(cache_dir)
+        if str(_SRC) not in sys.path:
+            sys.path.insert(0, str(_SRC))
+        import prismatic_arm.dynamics
+        import prismatic_arm.vector  # noqa: F401  (imports the other compiled modules)
+        from prismatic_arm import _jit
+
+        for dispatcher, signature in _jit.ENTRY_POINTS.values():
+            dispatcher.compile(signature)
+        return True
+    except Exception:
+        print("prismatic_arm: numba could not fill the cache either:\n" + traceback.format_exc())
+        return False
 
 
 setup(

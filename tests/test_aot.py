@@ -210,6 +210,27 @@ def test_a_fresh_process_with_an_empty_cache_compiles_nothing(tmp_path: Path) ->
     assert [path for path in tmp_path.rglob("*") if path.is_file()] == []
 
 
+@needs_aot
+def test_the_install_left_numbas_compilation_in_the_package_cache(tmp_path: Path) -> None:
+    """setup.py keeps numba's compilation of every entry point (made on the way to the module)
+    in the package's cache: a process refusing the module loads the kernel from there."""
+    folder = _jit._PACKAGE / "__pycache__" / _jit._NAME
+    built = Path(_jit.AOT.__file__).stat().st_mtime
+    # Written no later than the module, so by the install (not by a test's compilation since).
+    by_install = {p.name.split("-")[0] for p in folder.glob("*.nbi") if p.stat().st_mtime <= built}
+    for dispatcher, _signature in _jit.ENTRY_POINTS.values():
+        func = dispatcher.py_func
+        assert f"{func.__module__.rsplit('.', 1)[1]}.{func.__qualname__}" in by_install, func
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env[_jit.KERNEL_ENV] = "jit"
+    proc = subprocess.run(
+        [sys.executable, "-c", CHILD], env=env, capture_output=True, text=True, timeout=120
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == f"refused by {_jit.KERNEL_ENV}=jit"
+    assert proc.stderr == "", proc.stderr  # no announcement: nothing was compiled
+
+
 def test_a_stale_missing_or_refused_kernel_falls_back_to_numba(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:

@@ -29,9 +29,12 @@ Ahead of time: the functions that Python calls (the *entry points*, declared wit
 (it carries their hash), the entry points are its functions and nothing is compiled on first use;
 where it is missing (built without a C compiler), stale (a compiled source edited since the
 install) or refused (``PRISMATIC_ARM_KERNEL=jit``), they are the numba dispatchers above, and the
-announcement says why. The threaded vector step is among them: its threads are Python's, each
-running a compiled chunk that releases the GIL (``numba.pycc`` cannot compile numba's
-``parallel=True``).
+announcement says why. The install also leaves numba's compilation of the same functions in the
+package's cache (``setup.py``: on the way to the module, or in its place where no C compiler can
+build it), so that they load from there rather than compile, until a source changes or
+``$NUMBA_CACHE_DIR`` points elsewhere. The threaded vector step is among them: its threads are
+Python's, each running a compiled chunk that releases the GIL (``numba.pycc`` cannot compile
+numba's ``parallel=True``).
 """
 
 from __future__ import annotations
