@@ -63,6 +63,7 @@ from prismatic_arm.integrate import (
     B_OUT,
     B_STATUS,
     B_TRIG,
+    B_U,
     B_X,
     E_ROWS,
     LANES,
@@ -439,20 +440,38 @@ def error_terms_block(B, cfg):  # type: ignore[no-untyped-def]
         B[T_R_BAND * L + i] = r_band
 
 
+@_jit
+def block_outputs(Y, b0, count, B):  # type: ignore[no-untyped-def]
+    """The kernel outputs and efforts (``y[:Y_ERR]``) of lanes 0..count-1 of a stepped block B
+    into rows b0..b0+count-1 of Y (n, N_Y), a column-major view (each output's rows contiguous,
+    as the vector env's output block is): one contiguous copy per output, in place of a strided
+    store per row and output. A lane that is not valid gets its row written again by the step
+    that takes it (:func:`step_row` or :func:`step_row_from_block`)."""
+    L = LANES
+    for j in range(N_OUT):
+        for lane in range(count):
+            Y[b0 + lane, j] = B[(B_OUT + j) * L + lane]
+    for j in range(3):
+        for lane in range(count):
+            Y[b0 + lane, Y_U + j] = B[(B_U + j) * L + lane]
+
+
 @_jit_layer
-def step_row_from_block(x, s, a, y, ob, cfg, B, lane):  # type: ignore[no-untyped-def]
+def step_row_from_block(x, s, a, y, ob, cfg, B, lane, copied):  # type: ignore[no-untyped-def]
     """:func:`step_row` for a row whose control period a vectorized block step
     (``integrate.speculate_block`` or ``locate_block``, then :func:`error_terms_block`) has
-    stepped: lane ``lane`` of B is valid."""
+    stepped: lane ``lane`` of B is valid. ``copied``: its outputs and efforts are already in y
+    (:func:`block_outputs`)."""
     L = LANES
     a1, a2, a3, u1, u2, u3 = efforts_row(a, cfg)
-    y[Y_U] = u1
-    y[Y_U + 1] = u2
-    y[Y_U + 2] = u3
     for j in range(6):
         x[j] = B[(B_X + j) * L + lane]
-    for j in range(N_OUT):
-        y[j] = B[(B_OUT + j) * L + lane]
+    if not copied:
+        y[Y_U] = u1
+        y[Y_U + 1] = u2
+        y[Y_U + 2] = u3
+        for j in range(N_OUT):
+            y[j] = B[(B_OUT + j) * L + lane]
     c1 = B[B_TRIG * L + lane]
     s1 = B[(B_TRIG + 1) * L + lane]
     c2 = B[(B_TRIG + 2) * L + lane]

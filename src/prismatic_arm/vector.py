@@ -210,9 +210,10 @@ def _task_info(i, P, C, ends):  # type: ignore[no-untyped-def]
 
 
 @_jit_layer
-def _row(i, arm, resets, A, Y, obs, ends, B, lane):  # type: ignore[no-untyped-def]
+def _row(i, arm, resets, A, Y, obs, ends, B, lane, copied):  # type: ignore[no-untyped-def]
     """One step of row i (its action A[i], outputs Y[i], observation obs[i]), from lane ``lane``
-    of the block B where the vectorized step could take it, else by the scalar path."""
+    of the block B where the vectorized step could take it, else by the scalar path; ``copied``:
+    B's outputs are already in Y (``task.block_outputs``)."""
     P, C, X, S = arm
     y = Y[i]
     e = y[task.Y_ERR : task.Y_ERR + 3]
@@ -229,7 +230,7 @@ def _row(i, arm, resets, A, Y, obs, ends, B, lane):  # type: ignore[no-untyped-d
         _task_info(i, P, C, ends)
         return
     if B[integrate.B_VALID * integrate.LANES + lane] == 1.0:
-        task.step_row_from_block(X[i], S[i], A[i], y, obs[i], resets.cfg, B, lane)
+        task.step_row_from_block(X[i], S[i], A[i], y, obs[i], resets.cfg, B, lane, copied)
     else:
         task.step_row(P[i], C[i], X[i], S[i], A[i], y, obs[i], resets.cfg)
     task.zero_undefined_outputs(y)
@@ -334,6 +335,7 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
                         integrate.copy_lane(B, first, lane)
                 integrate.speculate_block(B, dt, n_sub)
                 task.error_terms_block(B, cfg)
+                task.block_outputs(Y, b0, count, B)
                 speculated = n_sub == 1
             Bu = B
             unit += 1
@@ -358,7 +360,7 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
                             cur = 1 - cur
                             fill = 0
                         continue
-            _row(i, arm, resets, A, Y, obs, ends, Bu, lane)
+            _row(i, arm, resets, A, Y, obs, ends, Bu, lane, q < 0)
 
 
 def scratch(n_chunks: int = 1) -> NDArray[np.float64]:
