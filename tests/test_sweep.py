@@ -59,29 +59,12 @@ def test_bad_sweep_files_are_refused(tmp_path: Path) -> None:
             sweep.load_sweep(path)
 
 
-def test_a_two_trial_sweep_runs_writes_its_table_and_resumes(tmp_path: Path, local_ray) -> None:
-    spec = yaml.safe_load(SMOKE.read_text())
-    spec["storage"] = str(tmp_path / "sweeps")
-    path = tmp_path / "smoke.yml"
-    path.write_text(yaml.safe_dump(spec))
-    experiment = sweep.main([str(path), "--num-cpus", "2"])
-    with open(experiment / "results.csv") as f:
-        rows = list(csv.DictReader(f))
-    assert [(r["seed"], r["status"]) for r in rows] == [("0", "done"), ("1", "done")]
-    for r in rows:
-        assert 0.0 <= float(r["success"]) <= 1.0 and float(r["timesteps"]) == 256
-        run = Path(r["run"])
-        assert run.name == "stage1" and (run / "model.zip").is_file()
-        assert (run.parent / "stage0" / "model.zip").is_file()
-    assert "| ppo |" in (experiment / "results.md").read_text()
-    # Resuming a finished sweep reruns nothing: the trials keep their results.
-    before = {p: p.stat().st_mtime_ns for p in experiment.glob("runs/*/stage1/model.zip")}
-    sweep.main([str(path), "--num-cpus", "2", "--resume"])
-    after = {p: p.stat().st_mtime_ns for p in experiment.glob("runs/*/stage1/model.zip")}
-    assert before == after
-
-
-def test_an_interrupted_sweep_resumes_from_its_checkpoints(tmp_path: Path, local_ray) -> None:
+def test_an_interrupted_sweep_resumes_from_its_checkpoints_then_reruns_nothing(
+    tmp_path: Path, local_ray
+) -> None:
+    """One two-trial sweep through its life: stopped by an error after stage 0, resumed (each
+    trial continues at stage 1 from its checkpoint), its table written; resumed once more when
+    finished, it reruns nothing. (One sweep for all of it: each costs its trials' processes.)"""
     # Stage 1's hyperparameter file is missing: both trials stop with an error after stage 0.
     spec = yaml.safe_load(SMOKE.read_text())
     spec["storage"] = str(tmp_path / "sweeps")
@@ -98,14 +81,25 @@ def test_an_interrupted_sweep_resumes_from_its_checkpoints(tmp_path: Path, local
     before = [p.stat().st_mtime_ns for p in stage0]
     # With the file in place, --resume continues each trial at stage 1, not from scratch.
     conf.write_text((ROOT / "agents" / "hyperparams" / "ppo.yml").read_text())
-    sweep.main([str(path), "--num-cpus", "2", "--resume"])
+    assert sweep.main([str(path), "--num-cpus", "2", "--resume"]) == experiment
     assert [p.stat().st_mtime_ns for p in stage0] == before
     with open(experiment / "results.csv") as f:
-        assert [r["status"] for r in csv.DictReader(f)] == ["done", "done"]
+        rows = list(csv.DictReader(f))
+    assert [(r["seed"], r["status"]) for r in rows] == [("0", "done"), ("1", "done")]
+    for r in rows:
+        assert 0.0 <= float(r["success"]) <= 1.0 and float(r["timesteps"]) == 256
+        run = Path(r["run"])
+        assert run.name == "stage1" and (run / "model.zip").is_file()
+        assert (run.parent / "stage0" / "model.zip").is_file()
+    assert "| ppo |" in (experiment / "results.md").read_text()
+    # Resuming a finished sweep reruns nothing: the trials keep their results.
+    done = {p: p.stat().st_mtime_ns for p in experiment.glob("runs/*/stage1/model.zip")}
+    sweep.main([str(path), "--num-cpus", "2", "--resume"])
+    assert {p: p.stat().st_mtime_ns for p in experiment.glob("runs/*/stage1/model.zip")} == done
 
 
 def test_a_sweep_starts_its_own_ray_only_when_none_runs(monkeypatch: pytest.MonkeyPatch) -> None:
-    """The tests above share one Ray (the fixture); from the command line, sweep.main starts a
+    """The test above runs on one Ray (the fixture); from the command line, sweep.main starts a
     local Ray itself, with the runtime environment that lets the trials import agents/."""
     import ray
 
