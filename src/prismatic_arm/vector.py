@@ -125,7 +125,8 @@ class Arm(NamedTuple):
 
 class Resets(NamedTuple):
     """What a reset draws from: the task config, the reset spec R and ``how``, the pre-drawn
-    uniforms U (n, k) with each row's read position ``ptr``, and the initial friction mode."""
+    uniforms U (n, k) with each row's read position ``ptr``, the initial friction mode, and
+    ``low_at``: a row whose ``ptr`` passes it has fewer draws left than one reset takes."""
 
     cfg: NDArray[np.float64]
     R: NDArray[np.float64]
@@ -133,13 +134,16 @@ class Resets(NamedTuple):
     U: NDArray[np.float64]
     ptr: NDArray[np.int64]
     mode0: float
+    low_at: int
 
 
 class Ends(NamedTuple):
     """How the rows' episodes end: the autoreset mode and time limit in, ``pending`` (a row ended
     on the previous step, reset on this one) in and out, the step's flags, final observations
-    and errors (same-step autoreset) and episode metrics out, and each row's I_C3 and target
-    after the step (for infos)."""
+    and errors (same-step autoreset) and episode metrics out; for the infos, each row's I_C3
+    and target after the step, ``ended`` (terminated or truncated), ``p_defined``, ``stuck``
+    and ``status`` (int8) of its outputs; ``low`` (its draws ran low: refill them) and, per
+    chunk of rows, ``counts`` (rows reset, rows ended, rows low)."""
 
     same_step: bool
     max_steps: int
@@ -155,6 +159,12 @@ class Ends(NamedTuple):
     m_len: NDArray[np.int64]
     ic3: NDArray[np.float64]
     target: NDArray[np.float64]
+    ended: NDArray[np.bool_]
+    p_defined: NDArray[np.bool_]
+    stuck: NDArray[np.bool_]
+    status: NDArray[np.int8]
+    low: NDArray[np.bool_]
+    counts: NDArray[np.int64]
 
 
 @_jit
@@ -202,11 +212,31 @@ def _reset_outputs(rows, P, S, Y):  # type: ignore[no-untyped-def]
 
 
 @_jit
-def _task_info(i, P, C, ends):  # type: ignore[no-untyped-def]
-    """Row i's I_C3 and target, as its infos give them after the step."""
+def _info_kinds_row(i, y, p_defined, stuck, status):  # type: ignore[no-untyped-def]
+    """The infos' boolean and integer values of row i's outputs y (N_Y,): p_defined, stuck,
+    status (int8)."""
+    p_defined[i] = y[O_P_DEFINED] != 0.0
+    stuck[i] = y[O_STUCK] != 0.0
+    status[i] = np.int8(y[task.Y_STATUS])
+
+
+@_jit
+def _info_kinds(Y, p_defined, stuck, status):  # type: ignore[no-untyped-def]
+    """:func:`_info_kinds_row` of every row of Y (n, N_Y)."""
+    for i in range(Y.shape[0]):
+        _info_kinds_row(i, Y[i], p_defined, stuck, status)
+
+
+@_jit
+def _row_infos(i, P, C, y, resets, ends):  # type: ignore[no-untyped-def]
+    """Row i's values for the infos after its step (I_C3, target, ended and the kinds of its
+    outputs y), and whether its draws ran low."""
     ends.ic3[i] = P[i, P_IC3]
     for j in range(3):
         ends.target[i, j] = C[i, C_Q1F + j]
+    ends.ended[i] = ends.term[i] | ends.trunc[i]
+    _info_kinds_row(i, y, ends.p_defined, ends.stuck, ends.status)
+    ends.low[i] = resets.ptr[i] > resets.low_at
 
 
 @_jit_layer
@@ -227,7 +257,7 @@ def _row(i, arm, resets, A, Y, obs, ends, B, lane, copied):  # type: ignore[no-u
         ends.term[i] = False
         ends.trunc[i] = False
         ends.reset_now[i] = True
-        _task_info(i, P, C, ends)
+        _row_infos(i, P, C, y, resets, ends)
         return
     if B[integrate.B_VALID * integrate.LANES + lane] == 1.0:
         task.step_row_from_block(X[i], S[i], A[i], y, obs[i], resets.cfg, B, lane, copied)
@@ -254,7 +284,7 @@ def _row(i, arm, resets, A, Y, obs, ends, B, lane, copied):  # type: ignore[no-u
             ends.reset_now[i] = True
         else:
             ends.pending[i] = True
-    _task_info(i, P, C, ends)
+    _row_infos(i, P, C, y, resets, ends)
 
 
 @_jit
@@ -361,6 +391,16 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
                             fill = 0
                         continue
             _row(i, arm, resets, A, Y, obs, ends, Bu, lane, q < 0)
+    n_reset = 0
+    n_ended = 0
+    n_low = 0
+    for i in range(lo, hi):
+        n_reset += ends.reset_now[i]
+        n_ended += ends.ended[i]
+        n_low += ends.low[i]
+    ends.counts[chunk, 0] = n_reset
+    ends.counts[chunk, 1] = n_ended
+    ends.counts[chunk, 2] = n_low
 
 
 def scratch(n_chunks: int = 1) -> NDArray[np.float64]:
@@ -412,10 +452,10 @@ def _step_chunk(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignor
 
 
 _ARM = f"UniTuple({F8_2}, 4)"
-_RESETS = f"Tuple(({F8}, {F8}, {F8}, {F8_2}, {I8}, float64))"
+_RESETS = f"Tuple(({F8}, {F8}, {F8}, {F8_2}, {I8}, float64, int64))"
 _ENDS = (
     f"Tuple((boolean, int64, {B1}, {B1}, {B1}, {B1}, {F4_2}, {F8_2}, {F8_2F}, {F8_2F}, {F8}, {I8}, "
-    f"{F8}, {F8_2F}))"
+    f"{F8}, {F8_2F}, {B1}, {B1}, {B1}, int8[::1], {B1}, int64[:, ::1]))"
 )
 #: The functions Python calls: compiled at install where current, else on first use
 #: (:func:`prismatic_arm._jit.entries`).
@@ -424,6 +464,7 @@ entry = entries(
     _reset_rows=f"void({I8}, {_ARM}, {_RESETS}, {F8_2F}, {F4_2}, {F8})",
     _first_bad_action=f"int64({F8_2}, {B1}, boolean)",
     _reset_outputs=f"void({I8}, {F8_2}, {F8_2}, {F8_2F})",
+    _info_kinds=f"void({F8_2F}, {B1}, {B1}, int8[::1])",
     _step_chunk=(
         f"void(int64, int64, {_ARM}, {_RESETS}, {F8_2}, {F8_2F}, {F4_2}, {_ENDS}, {F8_2}, int64)"
     ),
@@ -588,6 +629,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         width = DRAW_BLOCK * self._k
         self._U = np.zeros((n, width))
         self._ptr = np.full(n, width, dtype=np.int64)
+        self._low_at = width - self._k  # a row read past it has fewer than k draws left
         self._seeds: list[int | None] = [None] * n
         self._gens: list[np.random.Generator | None] = [None] * n
         self._last_Y: NDArray[np.float64] | None = None
@@ -642,7 +684,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             task.entry.observation_batch(self._X, self._C, self._cfg, obs, np.empty(3))
             if self._last_Y is not None:
                 Y[:, ~mask] = self._last_Y[:, ~mask]
-        resets = Resets(self._cfg, self._R, how, self._U, self._ptr, self._mode0)
+        resets = Resets(self._cfg, self._R, how, self._U, self._ptr, self._mode0, self._low_at)
         entry._reset_rows(rows, tuple(self._arm), tuple(resets), Y.T, obs, modes)
         self._refill(rows, self._k)
         self._pending[rows] = False
@@ -651,7 +693,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         self._set_reset_outputs(Y, rows)
         self._last_Y = Y
         self._running = True
-        infos = _infos(Y, reset_now, self._P[:, P_IC3].copy(), self.targets)
+        infos = _infos(Y, reset_now, self._P[:, P_IC3].copy(), self.targets, _kinds(Y))
         return obs, infos
 
     def step(
@@ -677,12 +719,12 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             )
         if same and self._draws_task:
             ended_task = (self._P[:, P_IC3].copy(), self.targets)
-        Y, obs, resets, ends = self._step_args(same)
-        term, trunc, reset_now = ends.term, ends.trunc, ends.reset_now
+        chunks = _chunks(n, self.num_threads) if self.num_threads > 1 else None
+        Y, obs, resets, ends = self._step_args(same, 1 if chunks is None else len(chunks))
+        term, trunc, reset_now, ended = ends.term, ends.trunc, ends.reset_now, ends.ended
         m_over, m_settle, m_ret, m_len = ends.m_over, ends.m_settle, ends.m_ret, ends.m_len
         final_obs, final_err = ends.final_obs, ends.final_err
         arm, bundles = tuple(self._arm), (tuple(resets), A, Y.T, obs, tuple(ends))
-        chunks = _chunks(n, self.num_threads) if self.num_threads > 1 else None
         bad = entry._first_bad_action(A, self._pending, same)
         if bad < 0:
             if chunks is not None and len(chunks) > 1:
@@ -691,28 +733,33 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
                 entry._step_chunk(0, n, arm, *bundles, self._B, 0)
         if bad >= 0:
             raise ValueError(f"actions[{bad}] must be finite, got {A[bad].tolist()}")
+        # Rows reset, ended and low on draws, summed over the chunks by the compiled step.
+        counts = ends.counts[0] if ends.counts.shape[0] == 1 else ends.counts.sum(axis=0)
+        n_reset, n_ended, n_low = counts.tolist()
         if disabled:
             # The compiled step marks ended rows for a next-step reset; here none comes.
             self._pending[:] = False
             self._ended |= term
-        ended = term | trunc
-        any_reset = bool(reset_now.any())
-        if self._k and any_reset:
-            self._refill(np.flatnonzero(self._ptr > self._U.shape[1] - self._k), self._k)
+        if n_low:
+            self._refill(np.flatnonzero(ends.low), self._k)
+        kinds = (ends.p_defined, ends.stuck, ends.status)
         final_info: dict[str, Any] | None = None
-        if same and ended.any():
+        if same and n_ended:
+            final_kinds = tuple(a.copy() for a in kinds)
             if self._draws_task:
-                final_info = _infos(Y.copy(), ended, *ended_task)
+                final_info = _infos(Y.copy(), ended, *ended_task, final_kinds)
             else:
-                final_info = _infos(Y.copy(), ended, self._P[:, P_IC3].copy(), self.targets)
+                task_now = (self._P[:, P_IC3].copy(), self.targets)
+                final_info = _infos(Y.copy(), ended, *task_now, final_kinds)
             final_info["errors"] = final_err
-        if same and any_reset:
+        if same and n_reset:
             # (The compiled step wrote them for the rows it reset in next-step mode; here they
             # come after the final step's values have been copied to final_info.)
             self._set_reset_outputs(Y, np.flatnonzero(reset_now))
+            entry._info_kinds(Y.T, *kinds)
         self._last_Y = Y
-        infos = _infos(Y, np.ones(n, dtype=np.bool_), ends.ic3, ends.target)
-        if ended.any():
+        infos = _infos(Y, None, ends.ic3, ends.target, kinds)
+        if n_ended:
             em = {
                 "overshoot": m_over,
                 "_overshoot": ended.copy(),
@@ -825,10 +872,11 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         setattr(self, name, first)
 
     def _step_args(
-        self, same: bool
+        self, same: bool, n_chunks: int = 1
     ) -> tuple[NDArray[np.float64], NDArray[np.float32], Resets, Ends]:
-        """(Y, obs, resets, ends) for one compiled step: fresh output arrays (what the step
-        returns are views of them), with ``same`` for same-step autoreset."""
+        """(Y, obs, resets, ends) for one compiled step in ``n_chunks`` chunks of rows: fresh
+        output arrays (what the step returns are views of them), with ``same`` for same-step
+        autoreset."""
         n = self.num_envs
         block = np.empty((task.N_Y + 11, n))
         Y = block[: task.N_Y]  # every entry written by the step
@@ -839,18 +887,22 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         ic3 = block[task.N_Y + 7]  # written by the step, as are the targets
         target = block[task.N_Y + 8 : task.N_Y + 11].T
         m_len = np.zeros(n, dtype=np.int64)
-        flags = np.empty((3, n), dtype=np.bool_)
-        term, trunc, reset_now = flags[0], flags[1], flags[2]
+        flags = np.empty((7, n), dtype=np.bool_)
+        term, trunc, reset_now, ended, p_defined, stuck, low = flags
+        status = np.empty(n, dtype=np.int8)
         obs = np.empty((n, task.OBS_DIM), dtype=np.float32)
         if same:
             final_obs = np.zeros((n, task.OBS_DIM), dtype=np.float32)
             final_err = np.zeros((n, 3))
         else:
             final_obs, final_err = _NO_FINAL_OBS, _NO_FINAL_ERR
-        resets = Resets(self._cfg, self._R, self._how, self._U, self._ptr, self._mode0)
+        resets = Resets(
+            self._cfg, self._R, self._how, self._U, self._ptr, self._mode0, self._low_at
+        )
         ends = Ends(
             same, self.max_episode_steps, self._pending, term, trunc, reset_now, final_obs,
-            final_err, m_over, m_settle, m_ret, m_len, ic3, target,
+            final_err, m_over, m_settle, m_ret, m_len, ic3, target, ended, p_defined, stuck,
+            status, low, np.empty((n_chunks, 3), dtype=np.int64),
         )  # fmt: skip
         return Y, obs, resets, ends
 
@@ -942,9 +994,10 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             )
         )
         n = self.num_envs
-        # Y, obs, flags, metrics; the infos' masks, I_C3 and target, status and two bool keys
+        # Y, obs, seven flags (the infos' p_defined and stuck among them), metrics; the infos'
+        # masks, I_C3 and target, status
         per_step = n * (
-            8 * task.N_Y + 4 * task.OBS_DIM + 3 + 8 * (3 + 3 + 1 + 1) + len(INFO_KEYS) + 8 * 4 + 3
+            8 * task.N_Y + 4 * task.OBS_DIM + 7 + 8 * (3 + 3 + 1 + 1) + len(INFO_KEYS) + 8 * 4 + 1
         )
         return {"kept": kept, "per_step": per_step}
 
@@ -1109,28 +1162,40 @@ def _same(a: Any, b: Any) -> bool:
         return False
 
 
+def _kinds(Y: NDArray[np.float64]) -> tuple[NDArray[Any], ...]:
+    """The infos' (p_defined, stuck, status) of a (N_Y, n) output block, fresh
+    (:func:`_info_kinds`; the compiled step writes them itself)."""
+    n = Y.shape[1]
+    kinds = (np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_), np.empty(n, np.int8))
+    entry._info_kinds(Y.T, *kinds)
+    return kinds
+
+
 def _infos(
     Y: NDArray[np.float64],
-    mask: NDArray[np.bool_],
+    mask: NDArray[np.bool_] | None,
     I_C3: NDArray[np.float64],
     target: NDArray[np.float64],
+    kinds: tuple[NDArray[Any], ...],
 ) -> dict[str, Any]:
     """The vector infos (``INFO_KEYS`` with their masks) of a (N_Y, n) output block whose NaN
-    outputs are already 0, valid where ``mask``; ``I_C3`` (n,) and ``target`` (n, 3) fresh."""
-    masks = np.empty((len(INFO_KEYS), mask.shape[0]), dtype=np.bool_)
-    masks[:] = mask  # one row (its own memory) per key
+    outputs are already 0, valid where ``mask`` (None: every row); ``I_C3`` (n,), ``target``
+    (n, 3) and ``kinds`` (p_defined, stuck, status: :func:`_kinds`) fresh."""
+    masks = np.empty((len(INFO_KEYS), Y.shape[1]), dtype=np.bool_)
+    masks[:] = True if mask is None else mask  # one row (its own memory) per key
+    p_defined, stuck, status = kinds
     values = {
         "N": Y[O_N],
         "p": Y[O_P],
-        "p_defined": Y[O_P_DEFINED] != 0.0,
+        "p_defined": p_defined,
         "friction_force": Y[O_FRICTION],
         "N1": Y[O_N1],
         "N2": Y[O_N2],
-        "stuck": Y[O_STUCK] != 0.0,
+        "stuck": stuck,
         "efforts": Y[O_M01 : O_F23 + 1].T,
         "errors": Y[_E : _E + 3].T,
         **{f"reward_{t}": Y[_T + j] for j, t in enumerate(task.REWARD_TERMS)},
-        "status": Y[task.Y_STATUS].astype(np.int8),
+        "status": status,
         "I_C3": I_C3,
         "target": target,
     }
