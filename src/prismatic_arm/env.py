@@ -97,16 +97,21 @@ def termination_reason(info: Mapping[str, Any]) -> str | None:
     return None if name == "ok" else name
 
 
-def check_action(action: Any, shape: tuple[int, ...], name: str = "action") -> NDArray[np.float64]:
+def check_action(
+    action: Any, shape: tuple[int, ...], name: str = "action", copy: bool = True
+) -> NDArray[np.float64]:
     """A fresh C-contiguous float64 copy of ``action``, which must be an array (or nested
-    sequence) of real numbers (a bool, integer or float dtype) of the given shape.
+    sequence) of real numbers (a bool, integer or float dtype) of the given shape; with
+    ``copy=False`` an array that already is one is returned itself (for a caller that only
+    reads it during the call: the vector env's step).
 
     Raises ``ValueError`` for anything else: strings (even of digits), complex numbers (whose
     imaginary part would be lost), dicts, objects, ragged sequences, a wrong shape.
     Finiteness is checked by the compiled step.
     """
     if type(action) is np.ndarray and action.shape == shape and action.dtype.kind in "biuf":
-        return action.astype(np.float64, order="C")  # the common case, without asarray's cost
+        # The common case, without asarray's cost.
+        return action.astype(np.float64, order="C", copy=copy)
     try:
         a = np.asarray(action)
     except (TypeError, ValueError):

@@ -708,7 +708,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         if not self._running:
             raise RuntimeError("call reset() before step()")
         n = self.num_envs
-        A = check_action(actions, (n, 3), "actions")
+        A = check_action(actions, (n, 3), "actions", copy=False)  # read during the step only
         same = self.autoreset_mode == AutoresetMode.SAME_STEP
         disabled = self.autoreset_mode == AutoresetMode.DISABLED
         if disabled and self._ended.any():
