@@ -328,7 +328,7 @@ def fused_step(venv: Any, acts: list[NDArray[np.float64]]) -> Callable[[int], No
     Python infos), the actions cycling
     through ``acts``. It calls the vector env's private step as the env does;
     ``tests/test_benchmark_scripts.py`` checks that it still gives the env's states."""
-    from prismatic_arm.vector import Ends, Resets, entry
+    from prismatic_arm.vector import Ends, Resets, entry, output_block
 
     step_chunk = entry._step_chunk
 
@@ -345,7 +345,7 @@ def fused_step(venv: Any, acts: list[NDArray[np.float64]]) -> Callable[[int], No
 
     def run(k: int) -> None:
         for j in range(k):
-            Y = np.empty((task.N_Y, n))
+            Y = output_block(task.N_Y, n)
             obs = np.empty((n, task.OBS_DIM), dtype=np.float32)
             step_chunk(
                 0, n, tuple(venv._arm), tuple(resets), acts[j % len(acts)], Y.T, obs,

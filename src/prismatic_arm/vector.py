@@ -49,7 +49,7 @@ from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
 from prismatic_arm import integrate, metrics, task
-from prismatic_arm._jit import B1, F4_2, F8, F8_2, F8_2F, I8, entries, jit
+from prismatic_arm._jit import B1, F4_2, F8, F8_2, I8, entries, jit
 from prismatic_arm.dynamics import C_Q1F, C_Q3F, STATUS_OK, initial_mode
 from prismatic_arm.env import (
     INFO_KEYS,
@@ -92,8 +92,10 @@ _E = task.Y_ERR
 _T = task.Y_R_ERROR
 
 #: A block of rows goes through the vectorized speculative step when at least this many of its
-#: rows step; fewer, and the scalar path is cheaper than a block of integrate.LANES lanes.
-MIN_BLOCK_ROWS = 16
+#: rows step; fewer, and the scalar path is cheaper than a block of integrate.LANES lanes
+#: (a quarter of the lanes, as with 64 lanes: a block step of 32 lanes costs about as much as
+#: 11 scalar steps, from ``benchmarks/speed.py``'s 257 and 737 ns).
+MIN_BLOCK_ROWS = 8
 
 # No reference counting (as in integrate.py and task.py): nothing compiled here allocates.
 _jit: Any = jit(fastmath=False, _nrt=False)
@@ -403,6 +405,19 @@ def _rows(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignore[no-u
     ends.counts[chunk, 2] = n_low
 
 
+#: Padding of each row of :func:`output_block`, float64s: one cache line.
+OUTPUT_PAD = 8
+
+
+def output_block(rows: int, n: int) -> NDArray[np.float64]:
+    """A fresh (rows, n) float64 array for a step's outputs, each row (one output of the n rows)
+    contiguous, rows OUTPUT_PAD apart beyond n. Unpadded, at n a power of two the rows lie a
+    multiple of 4 KiB apart, so the step's stores of one row's outputs all fall in one set of
+    the L1 cache: ad hoc, alternating in one process, the padded step took 0.98-0.99x the time
+    at N = 4096."""
+    return np.empty((rows, n + OUTPUT_PAD))[:, :n]
+
+
 def scratch(n_chunks: int = 1) -> NDArray[np.float64]:
     """The step's scratch for ``n_chunks`` chunks of rows: per chunk, the lanes of a speculative
     block and of two locate blocks (``task.T_ROWS`` rows of ``integrate.LANES`` each), and the
@@ -451,22 +466,25 @@ def _step_chunk(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignor
     _rows(lo, hi, Arm(*arm), Resets(*resets), A, Y, obs, Ends(*ends), BB, chunk)
 
 
+#: The step's output arrays (n, k), column-major views of :func:`output_block` (whose rows are
+#: padded: not F-contiguous), typed with any strides.
+F8_2A = "float64[:, :]"
 _ARM = f"UniTuple({F8_2}, 4)"
 _RESETS = f"Tuple(({F8}, {F8}, {F8}, {F8_2}, {I8}, float64, int64))"
 _ENDS = (
-    f"Tuple((boolean, int64, {B1}, {B1}, {B1}, {B1}, {F4_2}, {F8_2}, {F8_2F}, {F8_2F}, {F8}, {I8}, "
-    f"{F8}, {F8_2F}, {B1}, {B1}, {B1}, int8[::1], {B1}, int64[:, ::1]))"
+    f"Tuple((boolean, int64, {B1}, {B1}, {B1}, {B1}, {F4_2}, {F8_2}, {F8_2A}, {F8_2A}, {F8}, {I8}, "
+    f"{F8}, {F8_2A}, {B1}, {B1}, {B1}, int8[::1], {B1}, int64[:, ::1]))"
 )
 #: The functions Python calls: compiled at install where current, else on first use
 #: (:func:`prismatic_arm._jit.entries`).
 entry = entries(
     globals(),
-    _reset_rows=f"void({I8}, {_ARM}, {_RESETS}, {F8_2F}, {F4_2}, {F8})",
+    _reset_rows=f"void({I8}, {_ARM}, {_RESETS}, {F8_2A}, {F4_2}, {F8})",
     _first_bad_action=f"int64({F8_2}, {B1}, boolean)",
-    _reset_outputs=f"void({I8}, {F8_2}, {F8_2}, {F8_2F})",
-    _info_kinds=f"void({F8_2F}, {B1}, {B1}, int8[::1])",
+    _reset_outputs=f"void({I8}, {F8_2}, {F8_2}, {F8_2A})",
+    _info_kinds=f"void({F8_2A}, {B1}, {B1}, int8[::1])",
     _step_chunk=(
-        f"void(int64, int64, {_ARM}, {_RESETS}, {F8_2}, {F8_2F}, {F4_2}, {_ENDS}, {F8_2}, int64)"
+        f"void(int64, int64, {_ARM}, {_RESETS}, {F8_2}, {F8_2A}, {F4_2}, {_ENDS}, {F8_2}, int64)"
     ),
 )
 
@@ -676,7 +694,8 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         if "target" in opts:
             v = opts["target"]
             self._C[rows, C_Q1F : C_Q3F + 1] = v[rows] if v.ndim == 2 else v
-        Y = np.full((task.N_Y, n), math.nan)
+        Y = output_block(task.N_Y, n)
+        Y[:] = math.nan
         obs = np.empty((n, task.OBS_DIM), dtype=np.float32)
         if mask is not None:
             # The sub-envs not reset keep their observation (and their last outputs, drawn by
@@ -878,7 +897,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         output arrays (what the step returns are views of them), with ``same`` for same-step
         autoreset."""
         n = self.num_envs
-        block = np.empty((task.N_Y + 11, n))
+        block = output_block(task.N_Y + 11, n)
         Y = block[: task.N_Y]  # every entry written by the step
         block[task.N_Y : task.N_Y + 7] = 0.0
         m_over = block[task.N_Y : task.N_Y + 3].T
