@@ -19,6 +19,15 @@ target=(-e ".")
 if [ -n "$extras" ]; then
   target=(-e ".[$extras]")
 fi
+# PRISMATIC_ARM_BYTECODE=lazy: nothing is byte-compiled at install (some 20,000 files, most of them
+# never imported: about 40 s of the install here); whoever runs Python then lets it write the
+# bytecode of what it imports (scripts/test.sh does).
+compile=(--compile-bytecode)
+pip_compile=()
+if [ "${PRISMATIC_ARM_BYTECODE:-install}" = lazy ]; then
+  compile=()
+  pip_compile=(--no-compile)
+fi
 torch_pin=()
 if [[ "$extras" == *sb3* || "$extras" == *clients* ]]; then
   torch_pin=("torch==2.13.0")
@@ -28,7 +37,7 @@ if [ "${PRISMATIC_ARM_INSTALLER:-uv}" = uv ] \
   mapfile -t sources < <(.venv/bin/python scripts/uv_args.py)
   # Byte-compiled at install, as pip does: where PYTHONDONTWRITEBYTECODE is set (as on these
   # machines) nothing would be cached later, and every process would compile what it imports.
-  .venv/bin/uv pip install --quiet --python .venv/bin/python --compile-bytecode \
+  .venv/bin/uv pip install --quiet --python .venv/bin/python ${compile[@]+"${compile[@]}"} \
     ${sources[@]+"${sources[@]}"} "${target[@]}" ${torch_pin[@]+"${torch_pin[@]}"}
 else
   echo "setup.sh: installing with pip" >&2
@@ -38,5 +47,6 @@ else
   if [ ${#torch_pin[@]} -gt 0 ]; then
     .venv/bin/python -m pip install --quiet "${torch_pin[@]}"
   fi
-  .venv/bin/python -m pip install --quiet "${target[@]}" ${torch_pin[@]+"${torch_pin[@]}"}
+  .venv/bin/python -m pip install --quiet ${pip_compile[@]+"${pip_compile[@]}"} "${target[@]}" \
+    ${torch_pin[@]+"${torch_pin[@]}"}
 fi
