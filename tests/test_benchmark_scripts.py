@@ -94,3 +94,28 @@ def test_event_counts_runs_the_kernel_as_python_and_counts() -> None:
         assert c["rk4_steps"] >= 1.0 and c["rhs"] >= 4.0 * c["rk4_steps"], (label, c)
     smooth = [c for label, c in counts.items() if "friction='none'" in label]
     assert smooth and smooth[0]["rk4_steps"] == 1.0
+
+
+def test_interleave_copies_are_packages_of_their_own(tmp_path: Path) -> None:
+    """``benchmarks/interleave.py`` compares two source trees in one process as two renamed
+    packages: a copy must import nothing of the installed package (else both sides would run
+    the same code), nor its compiled module (the two run on the same compiler)."""
+    import subprocess
+    import sys
+
+    interleave = load_script(ROOT / "benchmarks" / "interleave.py", "interleave_benchmark")
+    interleave._package(ROOT / "src", "pa_probe", tmp_path)
+    code = (
+        "import sys; import pa_probe.vector, pa_probe._jit as j; "
+        "print(sorted({m.split('.')[0] for m in sys.modules if 'prismatic' in m}), j.AOT_STATUS)"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=tmp_path,
+        env={"PATH": "/usr/bin:/bin", "PYTHONPATH": str(tmp_path)},
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.startswith("[] not built at install"), out.stdout
