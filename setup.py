@@ -10,8 +10,9 @@ where the module is not used (``PRISMATIC_ARM_KERNEL=jit``, or a C compiler miss
 wrapper) the kernel loads from that cache rather than compile on first use.
 
 ``numba.pycc`` needs a C compiler to build the module's wrapper. Without one, or if the build fails
-for any other reason, the install goes on without the module, says so, and the kernel is compiled
-by numba on first use instead (a few seconds, then cached): the same source, the same results.
+for any other reason, the install goes on without the module and says so; numba then compiles the
+entry points into the package's cache instead (or, if that fails too, on first use, then cached):
+the same source, the same results.
 ``PRISMATIC_ARM_AOT=0`` skips the build; ``PRISMATIC_ARM_AOT=require`` makes a failed build fail
 the install. The module is compiled for this machine's processor (``PRISMATIC_ARM_CPU``, default
 ``host``; ``generic`` for a wheel to be copied to other machines).
@@ -32,15 +33,27 @@ _SRC = Path(__file__).resolve().parent / "src"
 _NAME = "prismatic_arm._kernel"
 
 
-def _compiler(cache_dir: Path):  # type: ignore[no-untyped-def]
-    """A ``numba.pycc.CC`` exporting every entry point, and ``source_hash()``.
-
-    numba compiles every function on the way (the exports call the dispatchers); its cache goes
-    to ``cache_dir``, the built package's own cache folder (``prismatic_arm._jit.cache_dirs``),
-    so that numba on first use, where the kernel module is not used, finds it filled."""
+def _kernel_source(cache_dir: Path):  # type: ignore[no-untyped-def]
+    """``prismatic_arm._jit`` of the source being installed, with every compiled module imported
+    (their entry points in ``_jit.ENTRY_POINTS``) as numba dispatchers, whose compilations go to
+    ``cache_dir``: the built package's own cache folder (``prismatic_arm._jit.cache_dirs``), so
+    that numba on first use, where the kernel module is not used, finds it filled."""
     os.environ["PRISMATIC_ARM_KERNEL"] = "jit"  # never load a previous build while building
     os.environ["NUMBA_CACHE_DIR"] = str(cache_dir)
-    sys.path.insert(0, str(_SRC))
+    if str(_SRC) not in sys.path:
+        sys.path.insert(0, str(_SRC))
+    import prismatic_arm.dynamics
+    import prismatic_arm.vector  # noqa: F401  (imports the other compiled modules)
+    from prismatic_arm import _jit
+
+    return _jit
+
+
+def _compiler(cache_dir: Path):  # type: ignore[no-untyped-def]
+    """A ``numba.pycc.CC`` exporting every entry point, and ``source_hash()``; numba compiles
+    every function on the way (the exports call the dispatchers), into ``cache_dir``
+    (:func:`_kernel_source`)."""
+    _jit = _kernel_source(cache_dir)
     import numba.pycc.compiler
     from numba.pycc import CC
 
@@ -57,8 +70,6 @@ def _compiler(cache_dir: Path):  # type: ignore[no-untyped-def]
     numba.pycc.compiler.compile_extra = compile_releasing_gil
 
     import prismatic_arm.dynamics
-    import prismatic_arm.vector  # noqa: F401  (imports the other compiled modules)
-    from prismatic_arm import _jit
 
     cc = CC(_NAME.rsplit(".", 1)[1], source_module=prismatic_arm.dynamics)
     cc.target_cpu = os.environ.get("PRISMATIC_ARM_CPU", "host")
@@ -157,14 +168,7 @@ def _fill_cache(cache_dir: Path) -> bool:
     entry point with numba into the package's cache (what its first use would compile); True if
     that worked. Never fails the install."""
     try:
-        os.environ["PRISMATIC_ARM_KERNEL"] = "jit"
-        os.environ["NUMBA_CACHE_DIR"] = str(cache_dir)
-        if str(_SRC) not in sys.path:
-            sys.path.insert(0, str(_SRC))
-        import prismatic_arm.dynamics
-        import prismatic_arm.vector  # noqa: F401  (imports the other compiled modules)
-        from prismatic_arm import _jit
-
+        _jit = _kernel_source(cache_dir)
         for dispatcher, signature in _jit.ENTRY_POINTS.values():
             dispatcher.compile(signature)
         return True
