@@ -122,10 +122,12 @@ def _load_aot() -> tuple[Any, str]:
 AOT, AOT_STATUS = _load_aot()
 
 #: Array types for the signatures given to :func:`entries` (numba's notation): contiguous
-#: vectors, C-ordered and Fortran-ordered (a transposed C array) matrices.
+#: vectors, C-ordered matrices, and matrices with any strides.
 F8 = "float64[::1]"
 F8_2 = "float64[:, ::1]"
-F8_2F = "float64[::1, :]"
+#: A 2-D array with any strides: the vector env's outputs, column-major views of a block whose rows
+#: are padded (``vector.output_block``), so not F-contiguous.
+F8_2A = "float64[:, :]"
 F4_2 = "float32[:, ::1]"
 I8 = "int64[::1]"
 B1 = "boolean[::1]"

@@ -49,7 +49,7 @@ from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
 from prismatic_arm import integrate, metrics, task
-from prismatic_arm._jit import B1, F4_2, F8, F8_2, I8, entries, jit
+from prismatic_arm._jit import B1, F4_2, F8, F8_2, F8_2A, I8, entries, jit
 from prismatic_arm.dynamics import C_Q1F, C_Q3F, STATUS_OK, initial_mode
 from prismatic_arm.env import (
     INFO_KEYS,
@@ -466,9 +466,6 @@ def _step_chunk(lo, hi, arm, resets, A, Y, obs, ends, BB, chunk):  # type: ignor
     _rows(lo, hi, Arm(*arm), Resets(*resets), A, Y, obs, Ends(*ends), BB, chunk)
 
 
-#: The step's output arrays (n, k), column-major views of :func:`output_block` (whose rows are
-#: padded: not F-contiguous), typed with any strides.
-F8_2A = "float64[:, :]"
 _ARM = f"UniTuple({F8_2}, 4)"
 _RESETS = f"Tuple(({F8}, {F8}, {F8}, {F8_2}, {I8}, float64, int64))"
 _ENDS = (
