@@ -328,20 +328,14 @@ def fused_step(venv: Any, acts: list[NDArray[np.float64]]) -> Callable[[int], No
     Python infos), the actions cycling
     through ``acts``. It calls the vector env's private step as the env does;
     ``tests/test_benchmark_scripts.py`` checks that it still gives the env's states."""
-    from prismatic_arm.vector import Ends, Resets, entry, output_block
+    from prismatic_arm.vector import entry, output_block
 
     step_chunk = entry._step_chunk
 
     n = venv.num_envs
-    resets = Resets(venv._cfg, venv._R, venv._how, venv._U, venv._ptr, venv._mode0, venv._low_at)
-    flags = np.empty((7, n), dtype=np.bool_)
-    ends = Ends(
-        False, venv.max_episode_steps, venv._pending, *flags[:3],
-        np.zeros((0, task.OBS_DIM), dtype=np.float32), np.zeros((0, 3)), np.zeros((n, 3)),
-        np.zeros((n, 3)), np.zeros(n), np.zeros(n, dtype=np.int64), np.zeros(n),
-        np.zeros((3, n)).T, *flags[3:6], np.empty(n, dtype=np.int8), flags[6],
-        np.empty((1, 3), dtype=np.int64),
-    )  # fmt: skip
+    # The env's own bundles for a one-thread next-step-autoreset step, made once (the env makes
+    # fresh ones each step); the outputs are fresh each step below.
+    _Y, _obs, resets, ends = venv._step_args(False)
 
     def run(k: int) -> None:
         for j in range(k):
