@@ -7,9 +7,9 @@
 (these machines change by a quarter within minutes) lands on one version. Here both versions live
 in one process: each source tree (``REV``'s, from ``git archive``, default ``HEAD``, and this
 checkout's ``src``) is copied to a folder in the temporary directory as a package of its own name
-(``pa_base``, ``pa_this``: every ``prismatic_arm`` in its source renamed), both run on numba's
-first-use compilation (the same compiler for both; a cache of their own, kept between runs), and
-a vector env of each (N sub-envs, one thread, uniform random efforts) takes ``--steps`` steps in
+(``pa_base``, ``pa_this``: every ``prismatic_arm`` in its source renamed; ``REV``'s tree is
+``side_by_side.py``'s export), both run on numba's first-use compilation (the same compiler for
+both; a cache of their own, kept between runs), and a vector env of each (N sub-envs, one thread, uniform random efforts) takes ``--steps`` steps in
 turn, the order alternating, for ``--rounds`` rounds; with ``--single``, the single env
 (``PrismaticArmEnv`` unwrapped, reset where an episode ends) takes 50 times as many. Prints each
 version's minimum and median time per env-step, and the median over rounds of the ratio of the
@@ -20,13 +20,11 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import io
+import os
 import re
 import shutil
 import statistics
-import subprocess
 import sys
-import tarfile
 import tempfile
 import time
 from pathlib import Path
@@ -52,18 +50,6 @@ def _package(tree: Path, name: str, dest: Path) -> None:
         path.write_text(re.sub(r"\bprismatic_arm\b", name, text), encoding="utf-8")
 
 
-def _export(rev: str, dest: Path) -> Path:
-    """``src`` of commit ``rev``, extracted under ``dest``."""
-    data = subprocess.run(
-        ["git", "archive", rev, "src"], cwd=ROOT, capture_output=True, check=True
-    ).stdout
-    out = dest / "export"
-    shutil.rmtree(out, ignore_errors=True)
-    with tarfile.open(fileobj=io.BytesIO(data)) as tar:
-        tar.extractall(out, filter="data")
-    return out / "src"
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--base", default="HEAD", help="the commit to compare with (default HEAD)")
@@ -72,18 +58,16 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=10, help="steps per version and round")
     ap.add_argument("--single", action="store_true", help="the single env, not the vector env")
     args = ap.parse_args()
-    rev = subprocess.run(
-        ["git", "rev-parse", "--short", args.base], cwd=ROOT, capture_output=True, text=True,
-        check=True,
-    ).stdout.strip()  # fmt: skip
+    from side_by_side import export  # beside this script (its folder is on sys.path)
+
+    sha, base = export(args.base)
+    rev = sha[:7]
     work = Path(tempfile.gettempdir()) / "prismatic_arm-interleave"
     work.mkdir(exist_ok=True)
-    _package(_export(rev, work), "pa_base", work)
+    _package(base / "src", "pa_base", work)
     _package(ROOT / "src", "pa_this", work)
     # Both on numba's first-use compilation (neither package has a compiled module); the cache
     # is named after each one's sources, so it stays valid across runs.
-    import os
-
     os.environ["PRISMATIC_ARM_KERNEL"] = "jit"
     os.environ["NUMBA_CACHE_DIR"] = str(work / "numba-cache")
     sys.path.insert(0, str(work))

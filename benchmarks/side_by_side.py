@@ -109,15 +109,13 @@ def _run(src: Path) -> dict[str, float]:
     return res["rates"]
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--base", default="HEAD", help="git revision to compare against")
-    ap.add_argument("--rounds", type=int, default=3)
-    args = ap.parse_args()
+def export(rev: str) -> tuple[str, Path]:
+    """(the commit of ``rev``, a folder holding its tree from ``git archive``): kept between runs,
+    keyed by the commit, with the numba cache its runs leave in it (only the first run compiles).
+    ``interleave.py`` takes its source from here too."""
     sha = subprocess.run(
-        ["git", "-C", str(ROOT), "rev-parse", args.base], capture_output=True, text=True, check=True
+        ["git", "-C", str(ROOT), "rev-parse", rev], capture_output=True, text=True, check=True
     ).stdout.strip()
-    # Kept between runs (keyed by the commit), with its numba cache: only the first run compiles.
     base = Path(tempfile.gettempdir()) / f"prismatic_arm-base-{sha[:12]}"
     if not (base / "src").is_dir():
         archive = subprocess.run(
@@ -125,6 +123,15 @@ def main() -> None:
         ).stdout
         with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
             tar.extractall(base, filter="data")
+    return sha, base
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--base", default="HEAD", help="git revision to compare against")
+    ap.add_argument("--rounds", type=int, default=3)
+    args = ap.parse_args()
+    sha, base = export(args.base)
     versions = {f"base {args.base} ({sha[:7]})": base / "src", "this checkout": ROOT / "src"}
     results: dict[str, list[dict[str, float]]] = {k: [] for k in versions}
     for _ in range(args.rounds):
