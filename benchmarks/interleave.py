@@ -9,11 +9,12 @@ in one process: each source tree (``REV``'s, from ``git archive``, default ``HEA
 checkout's ``src``) is copied to a folder in the temporary directory as a package of its own name
 (``pa_base``, ``pa_this``: every ``prismatic_arm`` in its source renamed; ``REV``'s tree is
 ``side_by_side.py``'s export), both run on numba's first-use compilation (the same compiler for
-both; a cache of their own, kept between runs), and a vector env of each (N sub-envs, one thread, uniform random efforts) takes ``--steps`` steps in
-turn, the order alternating, for ``--rounds`` rounds; with ``--single``, the single env
-(``PrismaticArmEnv`` unwrapped, reset where an episode ends) takes 50 times as many. Prints each
-version's minimum and median time per env-step, and the median over rounds of the ratio of the
-two within a round: the figure to read, since both times of a round share the machine's state.
+both; a cache of their own, kept between runs), and a vector env of each (N sub-envs, one
+thread, uniform random efforts) takes ``--steps`` steps in turn, the order alternating, for
+``--rounds`` rounds; with ``--single``, the single env (``PrismaticArmEnv`` unwrapped, reset where
+an episode ends) takes 50 times as many. Prints each version's minimum and median time per
+env-step, and the median over rounds of the ratio of the two within a round: the figure to read,
+since both times of a round share the machine's state.
 """
 
 from __future__ import annotations
