@@ -62,12 +62,13 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from prismatic_arm._jit import F8, entries, jit
+from prismatic_arm._jit import F8, F8_2, entries, jit
 from prismatic_arm._sincos import sincos
 from prismatic_arm.params import (
     FRIC_COULOMB,
     FRIC_PAPER,
     KIN_CHAIN,
+    N_PARAMS,
     P_BEAR_W,
     P_FRIC,
     P_G,
@@ -467,6 +468,41 @@ def mass_matrix(params: ArmParams, q: ArrayLike) -> NDArray[np.float64]:
     return np.array([[M11, M12, M13], [M12, M22, 0.0], [M13, 0.0, M33]])
 
 
+@_jit
+def mass_matrix_rows(P, q, out):  # type: ignore[no-untyped-def]
+    """M(q) of each row i into out[i] (9,), row-major: the parameters P[i] (N_PARAMS,), or P[0]
+    for every row where P has one row, at the configuration q[i] (3,)."""
+    one = P.shape[0] == 1
+    for i in range(q.shape[0]):
+        Pi = P[0] if one else P[i]
+        M11, M12, M13, M22, M33 = _model(Pi, q[i, 0], q[i, 1], q[i, 2], 0.0, 0.0, 0.0)[:5]
+        o = out[i]
+        o[0], o[1], o[2] = M11, M12, M13
+        o[3], o[4], o[5] = M12, M22, 0.0
+        o[6], o[7], o[8] = M13, 0.0, M33
+
+
+def mass_matrices(P: ArmParams | ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
+    """M(q) of a batch, (n, 3, 3) in kg·m², kg·m, kg: one compiled call over the rows.
+
+    ``P``: an :class:`ArmParams` or packed parameters, (N_PARAMS,) or (1, N_PARAMS) for every
+    row, or (n, N_PARAMS) one per row (``ArmParams.packed``); ``q``: configurations (n, 3) (or
+    (3,), giving (1, 3, 3)). Each matrix is bit for bit :func:`mass_matrix` of its row.
+    """
+    packed = P.packed() if isinstance(P, ArmParams) else P
+    rows = np.ascontiguousarray(np.atleast_2d(np.asarray(packed, dtype=np.float64)))
+    qa = np.ascontiguousarray(np.atleast_2d(np.asarray(q, dtype=np.float64)))
+    if qa.ndim != 2 or qa.shape[1] != 3:
+        raise ValueError(f"q must have shape (3,) or (n, 3), got {np.shape(q)}")
+    if rows.ndim != 2 or rows.shape[1] != N_PARAMS:
+        raise ValueError(f"P must be ArmParams or packed rows (n, N_PARAMS), got {np.shape(P)}")
+    if rows.shape[0] not in (1, qa.shape[0]):
+        raise ValueError(f"P has {rows.shape[0]} rows for {qa.shape[0]} configurations")
+    out = np.empty((qa.shape[0], 3, 3))
+    entry.mass_matrix_rows(rows, qa, out.reshape(qa.shape[0], 9))
+    return out
+
+
 def bias_forces(params: ArmParams, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
     """Coriolis and centrifugal terms c(q, v) of M a + c + g = Q, (3,)."""
     out = entry._model(params.packed(), *_as3(q, "q"), *_as3(v, "v"))
@@ -531,4 +567,5 @@ entry = entries(
     _model=f"UniTuple(float64, 14)({F8}, {_REALS6})",
     _sign="float64(float64)",
     contact_forces=f"UniTuple(float64, 2)({F8}, float64, float64)",
+    mass_matrix_rows=f"void({F8_2}, {F8_2}, {F8_2})",
 )

@@ -1,0 +1,266 @@
+"""The residual laws of ``prismatic_arm.controllers``: the braking law against its hand-derived
+cases, the gain schedule, the batch mass matrix they read, their parameters' validation, and
+the committed law's test rows through the protocol."""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import math
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+
+import prismatic_arm  # noqa: F401  (registers the ids)
+from prismatic_arm import dynamics, protocol
+from prismatic_arm.bounds import bang_bang_bound
+from prismatic_arm.controllers import (
+    KD_REF,
+    KP_REF,
+    Q2_INERTIA_REF,
+    SCHEDULED2,
+    BrakingController,
+    BrakingLaw,
+    EpisodeState,
+    GainSchedule,
+    ScheduledController,
+    braking_inertia,
+    q2_inertia,
+)
+from prismatic_arm.params import ArmParams
+from prismatic_arm.vector import make_vec
+
+ROOT = Path(__file__).resolve().parents[1]
+#: The committed law's settings (agents/laws/law-braking/config.yml).
+LAW_KWARGS = {"action_mode": "residual", "residual_scale": 0.35}
+
+
+def _observation(q: Any, e: Any, de: Any) -> NDArray[np.float64]:
+    """An env observation (11,) at configuration q, errors e and speeds de."""
+    q = np.asarray(q, dtype=np.float64)
+    trig = [np.cos(q[0]), np.sin(q[0]), np.cos(q[1]), np.sin(q[1])]
+    return np.concatenate([trig, [q[2]], de, e])
+
+
+def _env(**kwargs: Any) -> gym.Env:  # type: ignore[type-arg]
+    return gym.make("PrismaticArm-v0", **{**LAW_KWARGS, **kwargs})
+
+
+def test_mass_matrices_are_the_kernel_s_mass_matrix_row_by_row() -> None:
+    rng = np.random.default_rng(0)
+    q = rng.uniform(-2.0, 2.0, (7, 3))
+    arms = [ArmParams(I_C3=0.1 * i, m3=0.1 + 0.05 * i, kinematics="chain") for i in range(7)]
+    many = dynamics.mass_matrices(np.stack([a.packed() for a in arms]), q)
+    one = dynamics.mass_matrices(ArmParams(kinematics="paper"), q)
+    for i, arm in enumerate(arms):
+        # Bit for bit: the same compiled expressions, row by row.
+        np.testing.assert_array_equal(many[i], dynamics.mass_matrix(arm, q[i]))
+        np.testing.assert_array_equal(
+            one[i], dynamics.mass_matrix(ArmParams(kinematics="paper"), q[i])
+        )
+    with pytest.raises(ValueError, match="rows"):
+        dynamics.mass_matrices(np.stack([a.packed() for a in arms[:2]]), q)
+    with pytest.raises(ValueError, match="q must"):
+        dynamics.mass_matrices(ArmParams(), np.zeros((2, 4)))
+
+
+def test_braking_law_is_pd_near_the_target_and_brakes_on_the_parabola_beyond() -> None:
+    ctrl = BrakingController(_env())
+    scale = ctrl.effort_scale  # the residual's range at residual_scale 0.35
+    np.testing.assert_allclose(scale, [1.4, 0.525, 1.75], rtol=1e-15)
+    J = np.array([[0.06, 0.03, 0.2]])
+    arm = ctrl.episode_params()  # the paper's arm, for M12
+    omega, zeta, fraction = np.array([40.0, 45.0, 30.0]), np.array([1.0, 1.0, 1.4]), 0.7
+    assert ctrl.law == BrakingLaw(omega=omega, zeta=zeta, fraction=fraction)  # the defaults
+    a = fraction * scale / J[0]
+    e_l = 2.0 * a * zeta**2 / omega**2
+
+    def law(obs: NDArray[np.float64], c: BrakingController = ctrl, u: Any = None) -> Any:
+        return c.action(obs.reshape(1, -1), EpisodeState(arm, J), u)[0]
+
+    def coupled(pd: NDArray[np.float64], m12: float) -> NDArray[np.float64]:
+        # q2's effort gets M12 u1 / J1, q1's effort gets q2's (each within the range).
+        out = pd + [0.0, m12 * np.clip(pd[0], -scale[0], scale[0]) / J[0, 0], 0.0]
+        out[0] += np.clip(out[1], -scale[1], scale[1])
+        return np.clip(out / scale, -1.0, 1.0)
+
+    # q1 - q2 = pi/2: M12 = 0, so q2 and q3 are each on their own (q1 still takes up q2's
+    # effort, the reaction of M_c12 on link 1).
+    q = [np.pi / 2, 0.0, 0.05]
+    assert dynamics.mass_matrix(ArmParams(), q)[0, 1] == pytest.approx(0.0, abs=1e-17)
+    np.testing.assert_array_equal(law(_observation(q, [0, 0, 0], [0, 0, 0])), 0.0)
+    # Inside e_l: the PD law kp = J omega², kd = 2 zeta J omega.
+    e, de = 0.05 * e_l, np.array([-0.002, 0.003, -0.001])
+    pd = -J[0] * omega**2 * e - 2.0 * zeta * J[0] * omega * de
+    assert np.all(np.abs(pd) < 0.5 * scale)  # no clipping in this check
+    np.testing.assert_allclose(law(_observation(q, e, de)), coupled(pd, 0.0), rtol=1e-6)
+    # At e_l the two pieces meet with the same slope (C¹): phi(e_l (1 ± h)) ~ e_l (1 ± h).
+    # (A smaller deceleration, so that the effort at e_l, 2 fraction zeta² of the range, is
+    # inside it.)
+    soft = BrakingController(_env(), BrakingLaw(fraction=0.2))
+    soft_l = 2.0 * 0.2 * scale / J[0] * zeta**2 / omega**2
+    for side in (1.0 - 1e-6, 1.0 + 1e-6):
+        y = law(_observation(q, side * soft_l, [0, 0, 0]), soft)
+        want = -J[0] * omega**2 * side * soft_l / scale
+        np.testing.assert_allclose(y[1:], want[1:], rtol=1e-5)  # float32 output: ~1e-7
+    # Far away the effort vanishes on the braking parabola, shifted by omega e_l / (2 zeta):
+    # de = -sign(e) (sqrt(2 a |e|) - omega e_l / (2 zeta)); faster than it, the law brakes.
+    far = 40.0 * e_l
+    on_curve = -(np.sqrt(2.0 * a * far) - omega * e_l / (2.0 * zeta))
+    np.testing.assert_allclose(law(_observation(q, far, on_curve))[1:], 0.0, atol=1e-6)
+    faster = law(_observation(q, far, 1.2 * on_curve))
+    assert np.all(faster[1:] > 0.0)  # braking: opposite to the motion
+    # A modulation u scales omega and zeta by 10^(decades u).
+    u = np.array([[0.3, -1.0, 0.5, -0.5, 0.2, 0.0]])
+    scaled = BrakingController(
+        _env(), BrakingLaw(omega=omega * 10 ** (0.5 * u[0, :3]), zeta=zeta * 10 ** (0.5 * u[0, 3:]))
+    )
+    obs = _observation(q, 0.3 * e_l, de)
+    np.testing.assert_array_equal(law(obs, ctrl, u), law(obs, scaled))
+    # With M12 != 0: the coupling as the docstring gives it.
+    q = [0.4, 0.1, 0.05]
+    m12 = dynamics.mass_matrix(ArmParams(), q)[0, 1]
+    assert m12 > 0.005
+    np.testing.assert_allclose(law(_observation(q, e, de)), coupled(pd, m12), rtol=1e-6)
+    # The inertias: the largest of M's diagonal between the configuration and its target, as
+    # the bang-bang bound finds them on its grid (the largest |q3| is at a corner).
+    obs = _observation([0.3, -0.6, 0.02], [0.5, -0.4, -0.09], [0, 0, 0])
+    for i_c3 in (0.0, 0.1):
+        bound = bang_bang_bound(i_c3, (0.3, -0.6, 0.02), (-0.2, -0.2, 0.11), grid=5)
+        got = braking_inertia(obs, ArmParams(I_C3=i_c3))[0]
+        np.testing.assert_allclose(got, bound.inertia, rtol=1e-12)
+
+
+def test_the_gain_schedule_follows_the_inertia_of_link_2() -> None:
+    env = make_vec("PrismaticArm-RandomIC3-v0", 2, **LAW_KWARGS)
+    obs, _ = env.reset(seed=[0, 1], options={"I_C3": np.array([0.0, 0.15])})
+    ctrl = ScheduledController(env, GainSchedule(lighter=0.0))
+    w = ctrl.predict(obs)[1].values
+    ref = GainSchedule().offset
+    # kp2 and kd2 times J2 / J2_ref, the others as on the reference arm.
+    ratio = 10.0 ** (1.5 * (w - np.asarray(ref)))
+    j2 = q2_inertia(np.stack([ArmParams(I_C3=v).packed() for v in (0.0, 0.15)]))
+    np.testing.assert_allclose(ratio[:, [1, 4]].T, [j2 / Q2_INERTIA_REF] * 2, rtol=1e-14)
+    np.testing.assert_array_equal(ratio[:, [0, 2, 3, 5]], 1.0)
+    # lighter: kp1 and kd1 follow J2 only where link 2 is lighter than the reference.
+    both_state = ScheduledController(env, SCHEDULED2).predict(obs)[1]
+    both = both_state.values
+    ratio = 10.0 ** (1.5 * (both - np.asarray(ref)))
+    np.testing.assert_allclose(ratio[0, [0, 3]], [j2[0] / Q2_INERTIA_REF] * 2, rtol=1e-14)
+    np.testing.assert_allclose(ratio[1, [0, 3]], [1.0, 1.0], rtol=1e-14)
+    # The action: -kp e - kd de over the residual's range.
+    o = _observation([0.3, 0.2, 0.05], [0.01, -0.02, 0.003], [0.1, 0.2, -0.01])
+    kp = np.asarray(KP_REF) * 10 ** (1.5 * both[1, :3])
+    kd = np.asarray(KD_REF) * 10 ** (1.5 * both[1, 3:])
+    want = np.clip((-kp * o[8:] - kd * o[5:8]) / ctrl.effort_scale, -1.0, 1.0)
+    one = EpisodeState(both_state.params[1:], both[1:])
+    np.testing.assert_allclose(ctrl.action(o[None], one), [want], rtol=1e-6)
+    # On a heavier link 1 and slider, the q1 and q3 gains follow M11 and M33.
+    heavy = ArmParams(m1=2.0, m3=0.4)
+    w_heavy = ctrl.episode_state(o[None], heavy).values[0]
+    w_paper = ctrl.episode_state(o[None], ArmParams()).values[0]
+    m = dynamics.mass_matrix(heavy, [0, 0, 0])
+    m_ref = dynamics.mass_matrix(ArmParams(), [0, 0, 0])
+    gain = 10.0 ** (1.5 * (w_heavy - w_paper))
+    np.testing.assert_allclose(gain[[0, 3]], m[0, 0] / m_ref[0, 0], rtol=1e-14)
+    np.testing.assert_allclose(gain[[2, 5]], 2.0, rtol=1e-14)
+
+
+def test_the_laws_refuse_what_breaks_their_assumptions_naming_it() -> None:
+    with pytest.raises(ValueError, match="action_mode='residual'"):
+        BrakingController(gym.make("PrismaticArm-v0"))
+    with pytest.raises(ValueError, match="compensates gravity exactly"):
+        ScheduledController(_env(controller="paper"))
+    ScheduledController(_env(controller="paper", kinematics="paper"))  # its gravity is exact there
+    with pytest.raises(TypeError, match="PrismaticArmEnv"):
+        BrakingController(object())
+    for kwargs, name in (
+        ({"omega": 0.0}, "omega"),
+        ({"omega": [40.0, 45.0, 101.0]}, "q3"),  # unstable when sampled, with zeta 1.4
+        ({"omega": [40.0, 45.0, math.inf]}, "omega"),
+        ({"zeta": [1.0, -1.0, 1.0]}, "zeta"),
+        ({"fraction": 1.2}, "fraction"),
+        ({"fraction": "a"}, "fraction"),
+        ({"decades": -0.1}, "decades"),
+    ):
+        with pytest.raises(ValueError, match=name):
+            BrakingLaw(**kwargs)
+    with pytest.raises(ValueError, match="lighter"):
+        GainSchedule(lighter=[0.0] * 5)
+    with pytest.raises(ValueError, match="law must be a BrakingLaw"):
+        BrakingController(_env(), law={"omega": 1.0})  # type: ignore[arg-type]
+
+
+def test_predict_keeps_each_episode_s_inertias_until_it_starts_again() -> None:
+    env = make_vec("PrismaticArm-RandomIC3-v0", 3, **LAW_KWARGS)
+    ctrl = BrakingController(env)
+    obs, info = env.reset(seed=[5, 6, 7])
+    action, state = ctrl.predict(obs, None, np.ones(3, dtype=bool))
+    arms = [ArmParams(I_C3=float(v)) for v in info["I_C3"]]
+    packed = np.stack([a.packed() for a in arms])
+    np.testing.assert_array_equal(state.params, packed)
+    np.testing.assert_array_equal(state.values, braking_inertia(obs, packed))
+    assert action.shape == (3, 3) and action.dtype == np.float32
+    obs2, *_ = env.step(action)
+    again, same = ctrl.predict(obs2, state, np.zeros(3, dtype=bool))
+    assert same is state  # kept: the episodes' own, from their first observation
+    np.testing.assert_array_equal(again, ctrl.action(obs2, state))
+    single = BrakingController(_env())
+    one, s1 = single.predict(obs[0])
+    assert one.shape == (3,) and s1.values.shape == (1, 3)
+    with pytest.raises(ValueError, match="shape"):
+        ctrl.predict(np.zeros((3, 10)))
+
+
+@pytest.mark.skipif(
+    importlib.util.find_spec("stable_baselines3") is None
+    or not (ROOT / "agents" / "wrappers.py").exists(),
+    reason="the agents' law wrappers (sb3 extra) are not here",
+)
+def test_the_controllers_are_the_agents_law_wrappers_bit_for_bit() -> None:
+    import sys
+
+    sys.path.insert(0, str(ROOT))
+    wrappers = pytest.importorskip("agents.wrappers")
+    if not hasattr(wrappers, "braking_residual"):
+        pytest.skip("the agents' wrappers no longer hold the laws")
+    env = make_vec("PrismaticArm-RandomIC3-v0", 16, **LAW_KWARGS)
+    obs, info = env.reset(seed=list(range(16)))
+    braking, scheduled = BrakingController(env), ScheduledController(env)
+    scale = wrappers.effort_scale(env.settings)
+    inertia = wrappers.braking_inertia(obs, info["I_C3"])
+    offset = wrappers.scheduled_offset(
+        GainSchedule().offset, GainSchedule().schedule, info["I_C3"], GainSchedule().lighter
+    )
+    state, gains = None, None
+    for _ in range(60):
+        action, state = braking.predict(obs, state, None)
+        want = wrappers.braking_residual(obs, np.zeros(6), scale, inertia)
+        np.testing.assert_array_equal(action, want)
+        gain_action, gains = scheduled.predict(obs, gains, None)
+        np.testing.assert_array_equal(
+            gain_action, wrappers.gain_residual(obs, np.zeros(6), scale, offset)
+        )
+        obs, *_ = env.step(action)
+
+
+def test_the_committed_law_s_test_rows_come_back_bit_for_bit() -> None:
+    # The first 8 test episodes of one id (sub-envs are independent: the same rows as in the
+    # run of all 100), every field of agents/laws/law-braking/eval_test.csv.
+    path = ROOT / "agents" / "laws" / "law-braking" / "eval_test.csv"
+    if not path.exists():
+        pytest.skip("the committed law's rows are not here")
+    env_id, n = protocol.EVAL_IDS[3], 8
+    want = [r for r in csv.DictReader(path.open(encoding="utf-8")) if r["env_id"] == env_id][:n]
+    got = protocol.evaluate_ids(
+        lambda env: BrakingController(env), "test", n, LAW_KWARGS, ids=(env_id,), name="law-braking"
+    )[env_id]
+    assert len(want) == n
+    for pair, row in zip(got, want, strict=True):
+        assert {"policy": "law-braking", "split": "test"} | {
+            k: str(v) for k, v in pair.row().items()
+        } == row
