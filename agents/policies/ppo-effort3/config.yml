@@ -42,8 +42,8 @@ eval:
   episodes_per_id: 100
   max_episode_steps: null
 command: python agents/train.py --algo ppo --env PrismaticArm-RandomIC3-v0 --seed
-  1 --conf-file /work/main/agents/hyperparams/ppo_effort3.yml --eval-freq 1000000
-  --eval-episodes 100 --save-freq 0 --no-progress --out /work/main/runs/sweeps/ppo-effort3/runs/ppo_PrismaticArm-RandomIC3-v0_1_hp0/stage0
+  1 --conf-file agents/hyperparams/ppo_effort3.yml --eval-freq 1000000
+  --eval-episodes 100 --save-freq 0 --no-progress --out runs/sweeps/ppo-effort3/runs/ppo_PrismaticArm-RandomIC3-v0_1_hp0/stage0
   -n 10000000 --vec-env native --env-kwargs 'action_mode:'"'"'effort'"'"'' max_episode_steps:1000
 versions:
   python: 3.11.7

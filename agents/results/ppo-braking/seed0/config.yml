@@ -58,8 +58,8 @@ eval:
   episodes_per_id: 100
   max_episode_steps: null
 command: python agents/train.py --algo ppo --env PrismaticArm-RandomIC3-v0 --seed
-  0 --conf-file /work/main/agents/hyperparams/ppo_braking.yml --eval-freq 1000000
-  --eval-episodes 100 --save-freq 0 --no-progress --out /work/main/runs/sweeps/ppo-braking/runs/ppo_PrismaticArm-RandomIC3-v0_0_hp0/stage0
+  0 --conf-file agents/hyperparams/ppo_braking.yml --eval-freq 1000000
+  --eval-episodes 100 --save-freq 0 --no-progress --out runs/sweeps/ppo-braking/runs/ppo_PrismaticArm-RandomIC3-v0_0_hp0/stage0
   -n 10000000 --vec-env native --env-kwargs 'action_mode:'"'"'residual'"'"'' residual_scale:0.35
   max_episode_steps:500
 versions:

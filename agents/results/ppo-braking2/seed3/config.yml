@@ -52,8 +52,8 @@ eval:
   episodes_per_id: 100
   max_episode_steps: null
 command: 'python agents/train.py --algo ppo --env PrismaticArm-RandomIC3-v0 --seed
-  3 --conf-file /work/main/agents/hyperparams/ppo_braking.yml --eval-freq 200000 --eval-episodes
-  100 --save-freq 0 --no-progress --out /work/main/runs/sweeps/ppo-braking2/runs/ppo_PrismaticArm-RandomIC3-v0_3_hp0/stage0
+  3 --conf-file agents/hyperparams/ppo_braking.yml --eval-freq 200000 --eval-episodes
+  100 --save-freq 0 --no-progress --out runs/sweeps/ppo-braking2/runs/ppo_PrismaticArm-RandomIC3-v0_3_hp0/stage0
   -n 1000000 --vec-env native --hyperparams learning_rate:1e-05 ''env_wrapper:[{''"''"''agents.wrappers.BrakingActions''"''"'':
   {''"''"''omega''"''"'': [40.0, 45.0, 30.0], ''"''"''zeta''"''"'': [1.0, 1.0, 1.4],
   ''"''"''fraction''"''"'': [0.7, 0.7, 0.7]}}, {''"''"''agents.wrappers.ErrorFeatures''"''"'':

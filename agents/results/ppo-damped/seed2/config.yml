@@ -52,8 +52,8 @@ eval:
   episodes_per_id: 100
   max_episode_steps: null
 command: 'python agents/train.py --algo ppo --env PrismaticArm-RandomIC3-v0 --seed
-  2 --conf-file /work/wt-agents-overshoot/agents/hyperparams/ppo.yml --eval-freq 100000
-  --eval-episodes 100 --save-freq 0 --no-progress --out /work/wt-agents-overshoot/runs/sweeps/ppo-damped/runs/ppo_PrismaticArm-RandomIC3-v0_2_hp0/stage0
+  2 --conf-file agents/hyperparams/ppo.yml --eval-freq 100000
+  --eval-episodes 100 --save-freq 0 --no-progress --out runs/sweeps/ppo-damped/runs/ppo_PrismaticArm-RandomIC3-v0_2_hp0/stage0
   -n 1000000 --vec-env native --hyperparams learning_rate:0.0001 ''env_wrapper:[{''"''"''agents.wrappers.GainActions''"''"'':
   {''"''"''offset''"''"'': [0.0, 0.0, 0.0, 0.2, 0.2, 0.2]}}, {''"''"''agents.wrappers.OvershootPenalty''"''"'':
   {''"''"''weight''"''"'': [0.2, 0.2, 0.5], ''"''"''horizon''"''"'': 0.05}}, {''"''"''agents.wrappers.ErrorFeatures''"''"'':

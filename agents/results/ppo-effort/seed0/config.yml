@@ -45,8 +45,8 @@ eval:
   episodes_per_id: 100
   max_episode_steps: null
 command: python agents/train.py --algo ppo --env PrismaticArm-RandomIC3-v0 --seed
-  0 --conf-file /work/frozen/agents/hyperparams/ppo_effort.yml --eval-freq 200000
-  --eval-episodes 100 --save-freq 0 --no-progress --out /work/frozen/runs/sweeps/ppo-effort/runs/ppo_PrismaticArm-RandomIC3-v0_0_hp0/stage0
+  0 --conf-file agents/hyperparams/ppo_effort.yml --eval-freq 200000
+  --eval-episodes 100 --save-freq 0 --no-progress --out runs/sweeps/ppo-effort/runs/ppo_PrismaticArm-RandomIC3-v0_0_hp0/stage0
   -n 1000000 --vec-env native --env-kwargs 'action_mode:'"'"'effort'"'"'' max_episode_steps:500
 versions:
   python: 3.11.7

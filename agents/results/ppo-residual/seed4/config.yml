@@ -45,8 +45,8 @@ eval:
   episodes_per_id: 100
   max_episode_steps: null
 command: python agents/train.py --algo ppo --env PrismaticArm-RandomIC3-v0 --seed
-  4 --conf-file /work/frozen/agents/hyperparams/ppo.yml --eval-freq 100000 --eval-episodes
-  100 --save-freq 0 --no-progress --out /work/frozen/runs/sweeps/ppo-residual/runs/ppo_PrismaticArm-RandomIC3-v0_4_hp0/stage0
+  4 --conf-file agents/hyperparams/ppo.yml --eval-freq 100000 --eval-episodes
+  100 --save-freq 0 --no-progress --out runs/sweeps/ppo-residual/runs/ppo_PrismaticArm-RandomIC3-v0_4_hp0/stage0
   -n 1000000 --vec-env native --env-kwargs 'action_mode:'"'"'residual'"'"'' residual_scale:0.35
   max_episode_steps:500
 versions:

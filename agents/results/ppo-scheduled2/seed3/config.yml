@@ -67,8 +67,8 @@ eval:
   episodes_per_id: 100
   max_episode_steps: null
 command: 'python agents/train.py --algo ppo --env PrismaticArm-RandomIC3-v0 --seed
-  3 --conf-file /work/wt-agents/agents/hyperparams/ppo.yml --eval-freq 50000 --eval-episodes
-  100 --save-freq 0 --no-progress --out /work/wt-agents/runs/sweeps/ppo-scheduled2/runs/ppo_PrismaticArm-RandomIC3-v0_3_hp0/stage0
+  3 --conf-file agents/hyperparams/ppo.yml --eval-freq 50000 --eval-episodes
+  100 --save-freq 0 --no-progress --out runs/sweeps/ppo-scheduled2/runs/ppo_PrismaticArm-RandomIC3-v0_3_hp0/stage0
   -n 300000 --vec-env native --hyperparams learning_rate:3e-05 ''policy_kwargs:''"''"''dict(log_std_init=-2.0,
   net_arch=dict(pi=[64, 64], vf=[64, 64]))''"''"'''' ''env_wrapper:[{''"''"''agents.wrappers.GainActions''"''"'':
   {''"''"''offset''"''"'': [0.0, 0.0, 0.0, 0.2, 0.2, 0.2], ''"''"''i_c3_schedule''"''"'':

@@ -61,8 +61,8 @@ eval:
   episodes_per_id: 100
   max_episode_steps: null
 command: 'python agents/train.py --algo ppo --env PrismaticArm-RandomIC3-v0 --seed
-  4 --conf-file /work/wt-agents4/agents/hyperparams/ppo.yml --eval-freq 10000 --eval-episodes
-  100 --save-freq 0 --no-progress --out /work/wt-agents4/runs/sweeps/ppo-scheduled3/runs/ppo_PrismaticArm-RandomIC3-v0_4_hp0/stage0
+  4 --conf-file agents/hyperparams/ppo.yml --eval-freq 10000 --eval-episodes
+  100 --save-freq 0 --no-progress --out runs/sweeps/ppo-scheduled3/runs/ppo_PrismaticArm-RandomIC3-v0_4_hp0/stage0
   -n 150000 --vec-env native --hyperparams learning_rate:1e-05 ''policy_kwargs:''"''"''dict(log_std_init=-2.0,
   net_arch=dict(pi=[64, 64], vf=[64, 64]))''"''"'''' ''env_wrapper:[{''"''"''agents.wrappers.GainActions''"''"'':
   {''"''"''offset''"''"'': [0.0, 0.0, 0.0, 0.2, 0.2, 0.2], ''"''"''i_c3_schedule''"''"'':

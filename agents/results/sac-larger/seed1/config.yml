@@ -43,8 +43,8 @@ eval:
   episodes_per_id: 100
   max_episode_steps: null
 command: python agents/train.py --algo sac --env PrismaticArm-RandomIC3-v0 --seed
-  1 --conf-file /work/main/agents/hyperparams/sac.yml --eval-freq 20000 --eval-episodes
-  100 --save-freq 0 --no-progress --out /work/main/runs/sweeps/sac-larger/runs/sac_PrismaticArm-RandomIC3-v0_1_hp0/stage0
+  1 --conf-file agents/hyperparams/sac.yml --eval-freq 20000 --eval-episodes
+  100 --save-freq 0 --no-progress --out runs/sweeps/sac-larger/runs/sac_PrismaticArm-RandomIC3-v0_1_hp0/stage0
   -n 80000 --hyperparams learning_rate:0.0003 train_freq:1 gradient_steps:1 tau:0.005
   learning_starts:5000 'policy_kwargs:'"'"'dict(net_arch=[256, 256])'"'"'' --env-kwargs
   'action_mode:'"'"'residual'"'"'' residual_scale:0.35 max_episode_steps:500

@@ -43,8 +43,8 @@ eval:
   episodes_per_id: 100
   max_episode_steps: null
 command: python agents/train.py --algo sac --env PrismaticArm-RandomIC3-v0 --seed
-  1 --conf-file /work/frozen/agents/hyperparams/sac.yml --eval-freq 20000 --eval-episodes
-  100 --save-freq 0 --no-progress --out /work/frozen/runs/sweeps/offpolicy-residual/runs/sac_PrismaticArm-RandomIC3-v0_1_hp0/stage0
+  1 --conf-file agents/hyperparams/sac.yml --eval-freq 20000 --eval-episodes
+  100 --save-freq 0 --no-progress --out runs/sweeps/offpolicy-residual/runs/sac_PrismaticArm-RandomIC3-v0_1_hp0/stage0
   -n 60000 --env-kwargs 'action_mode:'"'"'residual'"'"'' residual_scale:0.35 max_episode_steps:500
 versions:
   python: 3.11.7

@@ -65,8 +65,8 @@ eval:
   episodes_per_id: 100
   max_episode_steps: null
 command: 'python agents/train.py --algo sac --env PrismaticArm-RandomIC3-v0 --seed
-  0 --conf-file /work/wt-sac6/agents/hyperparams/sac.yml --eval-freq 2500 --eval-episodes
-  100 --save-freq 0 --no-progress --out /work/wt-sac6/runs/sweeps/sac-scheduled3/runs/sac_PrismaticArm-RandomIC3-v0_0_hp0/stage0
+  0 --conf-file agents/hyperparams/sac.yml --eval-freq 2500 --eval-episodes
+  100 --save-freq 0 --no-progress --out runs/sweeps/sac-scheduled3/runs/sac_PrismaticArm-RandomIC3-v0_0_hp0/stage0
   -n 30000 --hyperparams learning_rate:0.0003 actor_lr_scale:0.003 train_freq:1 gradient_steps:1
   tau:0.005 learning_starts:1000 target_entropy:-6.0 ''ent_coef:''"''"''auto_0.01''"''"''''
   ''actor_init:{''"''"''mu_scale''"''"'': 0.0, ''"''"''log_std''"''"'': -2.3}'' ''env_wrapper:[{''"''"''agents.wrappers.GainActions''"''"'':

@@ -45,8 +45,8 @@ eval:
   episodes_per_id: 100
   max_episode_steps: null
 command: python agents/train.py --algo td3 --env PrismaticArm-RandomIC3-v0 --seed
-  0 --conf-file /work/frozen/agents/hyperparams/td3.yml --eval-freq 20000 --eval-episodes
-  100 --save-freq 0 --no-progress --out /work/frozen/runs/sweeps/offpolicy-residual/runs/td3_PrismaticArm-RandomIC3-v0_0_hp0/stage0
+  0 --conf-file agents/hyperparams/td3.yml --eval-freq 20000 --eval-episodes
+  100 --save-freq 0 --no-progress --out runs/sweeps/offpolicy-residual/runs/td3_PrismaticArm-RandomIC3-v0_0_hp0/stage0
   -n 60000 --env-kwargs 'action_mode:'"'"'residual'"'"'' residual_scale:0.35 max_episode_steps:500
 versions:
   python: 3.11.7
