@@ -69,23 +69,29 @@ COPIED = ("eval_test.csv", "eval_test.json", "best.yml", "config.yml", "learning
 
 
 def read_rows(path: Path) -> list[dict[str, Any]]:
-    """The rows of an ``eval_<split>.csv``, numbers and booleans parsed, with
-    ``bb_multiple_censored`` added (settling time censored at the horizon over ``t_bb``)."""
-    rows = []
+    """The rows of an ``eval_<split>.csv``, parsed (:func:`parse_rows`)."""
     with open(path) as f:
-        for raw in csv.DictReader(f):
-            row: dict[str, Any] = {}
-            for k, v in raw.items():
-                if v in ("True", "False"):
-                    row[k] = v == "True"
-                else:
-                    try:
-                        row[k] = float(v)
-                    except ValueError:
-                        row[k] = v
-            ts = min(float(row["max_settling_time"]), HORIZON_S)
-            row["bb_multiple_censored"] = ts / float(row["t_bb"])
-            rows.append(row)
+        return parse_rows(csv.DictReader(f))
+
+
+def parse_rows(raw_rows: Any) -> list[dict[str, Any]]:
+    """Rows of strings (as an ``eval_<split>.csv`` holds them) with numbers and booleans
+    parsed and ``bb_multiple_censored`` added (settling time censored at the horizon over
+    ``t_bb``)."""
+    rows = []
+    for raw in raw_rows:
+        row: dict[str, Any] = {}
+        for k, v in raw.items():
+            if v in ("True", "False"):
+                row[k] = v == "True"
+            else:
+                try:
+                    row[k] = float(v)
+                except ValueError:
+                    row[k] = v
+        ts = min(float(row["max_settling_time"]), HORIZON_S)
+        row["bb_multiple_censored"] = ts / float(row["t_bb"])
+        rows.append(row)
     return rows
 
 
@@ -192,12 +198,16 @@ def markdown(rows: list[dict[str, Any]]) -> str:
     for r in rows:
         cells = [f"`{r['env_id']}`" if r["env_id"] != "all" else "**all four**", r["label"]]
         cells.append(f"{r['seeds']} × {r['episodes']}")
-        for name in METRICS:
-            d = 3 if name == "ratio" else 2
-            lo, hi = r[name + "_low"], r[name + "_high"]
-            cells.append(f"{r[name]:.{d}f} [{lo:.{d}f}, {hi:.{d}f}]")
+        cells += [printed(name, r[name], r[name + "_low"], r[name + "_high"]) for name in METRICS]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
+
+
+def printed(name: str, point: float, low: float, high: float) -> str:
+    """A metric's cell of ``results.md``: ``point [low, high]`` at the digits the report prints
+    (3 for the ratio, 2 for the rest)."""
+    d = 3 if name == "ratio" else 2
+    return f"{point:.{d}f} [{low:.{d}f}, {high:.{d}f}]"
 
 
 def pooled_table(markdown_text: str) -> str:

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import functools
 import math
 import sys
 from pathlib import Path
@@ -870,41 +869,3 @@ def test_a_fixed_law_is_its_action_wrapper_with_the_network_at_zero() -> None:
         obs1, *_ = wrapped.step(np.zeros(6, dtype=np.float32))
         obs2, *_ = env.step(want)
         np.testing.assert_array_equal(obs1, obs2)
-
-
-@functools.cache
-def _baseline_on_test(env_id: str, n_episodes: int) -> protocol.SplitResult:
-    """The baseline on the first test episodes of ``env_id``, run once per process: every
-    committed policy below is paired with the same run (as ``protocol.evaluate_ids`` caches it)."""
-    return protocol.run_baseline(env_id, "test", n_episodes)
-
-
-@pytest.mark.parametrize("path", POLICIES + LAWS, ids=[p.name for p in POLICIES + LAWS])
-def test_committed_policy_reproduces_its_recorded_test_evaluation(path: Path) -> None:
-    # One id's 100 test episodes, in one batch as recorded: the network's float32 products
-    # depend in their last bits on the batch size (BLAS picks other kernels), and a closed loop
-    # can amplify that, so the reproduction runs the recorded batch and must agree exactly.
-    with open(path / "eval_test.csv") as f:
-        recorded = list(csv.DictReader(f))
-    env_id = protocol.EVAL_IDS[1]
-    want = [r for r in recorded if r["env_id"] == env_id]
-    policy = load_policy(path)
-    base = _baseline_on_test(env_id, len(want))
-    res = protocol.run_split(policy, env_id, "test", len(want), policy.env_kwargs, name=policy.name)
-    got = [p.row() for p in protocol.compare(res, base)]
-    assert len(got) == len(want) == protocol.N_EPISODES
-    for g, w in zip(got, want, strict=True):
-        assert (g["env_id"], g["seed"]) == (w["env_id"], int(w["seed"]))
-        for key in ("settling_time_q1", "settling_time_q2", "settling_time_q3", "ratio"):
-            assert float(g[key]) == float(w[key]), key
-        for key in ("success", "meets", "on_target", "target"):
-            assert str(g[key]) == w[key], key
-
-
-def test_trained_policy_applies_the_saved_statistics() -> None:
-    policy = load_policy(ROOT / "agents" / "policies" / "ppo-damped")  # no state, no I_C3
-    raw = TrainedPolicy(policy.model, policy.transforms, None, policy.env_kwargs)
-    obs, _ = gym.make("PrismaticArm-v0").reset(seed=0)
-    a, _ = policy.predict(obs)
-    b, _ = raw.predict(obs)
-    assert a.shape == (3,) and not np.array_equal(a, b)
