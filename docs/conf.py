@@ -50,6 +50,7 @@ GENERATED_PAGES = {
     "api.md": generate.api_page,
     "_generated/params.md": generate.params_table,
     "_generated/headline.md": generate.headline,
+    "_generated/bearing_summary.md": generate.bearing_summary,
 }
 
 

@@ -1,8 +1,9 @@
-"""The README's generated blocks: ``<!-- name[: where it comes from] -->`` ... ``<!-- /name -->``.
+"""The product's Markdown pages (the README, ``envs/README.md``, ``agents/README.md`` and the
+documentation's own pages) and their generated blocks.
 
-Each block is a copy of text that code writes (a results file's paragraph, a generated summary);
-the test of that code compares the copy word for word (:func:`same_words`), and
-``tests/test_readme_numbers.py`` leaves the blocks' numbers to those tests.
+A generated block is ``<!-- generated: COMMAND -->`` ... ``<!-- end generated -->``: the text
+COMMAND prints (``docs/_scripts/generate.py``); ``tests/test_docs.py`` runs each command and
+compares the block word for word (:func:`same_words`).
 """
 
 from __future__ import annotations
@@ -10,20 +11,30 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-README = Path(__file__).resolve().parents[1] / "README.md"
-#: One block: its name (group 1) and its text (group 2).
-BLOCK = re.compile(r"<!-- ([\w-]+)(?::[^>]*)? -->(.*?)<!-- /\1 -->", re.S)
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+DOCS = ROOT / "docs"
+#: One generated block: its command (group 1) and its text (group 2).
+GENERATED = re.compile(r"<!-- generated: (.+?) -->\n(.*?)<!-- end generated -->", re.S)
+#: Pages that ``docs/conf.py`` generates at every build (not written by hand, not committed).
+BUILT_PAGES = ("api.md", "environments", "_generated", "_build")
 
 
-def readme_block(name: str, text: str | None = None) -> str:
-    """The text of the README's block ``name`` (``text``: another README's)."""
-    if text is None:
-        text = README.read_text(encoding="utf-8")
-    found = [body for block, body in BLOCK.findall(text) if block == name]
-    assert len(found) == 1, f"the README holds {len(found)} blocks named {name!r}"
-    return found[0]
+def product_pages() -> list[Path]:
+    """Every hand-written Markdown page a reader sees."""
+    pages = [README, ROOT / "envs" / "README.md", ROOT / "agents" / "README.md"]
+    for path in sorted(DOCS.rglob("*.md")):
+        rel = path.relative_to(DOCS)
+        if not any(rel.parts[0] == built or str(rel) == built for built in BUILT_PAGES):
+            pages.append(path)
+    return pages
+
+
+def generated_blocks(text: str) -> list[tuple[str, str]]:
+    """(command, text) of every generated block of ``text``."""
+    return GENERATED.findall(text)
 
 
 def same_words(a: str, b: str) -> bool:
-    """Equal up to whitespace (the README wraps what code writes on one line)."""
+    """Equal up to whitespace."""
     return a.split() == b.split()

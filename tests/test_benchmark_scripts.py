@@ -12,7 +12,6 @@ import csv
 from pathlib import Path
 
 import numpy as np
-from readme_blocks import readme_block, same_words
 from script_loading import load_script
 
 from prismatic_arm.vector import make_vec
@@ -45,11 +44,10 @@ def _speed_rows() -> list[dict[str, str]]:
         return list(csv.DictReader(f))
 
 
-def test_readme_speed_summary_is_generated_from_the_committed_run() -> None:
-    """The README's speed targets, time breakdown and the figures its prose quotes are
-    ``summary_markdown`` of the committed ``results/speed.csv``, and ``speed.md`` ends with it."""
+def test_speed_summary_is_generated_from_the_committed_run() -> None:
+    """``speed.md`` (which the documentation includes) ends with ``summary_markdown`` of the
+    committed ``results/speed.csv``."""
     text = _load_speed().summary_markdown(_speed_rows())
-    assert same_words(readme_block("speed-summary"), text)
     md = (ROOT / "results" / "speed.md").read_text(encoding="utf-8")
     assert md.endswith(f"## Summary\n\n{text}")
 

@@ -10,7 +10,6 @@ import sys
 from pathlib import Path
 
 import pytest
-from readme_blocks import readme_block, same_words
 
 from prismatic_arm import benchmark as bm
 from prismatic_arm import protocol, results
@@ -96,21 +95,6 @@ def test_committed_results_are_what_the_code_produces(quick_out: tuple, name: st
     )
 
 
-def test_readme_shows_the_generated_tables(quick_out: tuple) -> None:
-    out, _ = quick_out
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    section = readme.split("## Baseline and the paper's results", 1)[1].split("\n## ", 1)[0]
-    pairs = (("table1.md", 2), ("application_point.md", 1), ("speed_sweep.md", 1))
-    for name, n in (*pairs, ("baseline_variants.md", 1)):
-        generated = (out / name).read_text(encoding="utf-8")
-        tables = [b for b in generated.split("\n\n") if b.startswith("| ")]
-        if name == "speed_sweep.md":  # its summary, not every run (--quick has fewer runs)
-            tables = [b for b in tables if b.startswith("| s | 0.25 |")]
-        assert len(tables) == n
-        for table in tables:
-            assert table in section, (name, table.splitlines()[0])
-
-
 def test_the_speed_sweep_shows_the_claim(quick_out: tuple) -> None:
     out, _ = quick_out
     rows = list(csv.DictReader((out / "speed_sweep.csv").open(encoding="utf-8")))
@@ -170,47 +154,3 @@ def test_evaluate_command_prints_the_summary(capsys: pytest.CaptureFixture[str])
     drawn = json.loads(capsys.readouterr().out)
     assert drawn["n_episodes"] == 2 and drawn["success_rate"] == 1.0
     assert drawn["settling_time_q2"] != summary["settling_time_q2"]
-
-
-def test_readme_bearing_paragraph_is_generated_from_the_committed_tables() -> None:
-    from prismatic_arm import bearing
-
-    def rows(name: str) -> list[dict[str, str]]:
-        path = ROOT / "results" / f"bearing_{name}.csv"
-        return list(csv.DictReader(path.open(encoding="utf-8")))
-
-    text = bearing.summary_markdown(
-        rows("manoeuvre"), rows("lengths"), rows("speeds"), rows("painleve")
-    )
-    assert same_words(readme_block("bearing-summary"), text)
-
-
-def _md_tables(text: str) -> list[list[str]]:
-    tables: list[list[str]] = []
-    current: list[str] = []
-    for line in [*text.splitlines(), ""]:
-        if line.startswith("|"):
-            current.append(line.rstrip())
-        elif current:
-            tables.append(current)
-            current = []
-    return tables
-
-
-def test_readme_tables_copied_from_results_are_the_results() -> None:
-    """A README table with the header of a generated table (results/*.md, agents' results) holds
-    that table's rows, unchanged: whole, or a selection of its rows."""
-    generated: dict[str, list[list[str]]] = {}
-    sources = [*(ROOT / "results").glob("*.md"), *(ROOT / "agents" / "results").glob("*.md")]
-    for path in sources:
-        for table in _md_tables(path.read_text(encoding="utf-8")):
-            generated.setdefault(table[0], []).append(table)
-    checked = 0
-    for table in _md_tables((ROOT / "README.md").read_text(encoding="utf-8")):
-        if table[0] not in generated:
-            continue
-        rows = set(table[2:])
-        assert any(rows <= set(g[2:]) for g in generated[table[0]]), table[0]
-        checked += 1
-    # Table 1 twice, the variants, the application point, the sweep, agents, speed twice.
-    assert checked >= 8

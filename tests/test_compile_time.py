@@ -15,8 +15,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-from readme_blocks import readme_block, same_words
-
 SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "compile_time.py"
 
 
@@ -82,10 +80,10 @@ def test_compile_time_fails_loudly_when_it_cannot_measure(tmp_path: Path) -> Non
     assert "a measured process failed" in proc.stderr and "broken install" in proc.stderr
 
 
-def test_readme_cold_start_paragraph_is_the_committed_runs() -> None:
-    """The README's cold-start paragraph is the one compile_time.py wrote beside its table."""
+def test_cold_start_paragraph_is_the_committed_runs() -> None:
+    """``results/cold_start.md`` (which the documentation includes) ends with the paragraph
+    compile_time.py wrote beside its table."""
     root = Path(__file__).resolve().parents[1]
     table = (root / "results" / "cold_start.md").read_text(encoding="utf-8")
     paragraph = table.rstrip("\n").rsplit("\n\n", 1)[1]
     assert paragraph.startswith("With the kernel compiled at install")
-    assert same_words(readme_block("cold-start-summary"), paragraph)

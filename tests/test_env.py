@@ -108,17 +108,6 @@ def test_envs_readme_lists_exactly_the_registered_ids() -> None:
         assert v.description, v.id
 
 
-def test_readme_quick_start_runs_as_written() -> None:
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
-    section = text.split("## Environments", 1)[1].split("\n## ", 1)[0]
-    code = re.findall(r"```python\n(.*?)```", section, flags=re.S)[0]
-    proc = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT
-    )
-    assert proc.returncode == 0, proc.stderr
-    assert "settling time" in proc.stdout
-
-
 def test_docstring_states_the_coded_defaults() -> None:
     doc = PrismaticArmEnv.__doc__ or ""
     for header in (
@@ -145,21 +134,6 @@ def test_docstring_states_the_coded_defaults() -> None:
     for v in task.VELOCITY_BOUNDS:
         assert f"| {-v:g}" in doc and f"| {v:g}" in doc
     assert f"q3_max = {ArmParams().q3_max}" in doc
-
-
-def test_docstring_lists_exactly_the_arguments() -> None:
-    # The Arguments section names every setting (EnvSettings' fields, the env's kwargs), the
-    # render mode and make's horizon, each once, and nothing else.
-    doc = (PrismaticArmEnv.__doc__ or "").split("## Arguments", 1)[1].split("\n    ## ", 1)[0]
-    listed = re.findall(r"^    \* `(\w+)`(?:, `(\w+)`)?", doc, flags=re.M)
-    names = [n for pair in listed for n in pair if n]
-    assert sorted(names) == sorted({*SETTINGS_NAMES, "render_mode", "max_episode_steps"})
-    assert len(names) == len(set(names))
-    for name in SETTINGS_NAMES:  # and the defaults it states are the coded ones
-        default = inspect.signature(EnvSettings).parameters[name].default
-        if isinstance(default, (int, float)) and not isinstance(default, bool):
-            item = doc.split(f"* `{name}`", 1)[1].split("\n    * ", 1)[0]
-            assert f"default {default:g}" in item or f"default {default}" in item, name
 
 
 def test_settings_are_read_only_views_on_the_env() -> None:

@@ -1,117 +1,63 @@
-"""Every number in the README's prose comes from something the repository generates or defines.
+"""No number is typed by hand into the README's or the documentation's prose.
 
-The README's tables are checked row by row against the generated tables
-(``tests/test_cli.py``), and its generated paragraphs word for word (the blocks below). What
-remains is prose: here every number in it must occur in a generated result (``results/``,
-``agents/results/``), in the committed policies and sweeps (``agents/``), or among the package's
-documented constants (the scenario, the arm's parameters, the env's settings, the law). This is a
-screen, not a proof of each value: a number typed by hand passes if the same digits occur in
-one of those files by chance. What it catches is a figure copied from a run that no committed
-file holds, or one that went stale when its source was regenerated.
+A number a reader sees comes from code or from a results file: inside a generated block of the
+README (``<!-- generated: COMMAND -->`` ... ``<!-- end generated -->``, compared word for word
+with its command's output by ``tests/test_docs.py``), in code, in an include of a results file,
+or in a substitution (``{{ name }}``) that ``docs/conf.py`` reads from the package at build time.
+What is left is prose, tables typed by hand included: there the only numbers allowed are the
+paper's equation, figure and table numbers ("eq. 20", "Fig. 3", "Table 1"), the links' names
+("link 2") and the markers of a numbered list. A figure typed by hand fails here, whatever its
+digits.
 """
 
 from __future__ import annotations
 
 import re
-from decimal import Decimal, InvalidOperation
 from pathlib import Path
 
-from readme_blocks import BLOCK
+import pytest
+from readme_blocks import ROOT, product_pages
 
-ROOT = Path(__file__).resolve().parents[1]
-
-# Marked blocks of the README that another test checks whole; their numbers are not screened.
-CHECKED_BLOCKS = {
-    "bearing-summary": "tests/test_cli.py: the bearing paragraph is generated from the tables",
-    "speed-summary": "tests/test_benchmark_scripts.py: summary_markdown of results/speed.csv",
-    "memory": "tests/test_vector.py: the memory sentence against nbytes()",
-    "cold-start-summary": "tests/test_compile_time.py: the paragraph of results/cold_start.md",
-}
-
-SOURCES = (
-    "results/*.md",
-    "results/*.csv",
-    "agents/results/**/*.md",
-    "agents/results/**/*.csv",
-    "agents/results/**/*.json",
-    "agents/**/*.yml",
-    "src/prismatic_arm/scenario.py",
-    "src/prismatic_arm/params.py",
-    "src/prismatic_arm/settings.py",
-    "src/prismatic_arm/law.py",
-    "pyproject.toml",
-    "tests/clients/*.py",
-    "tests/test_derivation.py",
-)
-
-_NUMBER = re.compile(r"(?<![\w.\-−/])\d+(?:,\d{3})*(?:\.\d+)?(?![\w.]*\d)")
+# Markdown that holds no hand-typed numbers, removed before the prose is read.
+_FENCED = re.compile(r"^(\s*)(`{3,}|~{3,}).*?^\1\2\s*$", re.S | re.M)  # code, MyST directives
+_GENERATED = re.compile(r"<!-- generated: .+? -->.*?<!-- end generated -->", re.S)
+_COMMENT = re.compile(r"<!--.*?-->", re.S)
+_TAG = re.compile(r"<[a-zA-Z/][^>]*>")  # an HTML tag's attributes (an image's width)
+_INLINE_CODE = re.compile(r"(`+).+?\1", re.S)
+_SUBSTITUTION = re.compile(r"\{\{.*?\}\}")
+_LINK_TARGET = re.compile(r"\]\([^)]*\)")
+# The paper's numbering, and the links named by their number ("link 2", "links 2 and 3").
+_PAPER_REFERENCE = re.compile(r"\b(?:eqs?|Figs?|Tables?|links?)\.? ?\d+(?:\s*(?:,|and|–|-)\s*\d+)*")
+_LIST_MARKER = re.compile(r"^\s*\d+[.)]\s", re.M)
+#: A number: digits not inside a word or a name (q1, I_C3, v0 and SB3 are names).
+_NUMBER = re.compile(r"(?<![\w.\-])\d+(?:[.,]\d+)*(?![\w])")
 
 
-def _norm(token: str) -> str:
-    try:
-        return format(Decimal(token.replace(",", "").replace("_", "")).normalize(), "f")
-    except (InvalidOperation, ArithmeticError):
-        return token
+def prose_numbers(text: str) -> list[str]:
+    """The numbers of ``text``'s prose, in order."""
+    for pattern in (_GENERATED, _FENCED, _COMMENT, _TAG, _INLINE_CODE, _SUBSTITUTION):
+        text = pattern.sub(" ", text)
+    for pattern in (_LINK_TARGET, _PAPER_REFERENCE, _LIST_MARKER):
+        text = pattern.sub(" ", text)
+    return _NUMBER.findall(text)
 
 
-def _source_numbers() -> set[str]:
-    found: set[str] = set()
-    for pattern in SOURCES:
-        for path in ROOT.glob(pattern):
-            text = path.read_text(encoding="utf-8")
-            tokens = re.findall(r"\d[\d_]*(?:\.\d+)?(?:e[-+]?\d+)?", text)
-            tokens += re.findall(r"\d{1,3}(?:,\d{3})+(?:\.\d+)?", text)  # 65,536 in a table
-            for token in tokens:
-                found.add(_norm(token))
-                try:  # 1e-3 in a source, 0.001 in the prose
-                    found.add(_norm(repr(float(token.replace("_", "")))))
-                except ValueError:
-                    pass
-    return found
+@pytest.mark.parametrize("path", product_pages(), ids=lambda p: str(p.relative_to(ROOT)))
+def test_no_hand_typed_number_in_prose(path: Path) -> None:
+    numbers = prose_numbers(path.read_text(encoding="utf-8"))
+    assert not numbers, f"{path.relative_to(ROOT)}: numbers typed into prose: {numbers}"
 
 
-def prose_numbers(readme: str) -> list[tuple[str, str]]:
-    """(section, number) for every number in the README's prose: outside code, tables, links,
-    comments and the checked blocks."""
-    for name, _ in BLOCK.findall(readme):
-        assert name in CHECKED_BLOCKS, f"README block {name!r} is checked by no test"
-    readme = BLOCK.sub("", readme)
-    readme = re.sub(r"```.*?```", "", readme, flags=re.S)
-    out: list[tuple[str, str]] = []
-    section = ""
-    for para in re.split(r"\n\s*\n", readme):
-        lines = []
-        for line in para.splitlines():
-            if line.startswith("#"):
-                section = line.lstrip("# ").strip()
-            elif not line.startswith("|"):
-                lines.append(line)
-        text = " ".join(lines)
-        text = re.sub(r"`[^`]*`", "", text)
-        text = re.sub(r"\]\([^)]*\)", "]", text)
-        text = re.sub(r"<!--.*?-->", "", text)
-        out += [(section, m) for m in _NUMBER.findall(text)]
-    return out
-
-
-def test_readme_prose_numbers_come_from_generated_or_defined_values() -> None:
+def test_a_planted_number_fails_the_check() -> None:
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    known = _source_numbers()
-    numbers = prose_numbers(readme)
-    assert len(numbers) > 200  # the screen sees the prose
-    unknown = [(s, n) for s, n in numbers if _norm(n) not in known]
-    assert not unknown, f"numbers in the README that no generated or defining file holds: {unknown}"
-
-
-def test_the_screen_catches_a_hand_typed_figure_and_skips_what_is_checked_elsewhere() -> None:
-    text = (
-        "# Speed\n\nThe step took 7391.25 ns (`9999.5` in code).\n\n| 8888.5 | table |\n\n"
-        "<!-- memory: x -->\n6666.5 bytes\n<!-- /memory -->\n"
+    assert prose_numbers(readme) == []
+    # A figure typed into a paragraph, a table and a list item: each is found.
+    for planted in ("It settles in 0.99 s.", "| speed | 1.80 |", "- about 42 of them"):
+        text = readme.replace("## Quick start", f"{planted}\n\n## Quick start", 1)
+        assert prose_numbers(text) == [re.search(r"\d[\d.]*\d|\d", planted).group()], planted
+    # What is generated, code, a substitution or a paper reference is not prose.
+    exempt = (
+        "<!-- generated: cmd -->\n0.99\n<!-- end generated -->\n`0.99` {{ dt }} eq. 20, Fig. 3, "
+        "Table 1 and eqs. 14–17\n\n```python\nx = 0.99\n```\n\n```{include} ../a.md\n```\n"
     )
-    assert prose_numbers(text) == [("Speed", "7391.25")]
-    try:
-        prose_numbers("<!-- unknown -->1<!-- /unknown -->")
-    except AssertionError as exc:
-        assert "checked by no test" in str(exc)
-    else:
-        raise AssertionError("an unregistered block must be refused")
+    assert prose_numbers(exempt) == []

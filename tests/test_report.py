@@ -140,5 +140,3 @@ def test_committed_report_is_what_the_committed_evaluations_give() -> None:
             point = stats.trim_mean(m, 0.25, axis=None) if kind == "iqm" else m.mean()
             assert float(row[name]) == pytest.approx(point, rel=1e-12, abs=1e-15), name
             assert float(row[name + "_low"]) <= float(row[name]) <= float(row[name + "_high"])
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    assert report.pooled_table((results / "results.md").read_text()) in readme

@@ -10,9 +10,7 @@ from __future__ import annotations
 import copy
 import math
 import pickle
-import re
 import warnings
-from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -571,22 +569,6 @@ def test_memory_accounting() -> None:
     for kwargs, draws in (({}, 6), ({"I_C3": (0.0, 0.15)}, 7)):
         drawn = PrismaticArmVectorEnv(100, **kwargs).nbytes()["kept"]  # type: ignore[arg-type]
         assert drawn == kept + 8 * DRAW_BLOCK * draws * 100
-    # The README's memory figures are these counts.
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    m = re.search(
-        r"Memory: (\d+) bytes per env kept between steps at N = 16384, (\d+) at N = 1024"
-        r".*?; (\d+)–(\d+) with random starts and targets.*?; (\d+) bytes per env allocated "
-        r"per step",
-        " ".join(readme.split()),
-    )
-    assert m, "the README's memory sentence moved"
-    figures = [int(g) for g in m.groups()]
-    counts = []
-    for kwargs in (PAPER_MANOEUVRE, {}):
-        for n in (16384, 1024):
-            counts.append(round(PrismaticArmVectorEnv(n, **kwargs).nbytes()["kept"] / n))
-    per_step = PrismaticArmVectorEnv(1024).nbytes()["per_step"] / 1024
-    assert figures == [*counts, round(per_step)], (figures, counts, per_step)
 
 
 def test_initial_observation_is_the_papers() -> None:

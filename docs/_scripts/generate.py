@@ -13,9 +13,10 @@ already says:
   baseline's test episodes in ``results/baseline_variants.csv``.
 * :func:`substitutions`: values the docs' prose quotes (``{{ name }}``), read from the package.
 
-``python docs/_scripts/generate.py NAME`` prints one of them; ``--write`` rewrites the README's
-generated blocks (``<!-- generated: COMMAND -->`` ... ``<!-- end generated -->``) in place.
-``tests/test_docs.py`` runs each block's command and compares the block word for word.
+``python docs/_scripts/generate.py NAME`` prints one of them; ``--write`` rewrites the generated
+blocks of the README and ``envs/README.md`` in place (``<!-- generated: COMMAND -->`` ...
+``<!-- end generated -->``). ``tests/test_docs.py`` runs each block's command and compares the
+block word for word.
 """
 
 from __future__ import annotations
@@ -226,7 +227,7 @@ def headline() -> str:
     settled = sum(r["success"] == "True" for r in base) / len(base)
     rows = [
         "| controller | kind | × t_bb (IQM) | ratio to the baseline (IQM) | settled | meets "
-        "the target |",
+        "every criterion |",
         "|---|---|---|---|---|---|",
         f"| baseline (`PDBaseline`, eq. 19 with exact compensation) | law in the loop | "
         f"{_trim_mean(bb):.2f} | 1 | {settled:.2f} | — |",
@@ -245,6 +246,22 @@ def headline() -> str:
             f"{float(best['success']):.2f} | {float(best['target']):.2f} |"
         )
     return "\n".join(rows) + "\n"
+
+
+def bearing_summary() -> str:
+    """The paragraph on bearing friction, computed from the committed ``results/bearing_*.csv``
+    by the benchmark's own summary (every number in it is read from those tables)."""
+    from prismatic_arm import bearing, results
+
+    summary = getattr(results, "bearing_summary_markdown", None) or bearing.summary_markdown
+
+    def rows(name: str) -> list[dict[str, str]]:
+        path = ROOT / "results" / f"bearing_{name}.csv"
+        with open(path, newline="", encoding="utf-8") as f:
+            return list(csv.DictReader(f))
+
+    text = summary(rows("manoeuvre"), rows("lengths"), rows("speeds"), rows("painleve"))
+    return str(text).rstrip("\n") + "\n"
 
 
 #: Modules of the package that are not public API: the benchmark command's internals.
@@ -295,10 +312,19 @@ def substitutions() -> dict[str, str]:
     }
 
 
-COMMANDS = {"env-page": env_page, "env-card": env_card, "headline": headline}
+COMMANDS = {
+    "env-page": env_page,
+    "env-card": env_card,
+    "headline": headline,
+    "ids": lambda: ids_table() + "\n",
+}
 
 
-def write_readme(path: Path = README) -> bool:
+#: The committed files with generated blocks.
+GENERATED_FILES = (README, ROOT / "envs" / "README.md")
+
+
+def write_blocks(path: Path) -> bool:
     """Rewrite the generated blocks of ``path`` from their commands; True if anything changed."""
     text = path.read_text(encoding="utf-8")
 
@@ -315,10 +341,12 @@ def write_readme(path: Path = README) -> bool:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("name", nargs="?", choices=sorted(COMMANDS))
-    parser.add_argument("--write", action="store_true", help="rewrite the README's blocks")
+    parser.add_argument("--write", action="store_true", help="rewrite the generated blocks")
     args = parser.parse_args(argv)
     if args.write:
-        print("README.md " + ("rewritten" if write_readme() else "unchanged"))
+        for path in GENERATED_FILES:
+            done = "rewritten" if write_blocks(path) else "unchanged"
+            print(f"{path.relative_to(ROOT)} {done}")
     elif args.name:
         sys.stdout.write(COMMANDS[args.name]())
     else:

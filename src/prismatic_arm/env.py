@@ -206,11 +206,10 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
 
     ## Action Space
 
-    `Box(-1, 1, (3,), float32)`. Each component is clipped to [-1, 1] (finite values of any size
-    act exactly like their clipped value) and scaled by `effort_limits`. An action is an array
-    (or sequence) of real numbers of any bool, integer or float dtype; NaN or infinite
-    components, any shape but `(3,)`, strings (even of digits), complex numbers, dicts and other
-    objects raise `ValueError` and leave the env unchanged.
+    `Box(-1, 1, (3,), float32)`. Each component is clipped to [-1, 1] and scaled by
+    `effort_limits`. An action is an array (or sequence) of real numbers of any bool, integer or
+    float dtype; NaN or infinite components, any shape but `(3,)`, strings, complex numbers and
+    other objects raise `ValueError` and leave the env unchanged.
 
     | Num | Action | Effort at ±1 (default) | Unit |
     |-----|--------|------------------------|------|
@@ -224,10 +223,6 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
       with targets `q_if`), which the integrator evaluates at every stage (continuous-time
       control). A zero action reproduces the continuous-time baseline exactly. The total effort
       is not clipped.
-
-    The default limits are about twice the largest effort either baseline law needs over the
-    paper's scenario in any registered variant (1.86 N·m, 0.68 N·m, 2.33 N), and above the
-    static holding effort anywhere in the workspace (2.40 N·m, 0.74 N·m, 2.19 N).
 
     ## Observation Space
 
@@ -258,9 +253,8 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
       response away, 0 on target; the log keeps a gradient all the way into the band.
     * `r_band = 1` if `|e_i| < b_i` for all i, else 0: for getting into, and staying in, the band.
     * `r_effort = -0.01 · mean_i(a_i²)`.
-    * `r_alive = alive_bonus` (default 1.1) on every step that does not end the episode, else 0.
-      It exceeds the largest error plus effort penalty (1.08 + 0.01), so every step on which
-      the episode goes on is worth more than ending it: leaving the travel never pays.
+    * `r_alive = alive_bonus` on every step that does not end the episode, else 0. It exceeds
+      the largest error plus effort penalty, so ending the episode early never pays.
 
     `reward = ((r_error + r_band) + r_effort) + r_alive`, computed in that order from the
     float64 terms returned in `info["reward_error"]`, `info["reward_band"]`,
@@ -271,28 +265,23 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     `start="random"` (default): `q1, q2 ~ U[0, π/2]`, `q3 ~ U[0.01, 0.1] m`, at rest;
     `start="paper"`: the paper's `q(0) = (π/6, π/4, 0.01 m)` at rest.
     `target="random"` (default): `q1f, q2f ~ U[π/6, π/2]`, `q3f ~ U[0.02, 0.1] m`;
-    `target="paper"`: `(π/3, π/3, 0.1 m)` (`scenario.START_RANGE`, `scenario.TARGET_RANGE`; the
-    continuous exact baseline settles in every drawn test episode of every id:
-    `results/baseline_variants.md`). Draws come from the env's `np_random`, seeded through
-    `reset(seed=...)`, in the order I_C3 (if random), start, target; only what is random is
-    drawn. `reset(options=...)` (a dict) can set exactly `"state"` (6 finite values: rad, rad,
-    m, rad/s, rad/s, m/s; q3 inside the travel; q1, q2 outside [-π, π) are reduced to it modulo
-    2π, since the kernel's sin/cos is accurate only below about 1e6 rad), `"target"` (3 values;
-    q3f inside the travel) and `"I_C3"` (kg·m²); what an option sets is not drawn. At rest the
+    `target="paper"`: `(π/3, π/3, 0.1 m)` (`scenario.START_RANGE`, `scenario.TARGET_RANGE`).
+    Draws come from the env's `np_random`, seeded through `reset(seed=...)`, in the order I_C3
+    (if random), start, target; only what is random is drawn. `reset(options=...)` (a dict) can
+    set exactly `"state"` (6 finite values: rad, rad, m, rad/s, rad/s, m/s; q3 inside the
+    travel; q1, q2 outside [-π, π) are reduced to it modulo 2π), `"target"` (3 values; q3f
+    inside the travel) and `"I_C3"` (kg·m²); what an option sets is not drawn. At rest the
     slider starts stuck (Coulomb).
 
     ## Episode End
 
     * Termination: the slider leaves its travel `[q3_min, q3_max] = [0, 0.125] m`
-      (`info["status"] == 1`, `"out_of_travel"`; the paper's target 0.1 m is the tip of link 2,
-      and the baseline overshoots it by at most 0.04 mm), or the physics fails: a Painlevé case
-      of the friction/normal-force system (`"painleve_none"`, `"painleve_two"`), a singular
-      system (`"singular"`), a non-finite state or solve (`"nonfinite"`, a blow-up), or
-      stick/slip chatter beyond the event limit (`"event_limit"`); a failure inside the step
-      undoes it (the state is restored).
-    * Truncation: `max_episode_steps` (default 3000 steps = 30 s; the slowest baseline, I_C3 =
-      0.15 kg·m², settles within about 24 s from drawn starts and targets, 19.4 s on the
-      paper's manoeuvre), through Gymnasium's `TimeLimit`.
+      (`info["status"] == 1`, `"out_of_travel"`), or the physics fails: a Painlevé case of the
+      friction/normal-force system (`"painleve_none"`, `"painleve_two"`), a singular system
+      (`"singular"`), a non-finite state or solve (`"nonfinite"`), or stick/slip chatter
+      beyond the event limit (`"event_limit"`); a failure inside the step undoes it.
+    * Truncation: `max_episode_steps` (default 3000 steps = 30 s), through Gymnasium's
+      `TimeLimit`.
     * After termination, `step` raises `RuntimeError` until `reset`; so does `step` before the
       first `reset`.
 
@@ -300,52 +289,15 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
 
     Every step and every reset returns the same flat keys (`prismatic_arm.env.INFO_KEYS`), each a
     NumPy value of fixed shape and dtype, never NaN, so that every RL library can batch them:
-
-    | key | dtype, shape | meaning |
-    |-----|--------------|---------|
-    | `"N"` | float64 () | normal force of link 2 on the slider at the step's end, N |
-    | `"p"` | float64 () | its application point along link 2 from A, m; 0 where undefined |
-    | `"p_defined"` | bool () | `|N| > 1e-12 N` on a step the kernel completed |
-    | `"friction_force"` | float64 () | friction on the slider along link 2, N |
-    | `"N1"`, `"N2"` | float64 () | the bearing's contact forces at `q3 ∓ ℓ/2` (`N1 + N2 = N`), N |
-    | `"stuck"` | bool () | the slider is held by stiction |
-    | `"efforts"` | float64 (3,) | applied `M_c01, M_c12, F_c23` (residual mode: at the end) |
-    | `"errors"` | float64 (3,) | `q − q_f` after the step (angles wrapped), rad, rad, m |
-    | `"reward_error"`, `"reward_band"` | float64 () | the reward's terms (see Rewards) |
-    | `"reward_effort"`, `"reward_alive"` | float64 () | the reward's terms (see Rewards) |
-    | `"status"` | int8 () | the step's status code (table below); 0 while the episode goes on |
-    | `"I_C3"` | float64 () | the episode's slider inertia, kg·m² |
-    | `"target"` | float64 (3,) | the episode's target `q_f`, rad, rad, m |
-
-    At a reset no step has been taken: `"N"`, `"p"`, `"friction_force"`, `"N1"`, `"N2"`,
-    `"efforts"` and the
-    reward terms are 0, `"p_defined"` is False, `"status"` is 0 and `"stuck"` says whether the
-    slider starts stuck. Where the kernel has no value (p where `|N| <= 1e-12 N`; N, p and the
-    friction on a step that failed) the info holds 0, with `"p_defined"` False and the status
-    saying why.
-
-    | `"status"` | name | the step |
-    |---|---|---|
-    | 0 | `ok` | went on normally (not terminal) |
-    | 1 | `out_of_travel` | left the slider outside its travel (terminal) |
-    | 2 | `nonfinite` | blew up: a non-finite state or solve (terminal) |
-    | 3 | `painleve_none` | met a Painlevé inconsistency: no consistent (N, friction) (terminal) |
-    | 4 | `painleve_two` | met a Painlevé indeterminacy: two consistent pairs (terminal) |
-    | 5 | `singular` | met a singular friction/normal-force system (terminal) |
-    | 6 | `event_limit` | hit the stick/slip event limit (terminal) |
-
-    `prismatic_arm.env.status_name(code)` decodes a code (`STATUS_CODES` is the table);
-    `termination_reason(info)` is the name, or None while the episode goes on.
-
-    At the episode's end: `"episode_metrics"` = `{"overshoot": (3,), "settling_time": (3,) s,
-    "return": float64, "length": int64}` (see `prismatic_arm.metrics`; settling time `inf`
-    where the episode ended outside the band), end-only like Gymnasium's own `"episode"`. The
-    env adds it itself on termination; truncation comes from Gymnasium's `TimeLimit`, which the
-    env cannot see, so there wrap the env in `prismatic_arm.env.EpisodeMetrics`
-    (`EpisodeMetrics(gym.make(id))`) or call `env.unwrapped.episode_metrics()`, which is valid
-    at any step. (The ids do not add the wrapper themselves: Gymnasium's `make_vec(...,
-    vectorization_mode="vector_entry_point")` refuses specs with additional wrappers.) The
-    vector env adds them on every episode end.
+    `"N"`, `"p"` (its application point from A, m; 0 with `"p_defined"` False where
+    `|N| <= 1e-12 N`), `"friction_force"`, `"N1"`, `"N2"` (the bearing's contact forces),
+    `"stuck"`, `"efforts"`, `"errors"`, the four `"reward_*"` terms, `"status"` (int8: 0 while
+    the episode goes on, else the reason it ended; `prismatic_arm.env.termination_reason(info)`
+    names it, `STATUS_CODES` is the table), `"I_C3"` and `"target"`. At a reset the kernel's
+    outputs and the reward terms are 0. At the episode's end `"episode_metrics"` (overshoot,
+    settling time, return, length; `prismatic_arm.metrics`) comes with termination; for
+    truncation, wrap the env in `prismatic_arm.env.EpisodeMetrics` or call
+    `env.unwrapped.episode_metrics()`. The vector env adds them on every episode end.
 
     ## Arguments
 
@@ -355,53 +307,23 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     env = gym.make("PrismaticArm-v0", I_C3=0.05, action_mode="residual")
     ```
 
-    Keyword arguments only; all but `render_mode` are the fields of
-    `prismatic_arm.settings.EnvSettings`, which validates them (a `ValueError` names the first
-    invalid one). The env's `settings` holds them; `params` (the episode's arm), `action_mode`,
-    `controller`, `gains`, `effort_limits`, `residual_scale`, `n_substeps`, `alive_bonus`,
-    `start` and `target_mode` (the setting `target`) are read-only views of them.
-
-    * `I_C3`: slider inertia, kg·m² (default 0.0), or a `(low, high)` pair: drawn uniformly at
-      every reset.
-    * `kinematics`: `"chain"` (default; link 2 hangs from the moving joint A) or `"paper"` (eq.
-      14 read literally; reproduces Table 1).
-    * `friction`: `"coulomb"` (default; with stiction), `"bearing"` (Coulomb on the two contact
-      lines of a bearing of length `bearing_length`: friction grows once the reaction's
-      application point `p` leaves the bearing), `"paper"` (eq. 17 as printed) or `"none"`.
-    * `bearing_length`: length of the slider's bearing on link 2, m (default 0.026, > 0); it
-      changes the friction only under `friction="bearing"`.
-    * `action_mode`: `"effort"` (default) or `"residual"`.
-    * `controller`: the in-the-loop law of residual mode, `"exact"` (default; exact gravity and
-      friction compensation with break-away) or `"paper"` (eq. 19 as printed).
-    * `gains`: the in-the-loop law's gains, a `prismatic_arm.law.PDGains` (or a mapping of
-      its fields `c1` .. `c6`); default the paper's c1 = c2 = c3 = c4 = 0.1, c5 = c6 = 1.
-    * `effort_limits`: `(M01_max N·m, M12_max N·m, F23_max N)`, default `(4.0, 1.5, 5.0)`.
-    * `residual_scale`: factor on the residual's range (default 1.0).
-    * `n_substeps`: RK4 physics steps per control step (default 1: the baseline is accurate to
-      6e-9 rad over the paper's 20 s scenario against DOP853; under random residual efforts
-      uniform in ±0.05 of the limits, 1 and 32 substeps agree to 1e-7 rad over 3 s (6e-8
-      measured), under ±0.3 of the limits to 3e-6 rad (2.5e-6 measured); pass more for
-      violent motions).
-    * `start`, `target`: `"random"` (default; ranges above) or `"paper"`.
-    * `alive_bonus`: reward of every step that does not end the episode (default 1.1, in
-      [0, 1e6]: above that the float64 reward no longer resolves the task's terms).
-    * `render_mode`: `"rgb_array"` (500×500 uint8, pure NumPy, headless) or `"human"`
-      (matplotlib window; without a display, `render()` warns once and shows nothing, so that
-      the env can be made and checked headless).
-    * `max_episode_steps` (of `gymnasium.make`): the horizon, default 3000.
+    Keyword arguments only: `render_mode` and the fields of `prismatic_arm.settings.EnvSettings`,
+    which declares each one with its default and validates them (a `ValueError` names the first
+    invalid one); `max_episode_steps` is `gymnasium.make`'s. The env's `settings` holds them;
+    `params` (the episode's arm), `action_mode`, `controller`, `gains`, `effort_limits`,
+    `residual_scale`, `n_substeps`, `alive_bonus`, `start` and `target_mode` (the setting
+    `target`) are read-only views of them. `n_substeps=1` (the default) is accurate to 6e-9 rad
+    over the paper's 20 s scenario against DOP853; under random residual efforts uniform in
+    ±0.05 of the limits, 1 and 32 substeps agree to 1e-7 rad over 3 s, under ±0.3 of the limits
+    to 3e-6 rad: pass more for violent motions.
 
     ## Version History
 
-    * v0 (this release): start and target are drawn at every reset by default
-      (`start="random"`, `target="random"`; before, the paper's manoeuvre was the default and the
-      only task of the registered ids), and the horizon is 3000 steps (was 2500). The paper's
-      manoeuvre is `start="paper", target="paper"`, which Table 1, Fig. 3 and every paper figure
-      pass explicitly. The info holds the same flat numeric keys at every step and reset
-      (`reward_*` terms, an int8 `status` code; the nested `reward_terms` and the `termination`
-      string are gone: `prismatic_arm.env.termination_reason(info)` decodes the reason).
-      Added without changing any default: `friction="bearing"` with `bearing_length`, and the
-      bearing's contact forces `"N1"`, `"N2"` in the info.
-    * v0 (initial release): the paper's manoeuvre by default, 2500 steps.
+    A change that alters results (the dynamics, the task, the reward, the spaces or a default)
+    bumps the version of every id it affects, and is listed here with what it changes; results
+    are comparable only between runs of the same id and version.
+
+    * v0: initial release.
     """
 
     metadata: dict[str, Any] = {
