@@ -439,8 +439,7 @@ def control_step_trig(P, C, x, mode, u, dt, n_sub, out, want_out):  # type: igno
 # starts from them (take_first_step gathers them with the rows).
 
 #: Lanes of a block. 32 rather than 64: a block's scratch (T_ROWS rows of LANES doubles) then
-#: takes 24 KiB, not 48, beside the rows' arrays in the L1 cache; ad hoc, alternating in one
-#: process, the vector step took 0.96-0.97x the time at N = 4096 (16 lanes: the same as 32).
+#: takes 24 KiB, not 48, beside the rows' arrays in the L1 cache.
 LANES = 32
 B_X = 0  # (6) state in, the state at the end of the period out
 B_P = B_X + 6  # (N_PARAMS) packed parameters

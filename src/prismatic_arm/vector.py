@@ -83,9 +83,9 @@ AUTORESET_MODES: dict[str, AutoresetMode] = {
 }
 
 #: Resets' worth of uniform draws fetched at once from a sub-env's generator. Each fetch is a
-#: Python call per sub-env: under uniform random efforts (an episode ends in about 25 steps) the
-#: fetches took 75 us a step at N = 4096 with 16 resets' worth, 10-17 us with 64 (an ad-hoc
-#: timing, not committed), for 6 x 8 x 48 = 2304 more bytes per env kept.
+#: Python call per sub-env, and under uniform random efforts an episode ends within a few dozen
+#: steps: with few resets' worth per fetch the fetches would take a good part of a step. 64 cost
+#: 6 x 8 x 48 = 2304 more bytes per env kept than 16.
 DRAW_BLOCK = 64
 
 _E = task.Y_ERR
@@ -93,8 +93,9 @@ _T = task.Y_R_ERROR
 
 #: A block of rows goes through the vectorized speculative step when at least this many of its
 #: rows step; fewer, and the scalar path is cheaper than a block of integrate.LANES lanes
-#: (a quarter of the lanes, as with 64 lanes: a block step of 32 lanes costs about as much as
-#: 11 scalar steps, from ``benchmarks/speed.py``'s 257 and 737 ns).
+#: (a quarter of the lanes: a block step costs about as much as a third of its lanes stepped
+#: one by one, the ratio of the block step's and the scalar kernel's times per row that
+#: ``benchmarks/speed.py`` measures).
 MIN_BLOCK_ROWS = 8
 
 # No reference counting (as in integrate.py and task.py): nothing compiled here allocates.
@@ -111,8 +112,7 @@ _jit_layer: Any = jit(fastmath=False, _nrt=False, inline="always")
 # episodes end. Numba compiles a NamedTuple of arrays into a plain struct: no cost per access.
 # From Python the entry points (_reset_rows, _step_chunk) take the bundles as
 # plain tuples and name them again inside: numba's dispatcher types a NamedTuple argument in
-# Python, about 1 us per bundle and call (3-4 us a step, 15 % of a step at N = 1), a plain
-# tuple in C.
+# Python, at a cost per bundle and call that weighs on small steps, and a plain tuple in C.
 
 
 class Arm(NamedTuple):
@@ -413,8 +413,7 @@ def output_block(rows: int, n: int) -> NDArray[np.float64]:
     """A fresh (rows, n) float64 array for a step's outputs, each row (one output of the n rows)
     contiguous, rows OUTPUT_PAD apart beyond n. Unpadded, at n a power of two the rows lie a
     multiple of 4 KiB apart, so the step's stores of one row's outputs all fall in one set of
-    the L1 cache: ad hoc, alternating in one process, the padded step took 0.98-0.99x the time
-    at N = 4096."""
+    the L1 cache, which the padding avoids."""
     return np.empty((rows, n + OUTPUT_PAD))[:, :n]
 
 
@@ -427,8 +426,8 @@ def scratch(n_chunks: int = 1) -> NDArray[np.float64]:
 
 
 #: Fewest rows for a chunk of the threaded step: below it, handing a chunk to a thread costs
-#: more than it saves (an ad-hoc loop, not committed: 2 threads at N = 64 ran at half the speed
-#: of one; ``benchmarks/speed.py``'s 2-thread column shows N = 1024 and up gaining).
+#: more than it saves (``benchmarks/speed.py``'s 2-thread column shows where a second thread
+#: gains).
 MIN_CHUNK_ROWS = 256
 
 
