@@ -209,10 +209,44 @@ def test_no_history_in_the_product() -> None:
     assert not found, "\n".join(found[:20])
 
 
+def test_the_history_check_catches_a_planted_word(tmp_path: Path) -> None:
+    lines = ["The Moonshot is met.", "As in issue 25.", "An ad-hoc timing.", "The speed is met."]
+    (tmp_path / "page.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    proc = subprocess.run(
+        ["git", "grep", "--no-index", "-nIiE", HISTORY, "--", "page.md"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
+    assert [ln.split(":", 2)[1] for ln in proc.stdout.splitlines()] == ["1", "2", "3"]
+
+
+#: An absolute path of a machine's home or work folder, as a recorded command would hold it.
+ABSOLUTE_PATH = r"(^|[[:space:]'\"=(])/(root|home|Users|work)/"
+
+
 def test_no_absolute_machine_path_is_committed() -> None:
-    found = _git_grep(r"(^|[\s'\"=(])/(root|home|Users|work)/", ".")
+    found = _git_grep(ABSOLUTE_PATH, ".")
     found = [ln for ln in found if not ln.startswith("tests/test_docs.py:")]
     assert not found, "\n".join(found[:20])
+
+
+def test_the_path_check_catches_a_recorded_command(tmp_path: Path) -> None:
+    (tmp_path / "config.yml").write_text(
+        "command: python agents/train.py --conf-file /work/tree/agents/hyperparams/ppo.yml\n"
+        "out: runs/sweeps/work/x\n",
+        encoding="utf-8",
+    )
+    proc = subprocess.run(
+        ["git", "grep", "--no-index", "-nIE", ABSOLUTE_PATH, "--", "config.yml"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
+    assert proc.stdout.splitlines() == [
+        "config.yml:1:command: python agents/train.py --conf-file "
+        "/work/tree/agents/hyperparams/ppo.yml"
+    ]
 
 
 def test_the_docs_toctree_reaches_every_page() -> None:
