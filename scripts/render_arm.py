@@ -21,6 +21,9 @@ import prismatic_arm  # noqa: F401  (registers the ids)
 from prismatic_arm.variants import PAPER_MANOEUVRE
 
 ROOT = Path(__file__).resolve().parents[1]
+#: The part of the frame that the manoeuvre passes through (left, top, right, bottom, as shares
+#: of the frame centred on the fixed joint O): the arm works in the upper right quadrant.
+CROP = (0.40, 0.04, 0.96, 0.60)
 
 
 def frames(env_id: str, seconds: float, every: int, size: int) -> tuple[list[np.ndarray], float]:
@@ -34,7 +37,10 @@ def frames(env_id: str, seconds: float, every: int, size: int) -> tuple[list[np.
     out = []
     for k in range(round(seconds / dt) + 1):
         if k % every == 0:
-            frame = Image.fromarray(env.render()).resize((size, size), Image.LANCZOS)
+            image = Image.fromarray(env.render())
+            w, h = image.size
+            box = (round(CROP[0] * w), round(CROP[1] * h), round(CROP[2] * w), round(CROP[3] * h))
+            frame = image.crop(box).resize((size, size), Image.LANCZOS)
             out.append(np.asarray(frame))
         _, _, terminated, truncated, _ = env.step(np.zeros(3, dtype=np.float32))
         if terminated or truncated:
@@ -49,7 +55,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--env-id", default="PrismaticArm-IC3-0.05-v0")
     parser.add_argument("--seconds", type=float, default=10.0, help="length of the run, s")
     parser.add_argument("--every", type=int, default=10, help="control steps per frame")
-    parser.add_argument("--size", type=int, default=300, help="frame size, pixels")
+    parser.add_argument("--size", type=int, default=260, help="frame size, pixels")
     args = parser.parse_args(argv)
     from PIL import Image
 
