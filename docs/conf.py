@@ -43,6 +43,9 @@ autodoc_member_order = "bysource"
 # A method without its own docstring shows none, not Gymnasium's base-class text.
 autodoc_inherit_docstrings = False
 autodoc_typehints = "none"
+# Optional dependencies of public modules (the sb3 extra): the site builds with the docs extra
+# alone.
+autodoc_mock_imports = ["stable_baselines3"]
 
 #: Pages generated from the code at every build (not committed).
 GENERATED_PAGES = {
