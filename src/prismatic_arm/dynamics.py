@@ -120,6 +120,19 @@ _jit: Any = jit(fastmath=False, _nrt=False)
 _jit_inline: Any = jit(fastmath=False, _nrt=False, forceinline=True)
 
 
+_TWO_PI = 2.0 * math.pi
+
+
+@_jit_inline
+def wrap_angle(a):  # type: ignore[no-untyped-def]
+    """a wrapped to [-pi, pi) (exactly a where it already lies there); a select, not a branch,
+    for loops over lanes. The one rule for the difference of two angles: the task's errors and
+    the in-the-loop law's PD terms read it, so that the law turns a joint the short way to its
+    target, as the error the reward measures says."""
+    wrapped = a - _TWO_PI * math.floor((a + math.pi) / _TWO_PI)
+    return a if (-math.pi <= a) & (a < math.pi) else wrapped
+
+
 @_jit_inline
 def _sign(x: float) -> float:
     """sign with sign(0) = 0, as the paper uses it."""
@@ -206,8 +219,8 @@ def _law(P, C, q1, q2, q3, v1, v2, v3, mode, g1, g2, g3):  # type: ignore[no-unt
     law = C[C_LAW]
     if law == LAW_NONE:
         return 0.0, 0.0, 0.0, 0.0, 0.0
-    pd1 = -(C[C_C1] * v1 + C[C_C2] * (q1 - C[C_Q1F]))
-    pd2 = -(C[C_C3] * v2 + C[C_C4] * (q2 - C[C_Q2F]))
+    pd1 = -(C[C_C1] * v1 + C[C_C2] * wrap_angle(q1 - C[C_Q1F]))
+    pd2 = -(C[C_C3] * v2 + C[C_C4] * wrap_angle(q2 - C[C_Q2F]))
     pd3 = -(C[C_C5] * v3 + C[C_C6] * (q3 - C[C_Q3F]))
     mu = P[P_MU]
     fric = P[P_FRIC]

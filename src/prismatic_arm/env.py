@@ -37,7 +37,7 @@ from prismatic_arm.integrate import (
     O_STUCK,
 )
 from prismatic_arm.law import PDGains, pack_law
-from prismatic_arm.params import FRIC_COULOMB, N_PARAMS, P_FRIC, ArmParams, check_number
+from prismatic_arm.params import FRIC_COULOMB, N_PARAMS, P_FRIC, ArmParams, check_arm_number
 from prismatic_arm.render import FRAME_SIZE, HumanViewer, display_available, render_frame
 from prismatic_arm.scenario import DT
 from prismatic_arm.settings import EnvSettings, with_settings_signature
@@ -137,30 +137,34 @@ def wrap_angles(v: NDArray[np.float64]) -> None:
 
 
 def check_i_c3_option(value: Any) -> float:
-    """``options["I_C3"]`` of ``reset``, validated: a finite number >= 0 kg·m²."""
-    return check_number("options['I_C3']", value, "kg·m²", 0.0, False)
+    """``options["I_C3"]`` of ``reset``, validated as ``ArmParams.I_C3`` is (a finite number in
+    its valid range, kg·m²)."""
+    return check_arm_number("I_C3", value, "options['I_C3']")
 
 
 def check_state_option(
     name: str, value: Any, n: int, q3_min: float, q3_max: float
 ) -> NDArray[np.float64]:
     """``options[name]`` of ``reset`` ("state": n = 6, "target": n = 3), validated: n finite
-    numbers whose third (q3, m) lies in the travel [q3_min, q3_max]. The angles of a "state"
-    come back reduced to [-pi, pi) (:func:`wrap_angles`): the kernel's sin/cos is accurate only
-    for moderate angles (below about 1e6 rad), and the motion depends on them modulo 2 pi."""
+    real numbers (as an action is: no strings, not even of digits) whose third (q3, m) lies in
+    the travel [q3_min, q3_max]. The angles (q1, q2 of a state, q1f, q2f of a target) come back
+    reduced to [-pi, pi) by one rule (:func:`wrap_angles`, exact for every finite angle): the
+    kernel's sin/cos is accurate only for moderate angles (below about 1e6 rad), the motion
+    depends on the state's angles modulo 2 pi, and the task's errors and the in-the-loop law
+    read the difference of two angles wrapped to [-pi, pi), so a target of 1 + 2 pi rad is the
+    target 1 rad."""
     try:
-        v = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError):
+        v = check_action(value, (n,), name=f"options['{name}']")
+    except ValueError:
         v = np.full(n + 1, math.nan)  # reported below
     if v.shape != (n,) or not np.all(np.isfinite(v)):
-        raise ValueError(f"options['{name}'] must be {n} finite numbers, got {value!r}")
+        raise ValueError(f"options['{name}'] must be {n} finite real numbers, got {value!r:.200}")
     q3 = v[2]
     if not q3_min <= q3 <= q3_max:
         raise ValueError(
             f"options['{name}'][2] (q3) must lie in the travel [{q3_min}, {q3_max}] m, got {q3!r}"
         )
-    if name == "state":
-        wrap_angles(v)
+    wrap_angles(v)
     return v
 
 
@@ -270,8 +274,8 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     (if random), start, target; only what is random is drawn. `reset(options=...)` (a dict) can
     set exactly `"state"` (6 finite values: rad, rad, m, rad/s, rad/s, m/s; q3 inside the
     travel; q1, q2 outside [-π, π) are reduced to it modulo 2π), `"target"` (3 values; q3f
-    inside the travel) and `"I_C3"` (kg·m²); what an option sets is not drawn. At rest the
-    slider starts stuck (Coulomb).
+    inside the travel; q1f, q2f reduced likewise) and `"I_C3"` (kg·m²); what an option sets
+    is not drawn. At rest the slider starts stuck (Coulomb).
 
     ## Episode End
 
@@ -314,8 +318,8 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     `residual_scale`, `n_substeps`, `alive_bonus`, `start` and `target_mode` (the setting
     `target`) are read-only views of them. `n_substeps=1` (the default) is accurate to 6e-9 rad
     over the paper's 20 s scenario against DOP853; under random residual efforts uniform in
-    ±0.05 of the limits, 1 and 32 substeps agree to 1e-7 rad over 3 s, under ±0.3 of the limits
-    to 3e-6 rad: pass more for violent motions.
+    ±0.05 of the limits, 1 and 32 substeps agree to 2e-7 rad over 3 s, under ±0.3 of the limits
+    to 5e-6 rad: pass more for violent motions.
 
     ## Version History
 

@@ -44,23 +44,60 @@ _FRIC_CODE = {
 STICTION_MODELS: tuple[str, ...] = ("coulomb", "bearing")
 
 
-def _param(default: float, unit: str, low: float, *, strict: bool, doc: str) -> Any:
-    """A float field carrying its unit and lower bound (``strict``: the bound itself is invalid)."""
-    return field(default=default, metadata={"unit": unit, "low": low, "strict": strict, "doc": doc})
+# Magnitudes of the arm's lengths, masses and inertias (SI units). The kernel divides by
+# det M(q) (the mass matrix's entries are sums of m L² and I terms) and by the bearing's length:
+# within [MIN_MAGNITUDE, MAX_MAGNITUDE] every entry of M lies within about 1e-18 .. 1e36, det M
+# within about 1e-54 .. 1e108 and 1/l within 1e-12 .. 1e6, far from float64's overflow (1e308)
+# and underflow (2e-308), where a subnormal length (1/l = inf) or a mass of 1e300 (det M = inf,
+# so M^-1 = 0 and the slider stands still under any force) would give non-finite or silently
+# wrong physics with status "ok". The upper end leaves room for links of 1e12 kg·m² that hold
+# still under the slider's reaction (the tests' held links).
+MIN_MAGNITUDE = 1e-6
+MAX_MAGNITUDE = 1e12
 
 
-def check_number(name: str, value: Any, unit: str, low: float, strict: bool) -> float:
-    """``value`` as a float: a finite real number (not a bool) >= ``low`` (> where ``strict``), in
-    ``unit``. Raises ``ValueError`` naming ``name`` otherwise."""
+def _param(
+    default: float, unit: str, low: float, *, strict: bool, doc: str, high: float = math.inf
+) -> Any:
+    """A float field carrying its unit and valid range [low, high] (``strict``: low itself is
+    invalid)."""
+    meta = {"unit": unit, "low": low, "strict": strict, "high": high, "doc": doc}
+    return field(default=default, metadata=meta)
+
+
+def _magnitude(default: float, unit: str, *, zero: bool, doc: str) -> Any:
+    """A length, mass or inertia: in [MIN_MAGNITUDE, MAX_MAGNITUDE] ``unit``, or 0 where ``zero``
+    (an inertia: nothing divides by it alone)."""
+    low = 0.0 if zero else MIN_MAGNITUDE
+    return _param(default, unit, low, strict=False, doc=doc, high=MAX_MAGNITUDE)
+
+
+def check_number(
+    name: str, value: Any, unit: str, low: float, strict: bool, high: float = math.inf
+) -> float:
+    """``value`` as a float: a finite real number (not a bool) >= ``low`` (> where ``strict``) and
+    <= ``high``, in ``unit``. Raises ``ValueError`` naming ``name`` and the valid range
+    otherwise."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
         raise ValueError(f"{name} must be a real number in {unit}, got {value!r}")
     v = float(value)
     if not math.isfinite(v):
         raise ValueError(f"{name} must be finite, got {v!r} {unit}")
-    if (strict and v <= low) or (not strict and v < low):
+    if (strict and v <= low) or (not strict and v < low) or v > high:
         bound = ">" if strict else ">="
-        raise ValueError(f"{name} must be {bound} {low:g} {unit}, got {v!r}")
+        rng = f"{bound} {low:g}" + ("" if high == math.inf else f" and <= {high:g}")
+        raise ValueError(f"{name} must be {rng} {unit}, got {v!r}")
     return v
+
+
+def check_arm_number(field_name: str, value: Any, name: str | None = None) -> float:
+    """``value`` checked against the unit and valid range of :class:`ArmParams`' float field
+    ``field_name`` (the one rule for a value that becomes that field, such as a reset's I_C3);
+    the error names ``name`` (default: the field's name)."""
+    meta = _ARM_FIELDS[field_name].metadata
+    return check_number(
+        name or field_name, value, meta["unit"], meta["low"], meta["strict"], meta["high"]
+    )
 
 
 @dataclass(frozen=True)
@@ -104,14 +141,14 @@ class ArmParams:
     inside it for 0.05 (12.2 mm): see ``results/bearing.md``.
     """
 
-    L1: float = _param(0.1, "m", 0.0, strict=True, doc="length of link 1, |OA|")
-    L2: float = _param(0.1, "m", 0.0, strict=True, doc="length of link 2")
-    m1: float = _param(1.0, "kg", 0.0, strict=True, doc="mass of link 1")
-    m2: float = _param(1.0, "kg", 0.0, strict=True, doc="mass of link 2")
-    m3: float = _param(0.2, "kg", 0.0, strict=True, doc="mass of the slider (link 3)")
-    I_C1: float = _param(0.01, "kg·m²", 0.0, strict=False, doc="central inertia of link 1")
-    I_C2: float = _param(0.01, "kg·m²", 0.0, strict=False, doc="central inertia of link 2")
-    I_C3: float = _param(0.0, "kg·m²", 0.0, strict=False, doc="central inertia of the slider")
+    L1: float = _magnitude(0.1, "m", zero=False, doc="length of link 1, |OA|")
+    L2: float = _magnitude(0.1, "m", zero=False, doc="length of link 2")
+    m1: float = _magnitude(1.0, "kg", zero=False, doc="mass of link 1")
+    m2: float = _magnitude(1.0, "kg", zero=False, doc="mass of link 2")
+    m3: float = _magnitude(0.2, "kg", zero=False, doc="mass of the slider (link 3)")
+    I_C1: float = _magnitude(0.01, "kg·m²", zero=True, doc="central inertia of link 1")
+    I_C2: float = _magnitude(0.01, "kg·m²", zero=True, doc="central inertia of link 2")
+    I_C3: float = _magnitude(0.0, "kg·m²", zero=True, doc="central inertia of the slider")
     mu: float = _param(0.5, "1", 0.0, strict=False, doc="kinetic friction coefficient, joint 2-3")
     mu_s: float | None = field(
         default=None,
@@ -120,8 +157,8 @@ class ArmParams:
     g: float = _param(9.807, "m/s²", 0.0, strict=False, doc="gravitational acceleration")
     q3_min: float = field(default=0.0, metadata={"unit": "m", "doc": "slider travel, lower end"})
     q3_max: float = field(default=0.125, metadata={"unit": "m", "doc": "slider travel, upper end"})
-    bearing_length: float = _param(
-        0.026, "m", 0.0, strict=True, doc="length of the slider's bearing on link 2"
+    bearing_length: float = _magnitude(
+        0.026, "m", zero=False, doc="length of the slider's bearing on link 2"
     )
     kinematics: Kinematics = "chain"
     friction: Friction = "coulomb"
@@ -130,9 +167,7 @@ class ArmParams:
         for f in fields(self):
             meta = f.metadata
             if "low" in meta:
-                v = check_number(
-                    f.name, getattr(self, f.name), meta["unit"], meta["low"], meta["strict"]
-                )
+                v = check_arm_number(f.name, getattr(self, f.name))
                 object.__setattr__(self, f.name, v)
         mu_s = self.mu if self.mu_s is None else check_number("mu_s", self.mu_s, "1", 0.0, False)
         if mu_s < self.mu:
@@ -174,6 +209,10 @@ class ArmParams:
         return P
 
 
+#: ArmParams' fields by name (their metadata hold the unit and the valid range).
+_ARM_FIELDS = {f.name: f for f in fields(ArmParams)}
+
+
 @dataclass(frozen=True)
 class RPChainParams:
     """Parameters of the paper's Fig. 1 R–P chain: a rod turning about O with a slider on it.
@@ -184,11 +223,11 @@ class RPChainParams:
     no numbers for Fig. 1; the defaults are those of link 2 and the slider of the Fig. 2 arm.
     """
 
-    L: float = _param(0.1, "m", 0.0, strict=True, doc="length of the rod")
-    m1: float = _param(1.0, "kg", 0.0, strict=True, doc="mass of the rod")
-    m2: float = _param(0.2, "kg", 0.0, strict=True, doc="mass of the slider")
-    I_C1: float = _param(0.01, "kg·m²", 0.0, strict=False, doc="central inertia of the rod")
-    I_C2: float = _param(0.0, "kg·m²", 0.0, strict=False, doc="central inertia of the slider")
+    L: float = _magnitude(0.1, "m", zero=False, doc="length of the rod")
+    m1: float = _magnitude(1.0, "kg", zero=False, doc="mass of the rod")
+    m2: float = _magnitude(0.2, "kg", zero=False, doc="mass of the slider")
+    I_C1: float = _magnitude(0.01, "kg·m²", zero=True, doc="central inertia of the rod")
+    I_C2: float = _magnitude(0.0, "kg·m²", zero=True, doc="central inertia of the slider")
     mu: float = _param(0.5, "1", 0.0, strict=False, doc="kinetic friction coefficient")
     mu_s: float | None = field(
         default=None, metadata={"unit": "1", "doc": "static friction coefficient (>= mu)"}
@@ -196,8 +235,8 @@ class RPChainParams:
     g: float = _param(9.807, "m/s²", 0.0, strict=False, doc="gravitational acceleration")
     r_min: float = field(default=0.0, metadata={"unit": "m", "doc": "slider travel, lower end"})
     r_max: float = field(default=0.125, metadata={"unit": "m", "doc": "slider travel, upper end"})
-    bearing_length: float = _param(
-        0.026, "m", 0.0, strict=True, doc="length of the slider's bearing on the rod"
+    bearing_length: float = _magnitude(
+        0.026, "m", zero=False, doc="length of the slider's bearing on the rod"
     )
     friction: Friction = "coulomb"
 

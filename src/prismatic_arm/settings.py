@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from prismatic_arm import task
 from prismatic_arm.law import PDGains
-from prismatic_arm.params import ArmParams, Friction, Kinematics, check_number
+from prismatic_arm.params import ArmParams, Friction, Kinematics, check_arm_number, check_number
 from prismatic_arm.scenario import ALIVE_BONUS, DEFAULT_EFFORT_LIMITS
 
 ActionMode = Literal["effort", "residual"]
@@ -107,8 +107,8 @@ def _i_c3(name: str, value: Any) -> float | tuple[float, float]:
         return cast(float, value)
     if len(value) != 2:
         raise ValueError(f"{name} must be a number or a (low, high) pair, got {value!r}")
-    lo = check_number(name, value[0], "kg·m²", 0.0, False)
-    hi = check_number(name, value[1], "kg·m²", 0.0, False)
+    lo = check_arm_number("I_C3", value[0], name)
+    hi = check_arm_number("I_C3", value[1], name)
     if hi < lo:
         raise ValueError(f"{name} range must have low <= high, got {value!r}")
     return (lo, hi)

@@ -56,7 +56,7 @@ from numpy.typing import ArrayLike, NDArray
 from prismatic_arm._jit import F4_2, F8, F8_2, entries, jit
 from prismatic_arm._log1p import log1p
 from prismatic_arm._sincos import sincos
-from prismatic_arm.dynamics import C_Q1F, C_Q2F, C_Q3F, N_CONTROL, STATUS_OK
+from prismatic_arm.dynamics import C_Q1F, C_Q2F, C_Q3F, N_CONTROL, STATUS_OK, wrap_angle
 from prismatic_arm.integrate import (
     B_C,
     B_MODE,
@@ -142,7 +142,6 @@ R_TARGET_LO = R_START_HI + 3  # (3) range of a drawn target
 R_TARGET_HI = R_TARGET_LO + 3
 N_RSPEC = R_TARGET_HI + 3
 
-_TWO_PI = 2.0 * math.pi
 
 # No reference counting (_nrt=False), as in integrate.py: the row functions only index and slice
 # arrays they are given, and the refcount traffic of those slices cost as much as the task's own
@@ -309,14 +308,6 @@ def draw_initial_row(R, how, u, p, c, x):  # type: ignore[no-untyped-def]
         for m in range(3):
             c[C_Q1F + m] = R[R_TGT + m]
     return j
-
-
-@_jit_inline
-def wrap_angle(a):  # type: ignore[no-untyped-def]
-    """a wrapped to [-pi, pi) (exactly a where it already lies there); a select, not a branch,
-    for loops over lanes."""
-    wrapped = a - _TWO_PI * math.floor((a + math.pi) / _TWO_PI)
-    return a if (-math.pi <= a) & (a < math.pi) else wrapped
 
 
 @_jit_inline

@@ -1047,10 +1047,11 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             if name not in opts:
                 continue
             try:
-                v = np.asarray(opts[name], dtype=np.float64)
+                v = np.asarray(opts[name])
             except (TypeError, ValueError):
                 continue  # reported by the single env's check below
-            if v.ndim == ndim and v.shape[0] == n:
+            # Real numbers only (strings of digits too are refused, by the check below).
+            if v.dtype.kind in "biuf" and v.ndim == ndim and v.shape[0] == n:
                 per_row[name] = np.array([check_reset_options({name: r}, lo, hi)[name] for r in v])
                 del opts[name]
         checked = check_reset_options(opts, lo, hi)
