@@ -211,7 +211,7 @@ def printed(name: str, point: float, low: float, high: float) -> str:
 
 
 def pooled_table(markdown_text: str) -> str:
-    """The header and the "all four" rows of ``results.md``: the table the README shows."""
+    """The header and the "all four" rows of ``results.md``: the pooled table."""
     lines = [ln for ln in markdown_text.splitlines() if ln.startswith("|")]
     return "\n".join(lines[:2] + [ln for ln in lines[2:] if "**all four**" in ln])
 

@@ -223,7 +223,7 @@ def _seconds(x: float) -> str:
 
 
 def _table(runs, names, peers, ref, rounds):  # type: ignore[no-untyped-def]
-    """The cold-start table of the README: one row per kind of fresh process."""
+    """The cold-start table of ``results/cold_start.md``: one row per kind of fresh process."""
 
     def cell(label: str, key: str) -> str:
         if key not in runs[label][0]:
@@ -262,7 +262,7 @@ TARGET_SINGLE_S, TARGET_SINGLE_PEER, TARGET_VECTOR_S = 5.0, 10.0, 10.0
 
 
 def summary(runs: Runs, ref: str) -> str:
-    """The README's cold-start paragraph, from the same figures as the table (wall clock)."""
+    """The cold-start paragraph, from the same figures as the table (wall clock)."""
 
     def wall(label: str, key: str) -> float:
         return _median(runs, label, key)

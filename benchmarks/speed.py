@@ -908,7 +908,7 @@ ratios are of medians from this run. Random actions; wall-clock time; one thread
     for r in rows:
         keys += [k for k in r if k not in keys]
     # The CSV's cells, as csv.DictReader gives them back: the summary reads these, so that the
-    # README's copy can be checked against the committed CSV.
+    # summary in results/speed.md can be checked against the committed CSV.
     cells = [
         {
             k: (f"{r[k]:.6g}" if isinstance(r[k], float) else str(r[k])) if k in r else ""

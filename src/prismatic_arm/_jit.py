@@ -68,7 +68,7 @@ _COMPILED_SOURCES = (
     "task.py",
     "vector.py",
 )
-#: About how long the first use compiles, measured on the 2-core machine of the README's figures
+#: About how long the first use compiles, measured on the 2-core machine of results/cold_start.md
 #: (``benchmarks/compile_time.py``): the single env's step, then the vector env's step.
 COMPILE_SECONDS = {"kernel": 9, "vector": 24}
 

@@ -506,7 +506,7 @@ def summary_markdown(
     painleve: Sequence[dict[str, Any]],
     limit: float = DEFAULT_EFFORT_LIMITS[2],
 ) -> str:
-    """The README's paragraph on the bearing, from the rows of the four ``bearing_*.csv`` tables
+    """The paragraph on the bearing, from the rows of the four ``bearing_*.csv`` tables
     (values may be the CSV's strings): every number in it is read from them."""
 
     def f(row: dict[str, Any], key: str) -> float:

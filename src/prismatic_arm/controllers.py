@@ -227,7 +227,7 @@ class BrakingLaw:
     """Parameters of :class:`BrakingController`, per coordinate (q1, q2, q3) where three.
 
     The defaults are the committed law's (``agents/laws/law-braking``), chosen on the protocol's
-    validation split (agents/README.md, "Exploration for law-braking"). Each field takes one
+    validation split (the documentation's "What was tried for the agents"). Each field takes one
     number or three; construction validates them, raising ``ValueError`` naming the first
     invalid one.
 
@@ -289,7 +289,7 @@ class GainSchedule:
 
     The defaults are the committed law ``agents/laws/law-scheduled3`` (``lighter`` of
     :data:`SCHEDULED2`: ``agents/laws/law-scheduled2``), chosen on the protocol's validation
-    split (agents/README.md, "Exploration for ppo-scheduled3"). Each field takes one number or
+    split (the documentation's "What was tried for the agents"). Each field takes one number or
     six; construction validates them, raising ``ValueError`` naming the first invalid one.
 
     * ``offset`` (decades / ``decades``, in [-2, 2]): the gains' exponents on the reference arm.
