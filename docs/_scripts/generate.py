@@ -79,7 +79,9 @@ def arguments_table() -> str:
             continue
         default = f.default if f.default is not MISSING else f.default_factory()  # type: ignore[misc]
         doc = str(f.metadata.get("doc", "")).replace("|", "\\|")
-        rows.append(f"| `{f.name}` | {_allowed(hints[f.name])} | {_default(default)} | {doc} |")
+        cells = (_allowed(hints[f.name]), _default(default))
+        values, shown = (c.replace("|", "\\|") for c in cells)  # a union's "|" in a table cell
+        rows.append(f"| `{f.name}` | {values} | {shown} | {doc} |")
     modes = ", ".join(f'`"{m}"`' for m in PrismaticArmEnv.metadata["render_modes"])
     rows.append(f"| `render_mode` | {modes} | `None` | how `render()` shows a frame |")
     rows.append(
