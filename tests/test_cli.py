@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -133,24 +134,120 @@ def test_help_and_module_entry_point() -> None:
         assert proc.returncode == 0, proc.stderr
         assert "benchmark" in proc.stdout
     assert "--out" in proc.stdout and "--quick" in proc.stdout
-    with pytest.raises(SystemExit):
-        main(["no-such-command"])
 
 
-def test_evaluate_command_prints_the_summary(capsys: pytest.CaptureFixture[str]) -> None:
-    argv = ["evaluate", "PrismaticArm-IC3-0.05-v0", "--max-episode-steps", "1000", "--paper"]
+def test_evaluate_prints_the_protocol_s_summary_paired_with_the_baseline(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    from prismatic_arm.controllers import LAW_ENV_KWARGS, BrakingController, PDBaseline
+
+    env_id, n, steps = "PrismaticArm-IC3-0.05-v0", 3, 200
+    argv = ["evaluate", env_id, "--controller", "braking", "--split", "validation"]
+    argv += ["--episodes", str(n), "--max-episode-steps", str(steps)]
     assert main(argv) == 0
-    summary = json.loads(capsys.readouterr().out)
-    assert summary["n_episodes"] == 1 and summary["success_rate"] == 1.0
-    assert summary["settling_time_q2"] == pytest.approx(8.19, abs=1e-9)
-    assert summary["env_kwargs"] == {
-        "action_mode": "residual",
-        "controller": "exact",
-        "start": "paper",
-        "target": "paper",
-    }
-    # Without --paper: drawn starts and targets, episode k seeded k.
-    assert main(["evaluate", "PrismaticArm-IC3-0.05-v0", "--episodes", "2"]) == 0
-    drawn = json.loads(capsys.readouterr().out)
-    assert drawn["n_episodes"] == 2 and drawn["success_rate"] == 1.0
-    assert drawn["settling_time_q2"] != summary["settling_time_q2"]
+    got = json.loads(capsys.readouterr().out)
+    assert got["env_kwargs"] == {**LAW_ENV_KWARGS, "controller": "exact"}
+    # The same numbers as the protocol's own calls.
+    run = {"split": "validation", "n_episodes": n, "max_episode_steps": steps}
+    mine = protocol.run_split(
+        lambda env: BrakingController(env), env_id, env_kwargs=LAW_ENV_KWARGS, **run
+    )
+    base = protocol.run_split(
+        lambda env: PDBaseline(env), env_id, env_kwargs=protocol.BASELINE_ENV_KWARGS, **run
+    )
+    want = protocol.summarize(protocol.compare(mine, base))
+    for key, value in want.items():
+        assert got[key] == (value if math.isfinite(value) else str(value)), key
+    # The baseline itself, on the paper's manoeuvre: every episode the same one.
+    assert main(["evaluate", env_id, "--paper", "--episodes", "2"]) == 0
+    paper = json.loads(capsys.readouterr().out)
+    assert paper["success"] == 1.0 and paper["median_ratio"] == 1.0
+    assert paper["median_settling_time"] == paper["baseline_median_settling_time"]
+
+
+#: User errors: each ends in one line on stderr and exit status 2.
+USER_ERRORS = [
+    (["evaluate", "NoSuchId-v0"], "unknown env id 'NoSuchId-v0'"),
+    (["evaluate", "CartPole-v1"], "not a prismatic-arm id"),
+    (["evaluate", "PrismaticArm-v0", "--seed", "-1"], "unrecognized arguments: --seed -1"),
+    (["evaluate", "PrismaticArm-v0", "--episodes", "0"], "--episodes: must be an integer in"),
+    (["evaluate", "PrismaticArm-v0", "--episodes", "1001"], "--episodes: must be an integer"),
+    (["evaluate", "PrismaticArm-v0", "--controller", "pid"], "invalid choice: 'pid'"),
+    (["evaluate", "PrismaticArm-v0", "--max-episode-steps", "0"], "--max-episode-steps"),
+    (["evaluate", "PrismaticArm-v0", "--env-kwarg", "m3=-1"], "m3 must be"),
+    (["evaluate", "PrismaticArm-v0", "--env-kwarg", "nope=1"], "unknown make keyword(s) nope"),
+    (["evaluate", "PrismaticArm-v0", "--env-kwarg", "m3"], "expected KEY=VALUE"),
+    (
+        ["evaluate", "PrismaticArm-v0", "--controller", "braking", "--law", "paper"],
+        "compensates gravity exactly",
+    ),
+    (
+        [
+            "evaluate",
+            "PrismaticArm-v0",
+            "--controller",
+            "scheduled",
+            "--env-kwarg",
+            "action_mode='effort'",
+        ],
+        "action_mode='residual'",
+    ),  # fmt: skip
+    (["no-such-command"], "invalid choice: 'no-such-command'"),
+    (["evaluate"], "the following arguments are required: env_id"),
+]
+
+
+@pytest.mark.parametrize(("argv", "message"), USER_ERRORS)
+def test_a_user_error_ends_in_one_line_and_status_2(
+    argv: list[str], message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(argv) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert err.count("\n") == 1 and err.startswith("prismatic-arm: error: "), err
+    assert message in err
+
+
+def test_an_unwritable_out_folder_is_a_user_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    afile = tmp_path / "a-file"
+    afile.write_text("", encoding="utf-8")
+    for out in (afile, afile / "below"):
+        assert main(["benchmark", "--out", str(out), "--quick"]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and f"--out {out}" in err, err
+    assert afile.read_text(encoding="utf-8") == ""  # nothing written
+
+
+def test_debug_shows_the_traceback_and_a_fault_still_raises(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from prismatic_arm.cli import UsageError
+
+    with pytest.raises(UsageError, match="unknown env id"):
+        main(["--debug", "evaluate", "NoSuchId-v0"])
+    monkeypatch.setenv("PRISMATIC_ARM_DEBUG", "1")
+    with pytest.raises(UsageError, match="--episodes"):
+        main(["evaluate", "PrismaticArm-v0", "--episodes", "0"])
+    monkeypatch.delenv("PRISMATIC_ARM_DEBUG")
+
+    def broken(*args: object, **kwargs: object) -> None:
+        raise RuntimeError("a fault of the program")
+
+    monkeypatch.setattr(protocol, "run_split", broken)
+    with pytest.raises(RuntimeError, match="a fault"):  # not a user's error: it raises
+        main(["evaluate", "PrismaticArm-v0", "--episodes", "1"])
+
+
+def test_the_command_line_exits_2_with_one_line() -> None:
+    proc = subprocess.run(
+        [sys.executable, "-m", "prismatic_arm", "evaluate", "NoSuchId-v0"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=ROOT,
+    )
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.strip().splitlines()[-1].startswith("prismatic-arm: error: unknown env id")
+    assert len([line for line in proc.stderr.splitlines() if "numba" not in line]) == 1

@@ -5,8 +5,9 @@ the committed law's test rows through the protocol."""
 from __future__ import annotations
 
 import csv
-import importlib.util
+import dataclasses
 import math
+import re
 from pathlib import Path
 from typing import Any
 
@@ -35,7 +36,7 @@ from prismatic_arm.params import ArmParams
 from prismatic_arm.vector import make_vec
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The committed law's settings (agents/laws/law-braking/config.yml).
+#: The committed law's settings (agents/results/law-braking/config.yml).
 LAW_KWARGS = {"action_mode": "residual", "residual_scale": 0.35}
 
 
@@ -216,42 +217,10 @@ def test_predict_keeps_each_episode_s_inertias_until_it_starts_again() -> None:
         ctrl.predict(np.zeros((3, 10)))
 
 
-@pytest.mark.skipif(
-    importlib.util.find_spec("stable_baselines3") is None
-    or not (ROOT / "agents" / "wrappers.py").exists(),
-    reason="the agents' law wrappers (sb3 extra) are not here",
-)
-def test_the_controllers_are_the_agents_law_wrappers_bit_for_bit() -> None:
-    import sys
-
-    sys.path.insert(0, str(ROOT))
-    wrappers = pytest.importorskip("agents.wrappers")
-    if not hasattr(wrappers, "braking_residual"):
-        pytest.skip("the agents' wrappers no longer hold the laws")
-    env = make_vec("PrismaticArm-RandomIC3-v0", 16, **LAW_KWARGS)
-    obs, info = env.reset(seed=list(range(16)))
-    braking, scheduled = BrakingController(env), ScheduledController(env)
-    scale = wrappers.effort_scale(env.settings)
-    inertia = wrappers.braking_inertia(obs, info["I_C3"])
-    offset = wrappers.scheduled_offset(
-        GainSchedule().offset, GainSchedule().schedule, info["I_C3"], GainSchedule().lighter
-    )
-    state, gains = None, None
-    for _ in range(60):
-        action, state = braking.predict(obs, state, None)
-        want = wrappers.braking_residual(obs, np.zeros(6), scale, inertia)
-        np.testing.assert_array_equal(action, want)
-        gain_action, gains = scheduled.predict(obs, gains, None)
-        np.testing.assert_array_equal(
-            gain_action, wrappers.gain_residual(obs, np.zeros(6), scale, offset)
-        )
-        obs, *_ = env.step(action)
-
-
 def test_the_committed_law_s_test_rows_come_back_bit_for_bit() -> None:
     # The first 8 test episodes of one id (sub-envs are independent: the same rows as in the
-    # run of all 100), every field of agents/laws/law-braking/eval_test.csv.
-    path = ROOT / "agents" / "laws" / "law-braking" / "eval_test.csv"
+    # run of all 100), every field of agents/results/law-braking/eval_test.csv.
+    path = ROOT / "agents" / "results" / "law-braking" / "eval_test.csv"
     if not path.exists():
         pytest.skip("the committed law's rows are not here")
     env_id, n = protocol.EVAL_IDS[3], 8
@@ -264,3 +233,103 @@ def test_the_committed_law_s_test_rows_come_back_bit_for_bit() -> None:
         assert {"policy": "law-braking", "split": "test"} | {
             k: str(v) for k, v in pair.row().items()
         } == row
+
+
+# ---- Any arm through make ----
+
+#: A value each float field of ArmParams refuses (below its range), by field.
+_BAD = {"L1": 0.0, "L2": -0.1, "m1": 0.0, "m2": -1.0, "m3": 0.0, "I_C1": -0.01, "I_C2": -1.0,
+        "I_C3": -0.1, "mu": -0.5, "mu_s": -0.1, "g": -9.8, "bearing_length": 0.0}  # fmt: skip
+
+
+def test_every_arm_parameter_is_a_make_keyword_validated_as_armparams_does() -> None:
+    from prismatic_arm.settings import SETTINGS_NAMES
+
+    fields = [f.name for f in dataclasses.fields(ArmParams)]
+    assert set(fields) <= set(SETTINGS_NAMES)
+    env = gym.make("PrismaticArm-IC3-0.10-v0", m3=0.3, L1=0.12)
+    assert env.unwrapped.params == ArmParams(I_C3=0.1, m3=0.3, L1=0.12)
+    venv = make_vec("PrismaticArm-IC3-0.10-v0", 2, m3=0.3, L1=0.12)
+    assert venv.get_attr("params") == (ArmParams(I_C3=0.1, m3=0.3, L1=0.12),) * 2
+    for name, bad in _BAD.items():
+        with pytest.raises(ValueError, match=f"^{name} must") as caught:
+            ArmParams(**{name: bad})
+        with pytest.raises(ValueError, match=f"^{name} must") as made:
+            gym.make("PrismaticArm-IC3-0.10-v0", **{name: bad})
+        assert str(made.value) == str(caught.value)  # the same rule, the same words
+        with pytest.raises(ValueError, match=f"^{name} must"):
+            make_vec("PrismaticArm-v0", 2, **{name: bad})
+    with pytest.raises(ValueError, match="q3_min must be < q3_max"):
+        gym.make("PrismaticArm-v0", q3_min=0.2)
+    with pytest.raises(ValueError, match="mu_s must be >= mu"):
+        gym.make("PrismaticArm-v0", mu=0.6, mu_s=0.5)
+    # Ranges: each end checked as the number is, low <= high, mu_s >= mu for every draw.
+    for kwargs, message in (
+        ({"m3": (0.3, 0.2)}, "m3 range must have low <= high"),
+        ({"m3": (0.0, 0.2)}, "m3 must"),
+        ({"mu": (0.3, 0.6), "mu_s": 0.5}, "mu_s's low end 0.5 is below mu's high end 0.6"),
+        ({"mu": (0.3, 0.4)}, "give mu_s"),
+        ({"mu": 0.0, "mu_s": (0.0, 0.4)}, "a drawn mu_s must be > 0"),
+        ({"m3": (0.1, 0.2, 0.3)}, "a number or a (low, high) pair"),
+    ):
+        with pytest.raises(ValueError, match=re.escape(message)):
+            gym.make("PrismaticArm-v0", **kwargs)
+    with pytest.raises(TypeError):  # not a keyword of the env: Python's own error
+        gym.make("PrismaticArm-v0", m4=1.0)
+
+
+def test_the_random_arm_id_draws_each_arm_within_its_ranges_reproducibly() -> None:
+    from prismatic_arm.variants import RANDOM_ARM_RANGES
+
+    env_id, seeds = "PrismaticArm-RandomArm-v0", list(range(40))
+    env, same = gym.make(env_id), gym.make(env_id)
+    venv = make_vec(env_id, len(seeds))
+    obs, info = venv.reset(seed=seeds)
+    arms = venv.get_attr("params")
+    twin = gym.make("PrismaticArm-RandomIC3-v0")
+    drawn = []
+    for i, seed in enumerate(seeds):
+        o, inf = env.reset(seed=seed)
+        arm = env.unwrapped.params
+        assert same.reset(seed=seed)[1]["I_C3"] == inf["I_C3"] and same.unwrapped.params == arm
+        assert arm == arms[i] and (o == obs[i]).all()  # the vector env's sub-env i, bit for bit
+        np.testing.assert_array_equal(venv.engine.arm.P[i], arm.packed())  # what runs
+        # I_C3, start and target as the RandomIC3 id draws them; then the rest of the arm.
+        o2, inf2 = twin.reset(seed=seed)
+        assert (o2 == o).all() and inf2["I_C3"] == inf["I_C3"] == arm.I_C3
+        drawn.append([getattr(arm, n) for n in RANDOM_ARM_RANGES])
+        fixed = dataclasses.replace(arm, **{n: getattr(ArmParams(), n) for n in RANDOM_ARM_RANGES})
+        assert fixed == ArmParams()  # nothing else differs from the paper's arm
+    values = np.array(drawn)
+    for j, (lo, hi) in enumerate(RANDOM_ARM_RANGES.values()):
+        assert np.all((lo <= values[:, j]) & (values[:, j] <= hi))
+        assert np.ptp(values[:, j]) > 0.5 * (hi - lo)  # drawn, not fixed: 40 uniform draws
+    # An episode's steps run on its own arm: the sub-envs equal the single envs step by step.
+    rng = np.random.default_rng(0)
+    kw = {"action_mode": "residual"}
+    env, venv = gym.make(env_id, **kw), make_vec(env_id, 3, **kw)
+    vobs, _ = venv.reset(seed=[7, 8, 9])
+    singles = [gym.make(env_id, **kw) for _ in range(3)]
+    for k, s in enumerate(singles):
+        assert (s.reset(seed=7 + k)[0] == vobs[k]).all()
+    for _ in range(30):
+        a = rng.uniform(-0.05, 0.05, (3, 3)).astype(np.float32)
+        vobs, _, vterm, *_ = venv.step(a)
+        assert not vterm.any()
+        for k, s in enumerate(singles):
+            assert (s.step(a[k])[0] == vobs[k]).all()
+
+
+def test_braking_settles_on_a_custom_arm_made_through_make_keywords() -> None:
+    # A heavier slider on a longer link 1: the law's inertias are the arm's own. Measured: 100
+    # of the 100 test episodes of IC3-0.10 settle (success), 99 meet the target's criteria.
+    from prismatic_arm.controllers import LAW_ENV_KWARGS
+
+    kw = {**LAW_ENV_KWARGS, "m3": 0.3, "L1": 0.12}
+    res = protocol.run_split(
+        lambda env: BrakingController(env), protocol.EVAL_IDS[2], "test", env_kwargs=kw,
+        bounds=False,
+    )  # fmt: skip
+    assert len(res.episodes) == protocol.N_EPISODES
+    share = np.mean([e.success for e in res.episodes])
+    assert share >= 0.95, share

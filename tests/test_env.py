@@ -72,8 +72,9 @@ def _actions(n: int, seed: int, scale: float = 1.0) -> np.ndarray:
 
 
 def test_every_variant_is_registered_once_with_the_string_entry_point() -> None:
-    assert len(set(IDS)) == len(IDS) == 6
+    assert len(set(IDS)) == len(IDS) == 7
     assert "PrismaticArm-v0" in IDS and "PrismaticArm-RandomIC3-v0" in IDS
+    assert "PrismaticArm-RandomArm-v0" in IDS
     for ic3 in PAPER_I_C3:
         assert f"PrismaticArm-IC3-{ic3:.2f}-v0" in IDS
     for vid in IDS:
@@ -521,9 +522,15 @@ def _draws_i_c3(vid: str) -> bool:
     return isinstance(gym.spec(vid).kwargs["I_C3"], tuple)
 
 
+def _draws_arm(vid: str) -> bool:
+    """Whether ``vid`` draws the rest of its arm (m3, mu, mu_s) at every reset: RandomArm."""
+    return any(isinstance(v, tuple) for k, v in gym.spec(vid).kwargs.items() if k != "I_C3")
+
+
 def _draws(vid: str) -> int:
-    """Uniforms one default reset of ``vid`` draws: I_C3 (if drawn), start (3), target (3)."""
-    return int(_draws_i_c3(vid)) + 3 + 3
+    """Uniforms one default reset of ``vid`` draws: I_C3 (if drawn), start (3), target (3),
+    the arm's m3, mu, mu_s (3, if drawn)."""
+    return int(_draws_i_c3(vid)) + 3 + 3 + 3 * int(_draws_arm(vid))
 
 
 @pytest.mark.parametrize("vid", IDS)
@@ -535,8 +542,10 @@ def test_start_and_target_are_drawn_by_default_and_paper_manoeuvre_is_the_papers
     for seed in range(20):
         obs, info = env.reset(seed=seed)
         x, tgt = env.unwrapped.state, env.unwrapped.target
-        # Start (at rest) and target are the documented uniforms, drawn after I_C3 (if drawn).
-        u = seeding.np_random(seed)[0].random(_draws(vid))[int(_draws_i_c3(vid)) :]
+        # Start (at rest) and target are the documented uniforms, drawn after I_C3 (if drawn)
+        # and before the rest of the arm (if drawn).
+        first = int(_draws_i_c3(vid))
+        u = seeding.np_random(seed)[0].random(_draws(vid))[first : first + 6]
         lo, hi = np.array(task.START_RANGE).T
         np.testing.assert_array_equal(x[:3], lo + (hi - lo) * u[:3])
         lo, hi = np.array(task.TARGET_RANGE).T
@@ -602,7 +611,7 @@ def test_registered_ids_draw_by_default_and_paper_manoeuvre_consumes_no_randomne
         if reset_seed is not None:
             ref = seeding.np_random(reset_seed)[0]
             if random_ic3:
-                ref.random(1)
+                ref.random(1 + 3 * int(_draws_arm(vid)))
             assert env.unwrapped.np_random.bit_generator.state == ref.bit_generator.state
     assert len(ic3s) == (4 if random_ic3 else 1)
     if not random_ic3:  # nor does an unseeded reset move it

@@ -27,7 +27,9 @@ the envs: they read their settings and parameters, and nothing below imports the
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -183,6 +185,13 @@ class PDBaseline:
 
 # ---- Laws on top of the in-the-loop law (residual mode) ----
 
+#: The env kwargs the residual laws' defaults were chosen with (the ``env_kwargs`` of
+#: ``agents/results/law-*/config.yml``): residual actions on the exact law, the residual's range
+#: 0.35 of the effort limits.
+LAW_ENV_KWARGS: Mapping[str, Any] = MappingProxyType(
+    {"action_mode": "residual", "residual_scale": 0.35}
+)
+
 #: Index of the speeds dq1, dq2, dq3 (= de/dt) and of the errors e1, e2, e3 in the observation.
 SPEED = slice(5, 8)
 ERR = slice(8, 11)
@@ -226,7 +235,7 @@ def sampled_radius(omega: float, zeta: float, dt: float = DT) -> float:
 class BrakingLaw:
     """Parameters of :class:`BrakingController`, per coordinate (q1, q2, q3) where three.
 
-    The defaults are the committed law's (``agents/laws/law-braking``), chosen on the protocol's
+    The defaults are the committed law's (``agents/results/law-braking``), chosen on the protocol's
     validation split (the documentation's "What was tried for the agents"). Each field takes one
     number or three; construction validates them, raising ``ValueError`` naming the first
     invalid one.
@@ -287,8 +296,8 @@ class GainSchedule:
     and q3 gains are also scaled by ``M11`` and ``M33`` over the paper arm's (1 on the
     registered ids), so that each loop keeps its speed on another arm.
 
-    The defaults are the committed law ``agents/laws/law-scheduled3`` (``lighter`` of
-    :data:`SCHEDULED2`: ``agents/laws/law-scheduled2``), chosen on the protocol's validation
+    The defaults are the committed law ``agents/results/law-scheduled3`` (``lighter`` of
+    :data:`SCHEDULED2`: ``agents/results/law-scheduled2``), chosen on the protocol's validation
     split (the documentation's "What was tried for the agents"). Each field takes one number or
     six; construction validates them, raising ``ValueError`` naming the first invalid one.
 
@@ -312,7 +321,7 @@ class GainSchedule:
         object.__setattr__(self, "decades", d)
 
 
-#: ``agents/laws/law-scheduled2``: the schedule whose q1 gains follow J2 only where link 2 is
+#: ``agents/results/law-scheduled2``: the schedule whose q1 gains follow J2 only where link 2 is
 #: lighter than the reference.
 SCHEDULED2 = GainSchedule(lighter=(1.0, 0.0, 0.0, 1.0, 0.0, 0.0))
 

@@ -36,11 +36,26 @@ from prismatic_arm.integrate import (
     O_P_DEFINED,
     O_STUCK,
 )
-from prismatic_arm.law import PDGains, pack_law
-from prismatic_arm.params import FRIC_COULOMB, N_PARAMS, P_FRIC, ArmParams, check_arm_number
+from prismatic_arm.law import pack_law
+from prismatic_arm.params import (
+    FRIC_COULOMB,
+    N_PARAMS,
+    P_FRIC,
+    P_IC3,
+    P_M3,
+    P_MU,
+    P_MUS,
+    ArmParams,
+    check_arm_number,
+)
 from prismatic_arm.render import FRAME_SIZE, HumanViewer, display_available, render_frame
 from prismatic_arm.scenario import DT
-from prismatic_arm.settings import EnvSettings, with_settings_signature
+from prismatic_arm.settings import (
+    SETTING_DOCS,
+    SETTING_VIEWS,
+    EnvSettings,
+    with_settings_signature,
+)
 
 RESET_OPTIONS: tuple[str, ...] = ("state", "target", "I_C3")
 
@@ -380,7 +395,8 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
 
     @property
     def params(self) -> ArmParams:
-        """The arm of the current episode: the settings' ``params`` with the episode's I_C3."""
+        """The arm of the current episode: the settings' ``params`` with the episode's I_C3 (and
+        its drawn m3, mu, mu_s where the settings give them as ranges)."""
         return self._params
 
     @property
@@ -388,45 +404,8 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         """Control period, s."""
         return DT
 
-    @property
-    def action_mode(self) -> str:
-        return self._settings.action_mode
-
-    @property
-    def controller(self) -> str:
-        return self._settings.controller
-
-    @property
-    def gains(self) -> PDGains:
-        return self._settings.gains
-
-    @property
-    def effort_limits(self) -> tuple[float, float, float]:
-        """Efforts at action ±1 (M_c01 N·m, M_c12 N·m, F_c23 N), an immutable tuple."""
-        return self._settings.effort_limits
-
-    @property
-    def residual_scale(self) -> float:
-        return self._settings.residual_scale
-
-    @property
-    def n_substeps(self) -> int:
-        return self._settings.n_substeps
-
-    @property
-    def alive_bonus(self) -> float:
-        return self._settings.alive_bonus
-
-    @property
-    def start(self) -> str:
-        """How a reset places the start: ``"random"`` or ``"paper"``."""
-        return self._settings.start
-
-    @property
-    def target_mode(self) -> str:
-        """How a reset places the target: ``"random"`` or ``"paper"`` (``target`` is the
-        episode's target itself)."""
-        return self._settings.target
+    # The settings that are not the arm's (those are ``params``'), one read-only property each
+    # (``settings.SETTING_VIEWS``), are added below the class.
 
     # ---- Public views of the state ----
 
@@ -449,11 +428,16 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         opts = check_reset_options(options, self.params.q3_min, self.params.q3_max)
         super().reset(seed=seed)
         how = task.reset_how(self._R, opts) if opts else self._how
-        I_C3, x0, tgt = task.draw_initial(self.np_random, self._R, how)
+        I_C3, x0, tgt, arm = task.draw_initial(self.np_random, self._R, how)
         I_C3 = opts.get("I_C3", I_C3)
         x0 = opts.get("state", x0)
         tgt = opts.get("target", tgt)
-        if I_C3 != self._params.I_C3:
+        if how[3] == task.HOW_DRAW:  # the episode's arm: the drawn m3, mu, mu_s and its I_C3
+            row = self._P[0].copy()
+            row[P_IC3], row[[P_M3, P_MU, P_MUS]] = I_C3, arm
+            self._params = self._settings.arm_of(row)
+            self._P[0] = self._params.packed()
+        elif I_C3 != self._params.I_C3:
             self._params = self._settings.params.replace(I_C3=I_C3)
             self._P[0] = self._params.packed()
         self._C[0, C_Q1F : C_Q3F + 1] = tgt
@@ -566,6 +550,19 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
         state = self.__dict__.copy()
         state["_viewer"] = None  # a window does not travel
         return state
+
+
+def _setting_view(name: str, doc: str) -> property:
+    """A read-only property of the env that reads the setting ``name``."""
+
+    def get(self: PrismaticArmEnv) -> Any:
+        return getattr(self.settings, name)
+
+    return property(get, doc=f"The setting ``{name}`` (read-only): {doc}.")
+
+
+for _name, _attr in SETTING_VIEWS.items():
+    setattr(PrismaticArmEnv, _attr, _setting_view(_name, SETTING_DOCS[_name]))
 
 
 def draw_arm(

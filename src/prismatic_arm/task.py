@@ -73,7 +73,7 @@ from prismatic_arm.integrate import (
     fill_lane,
 )
 from prismatic_arm.metrics import N_ACC, accumulate_row
-from prismatic_arm.params import N_PARAMS, P_IC3
+from prismatic_arm.params import N_PARAMS, P_IC3, P_M3, P_MU, P_MUS
 from prismatic_arm.scenario import (
     ALIVE_BONUS,
     DT,
@@ -140,7 +140,12 @@ R_START_LO = R_TGT + 3  # (3) range of a drawn start (q1, q2, q3), at rest
 R_START_HI = R_START_LO + 3
 R_TARGET_LO = R_START_HI + 3  # (3) range of a drawn target
 R_TARGET_HI = R_TARGET_LO + 3
-N_RSPEC = R_TARGET_HI + 3
+# The arm's other drawn parameters (m3 kg, mu, mu_s): the reset's fourth ``how`` code, and the
+# ranges they are drawn from (a fixed one as low = high).
+R_HOW_ARM = R_TARGET_HI + 3
+R_ARM_LO = R_HOW_ARM + 1  # (3)
+R_ARM_HI = R_ARM_LO + 3  # (3)
+N_RSPEC = R_ARM_HI + 3
 
 
 # No reference counting (_nrt=False), as in integrate.py: the row functions only index and slice
@@ -214,12 +219,14 @@ def make_reset_spec(
     I_C3_range: tuple[float, float] | None,
     start: str,
     target: str,
+    arm_ranges: tuple[tuple[float, float], ...] | None = None,
 ) -> NDArray[np.float64]:
     """The reset spec ``R`` (N_RSPEC,) read by :func:`draw_initial_row`.
 
     ``I_C3`` [kg·m²] is used where ``I_C3_range`` (low, high) is None, else I_C3 is drawn from
     it; ``start`` / ``target`` in {"paper", "random"}: the paper's values, or uniform in
-    ``START_RANGE`` (at rest) / ``TARGET_RANGE``.
+    ``START_RANGE`` (at rest) / ``TARGET_RANGE``; ``arm_ranges``: None, or the (low, high)
+    ranges of m3 [kg], mu and mu_s drawn at every reset (low = high for a fixed one).
     """
     R = np.zeros(N_RSPEC)
     R[R_HOW_IC3] = HOW_FIXED if I_C3_range is None else HOW_DRAW
@@ -232,13 +239,16 @@ def make_reset_spec(
     R[R_TGT : R_TGT + 3] = PAPER_TARGET
     R[R_START_LO : R_START_LO + 3], R[R_START_HI : R_START_HI + 3] = np.array(START_RANGE).T
     R[R_TARGET_LO : R_TARGET_LO + 3], R[R_TARGET_HI : R_TARGET_HI + 3] = np.array(TARGET_RANGE).T
+    R[R_HOW_ARM] = HOW_FIXED if arm_ranges is None else HOW_DRAW
+    if arm_ranges is not None:
+        R[R_ARM_LO : R_ARM_LO + 3], R[R_ARM_HI : R_ARM_HI + 3] = np.array(arm_ranges).T
     return R
 
 
 def reset_how(R: NDArray[np.float64], options: Collection[str] = ()) -> NDArray[np.float64]:
-    """The (3,) ``how`` codes of one reset for (I_C3, start, target): the spec's, except
-    ``HOW_KEEP`` for what ``options`` ("I_C3", "state", "target") set."""
-    how = R[R_HOW_IC3 : R_HOW_TARGET + 1].copy()
+    """The (4,) ``how`` codes of one reset for (I_C3, start, target, the arm's m3, mu, mu_s):
+    the spec's, except ``HOW_KEEP`` for what ``options`` ("I_C3", "state", "target") set."""
+    how = np.append(R[R_HOW_IC3 : R_HOW_TARGET + 1], R[R_HOW_ARM])
     for j, name in enumerate(("I_C3", "state", "target")):
         if name in options:
             how[j] = HOW_KEEP
@@ -247,25 +257,29 @@ def reset_how(R: NDArray[np.float64], options: Collection[str] = ()) -> NDArray[
 
 def draw_count(how: NDArray[np.float64]) -> int:
     """Number of uniform draws a reset with these ``how`` codes consumes (I_C3: 1, start: 3,
-    target: 3, each where drawn)."""
-    return int(how[0] == HOW_DRAW) + 3 * int(how[1] == HOW_DRAW) + 3 * int(how[2] == HOW_DRAW)
+    target: 3, arm: 3, each where drawn)."""
+    drawn = [int(h == HOW_DRAW) for h in how]
+    return drawn[0] + 3 * drawn[1] + 3 * drawn[2] + 3 * drawn[3]
 
 
 def draw_initial(
     rng: np.random.Generator, R: NDArray[np.float64], how: NDArray[np.float64]
-) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
-    """(I_C3 kg·m², x0 (6,), target (3,)) of one reset, drawn from ``rng`` as ``how`` says.
+) -> tuple[float, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """(I_C3 kg·m², x0 (6,), target (3,), arm (3,): m3 kg, mu, mu_s) of one reset, drawn from
+    ``rng`` as ``how`` says.
 
-    Entries with ``HOW_KEEP`` come back as NaN (the caller sets them). The draws are
-    ``rng.random(k)`` mapped to ``low + (high - low) u``, bit for bit what ``rng.uniform`` gives,
-    in the order I_C3, start, target; only what is random is drawn.
+    Entries with ``HOW_KEEP`` come back as NaN (the caller sets them), and so does the arm
+    where it is not drawn. The draws are ``rng.random(k)`` mapped to ``low + (high - low) u``,
+    bit for bit what ``rng.uniform`` gives, in the order I_C3, start, target, arm; only what is
+    random is drawn.
     """
     k = draw_count(how)
     u = rng.random(k) if k else _NO_DRAWS
     buf = np.full(N_PARAMS + N_CONTROL + 6, math.nan)  # p, c, x in one allocation
     entry.draw_initial_row(R, how, u, buf[:N_PARAMS], buf[N_PARAMS:-6], buf[-6:])
     c = N_PARAMS + C_Q1F
-    return float(buf[P_IC3]), buf[-6:], buf[c : c + 3].copy()
+    arm = buf[[P_M3, P_MU, P_MUS]]
+    return float(buf[P_IC3]), buf[-6:], buf[c : c + 3].copy(), arm
 
 
 _NO_DRAWS = np.empty(0)
@@ -278,10 +292,11 @@ _NO_DRAWS = np.empty(0)
 def draw_initial_row(R, how, u, p, c, x):  # type: ignore[no-untyped-def]
     """Initial conditions of one row into p (N_PARAMS,), c (N_CONTROL,) and x (6,).
 
-    ``how`` (3,) codes for (I_C3, start, target): ``HOW_DRAW`` maps the next uniforms of ``u``
-    to ``low + (high - low) u`` (numpy's ``uniform``), ``HOW_FIXED`` writes the spec's value,
-    ``HOW_KEEP`` leaves what is there. Draws are consumed in the order I_C3, start, target;
-    returns how many were.
+    ``how`` (4,) codes for (I_C3, start, target, arm): ``HOW_DRAW`` maps the next uniforms of
+    ``u`` to ``low + (high - low) u`` (numpy's ``uniform``), ``HOW_FIXED`` writes the spec's
+    value (the arm's fixed m3, mu, mu_s are already in p), ``HOW_KEEP`` leaves what is there.
+    Draws are consumed in the order I_C3, start, target, arm (m3, mu, mu_s); returns how many
+    were.
     """
     j = 0
     if how[0] == HOW_DRAW:
@@ -307,6 +322,11 @@ def draw_initial_row(R, how, u, p, c, x):  # type: ignore[no-untyped-def]
     elif how[2] == HOW_FIXED:
         for m in range(3):
             c[C_Q1F + m] = R[R_TGT + m]
+    if how[3] == HOW_DRAW:
+        p[P_M3] = R[R_ARM_LO] + (R[R_ARM_HI] - R[R_ARM_LO]) * u[j]
+        p[P_MU] = R[R_ARM_LO + 1] + (R[R_ARM_HI + 1] - R[R_ARM_LO + 1]) * u[j + 1]
+        p[P_MUS] = R[R_ARM_LO + 2] + (R[R_ARM_HI + 2] - R[R_ARM_LO + 2]) * u[j + 2]
+        j += 3
     return j
 
 

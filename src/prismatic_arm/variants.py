@@ -11,6 +11,10 @@ Every id draws the arm's start (at rest) and its target at every reset (``scenar
 I_C3 = 0 kg·m²: the paper's reference column and the common modelling assumption ("the slider's
 inertia is negligible") whose effect the paper measures. It is the same env as
 ``PrismaticArm-IC3-0.00-v0``; the ``IC3`` ids make the Table 1 sweep explicit.
+``PrismaticArm-RandomArm-v0`` draws the arm itself at every reset (:data:`RANDOM_ARM_RANGES`):
+its I_C3, start and target are drawn first, as ``PrismaticArm-RandomIC3-v0`` draws them (episode
+``k`` of a seed is the same on both), then the slider's mass and the friction coefficients.
+Every ``ArmParams`` field is a ``make`` keyword of every id.
 
 This module imports no compiled code: the entry point is a string, resolved by ``make``.
 """
@@ -38,6 +42,14 @@ PAPER_MANOEUVRE: Mapping[str, str] = MappingProxyType({"start": "paper", "target
 PAPER_I_C3: tuple[float, ...] = (0.0, 0.05, 0.10, 0.15)
 #: Range of I_C3 drawn at every reset by the RandomIC3 variant, kg·m².
 RANDOM_I_C3_RANGE: tuple[float, float] = (0.0, 0.15)
+#: The arm's parameters drawn at every reset by the RandomArm variant, each uniform in its
+#: (low, high) range around the paper's value: the slider's mass ``m3`` (kg; the paper's 0.2
+#: ± 25 %), its central inertia ``I_C3`` (kg·m²; Table 1's span), and the joint's kinetic and
+#: static friction coefficients ``mu`` and ``mu_s`` (1; the paper's 0.5 for both, here up to
+#: 0.15 below and above it, so that ``mu_s >= mu`` in every draw).
+RANDOM_ARM_RANGES: Mapping[str, tuple[float, float]] = MappingProxyType(
+    {"m3": (0.15, 0.25), "I_C3": RANDOM_I_C3_RANGE, "mu": (0.35, 0.5), "mu_s": (0.5, 0.65)}
+)
 
 
 @dataclass(frozen=True)
@@ -69,6 +81,13 @@ VARIANTS: tuple[Variant, ...] = (
         {"I_C3": RANDOM_I_C3_RANGE},
         "Default model with I_C3 drawn uniformly from [0, 0.15] kg·m² at every reset, for "
         "policies that must work whatever the slider.",
+    ),
+    Variant(
+        "PrismaticArm-RandomArm-v0",
+        dict(RANDOM_ARM_RANGES),
+        "Default model with the slider's mass m3 in [0.15, 0.25] kg, its I_C3 in [0, 0.15] "
+        "kg·m² and the friction coefficients mu in [0.35, 0.5], mu_s in [0.5, 0.65] drawn "
+        "uniformly at every reset, for policies that must survive a real arm's uncertainty.",
     ),
 )
 

@@ -815,8 +815,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         if name == "target":
             return tuple(self._C[i, C_Q1F : C_Q3F + 1].copy() for i in range(n))
         if name == "params":
-            arm = self.settings.params
-            return tuple(arm.replace(I_C3=float(v)) for v in self._P[:, P_IC3])
+            return tuple(self.settings.arm_of(row) for row in self._P)
         if name == "action_space":
             return (self.single_action_space,) * n
         if name == "observation_space":
