@@ -174,12 +174,13 @@ def env_card() -> str:
     sections = _sections(class_doc())
     rewards = sections["Rewards"].split("\n\n")
     terms = next(p for p in rewards if p.lstrip().startswith("*"))
+    total = next(p for p in rewards if p.startswith("`reward ="))
     end = sections["Episode End"].split("\n\n")[0]
     ids = ", ".join(f"`{i}`" for i in VARIANT_IDS)
     return (
         f"{spaces_table()}\n\n"
         f"**Ids**: {ids}.\n\n"
-        f"**Reward** per step:\n\n{terms}\n\n"
+        f"**Reward**. {rewards[0]}\n\n{terms}\n\n{total}\n\n"
         f"**Episode end**:\n\n{end}\n"
     )
 
