@@ -487,6 +487,85 @@ def test_located_event_is_the_root_of_the_event_function_on_the_rk4_map(case):
     np.testing.assert_allclose(got, expect, rtol=0.0, atol=1e-13)
 
 
+# The located event's time may differ from the root by at most this fraction of the physics step
+# (integrate.py: events are located "to EVENT_TOL of the step", 1e-12), plus the round-off of
+# recovering the kernel's event time from its end state here (about 1e-14 of the step).
+EVENT_TIME_TOL = 1e-12 + 2e-14
+
+
+def _event_time_error(P, C, x, mode, u, h):  # type: ignore[no-untyped-def]
+    """|t_kernel - t_root| / h of the one event in the physics step from x (None where the step
+    has none), t_root by Brent's method on the RK4 map, t_kernel read from the kernel's end state:
+    the state after the step is a smooth function S(t) of the event time t (RK4 to t, the mode
+    switch, RK4 over the rest), first-order in t through the friction force's jump, so
+    t_kernel = t_root + (x_kernel - S(t_root)) / S'(t_root) in the component S moves most."""
+    from scipy.optimize import brentq
+
+    def g(t):  # type: ignore[no-untyped-def]
+        y = _rk4_state(P, C, x, mode, u, t)
+        return mode * y[5] if mode != 0.0 else d._accel(P, C, *y, 0.0, *u)[8]
+
+    if not g(0.0) > 0.0 > g(h):
+        return None
+    t_root = brentq(g, 0.0, h, xtol=1e-18, rtol=4 * np.finfo(float).eps, maxiter=300)
+
+    def S(t):  # type: ignore[no-untyped-def]
+        y = _rk4_state(P, C, x, mode, u, t)
+        if mode != 0.0:
+            y[5], new_mode = 0.0, 0.0
+        else:
+            new_mode = -1.0 if d._accel(P, C, *y, 0.0, *u)[4] > 0.0 else 1.0
+        return _rk4_state(P, C, y, new_mode, u, h - t)
+
+    got = x.copy()
+    _, status = it._advance(P, C, got, mode, *u, h)
+    assert status == d.STATUS_OK
+    delta = 1e-9 * h  # S is linear in t to ~1e-18 over this
+    slope = (S(t_root + delta) - S(t_root - delta)) / (2 * delta)
+    j = int(np.argmax(np.abs(slope)))
+    assert abs(slope[j]) > 0.1  # the end state resolves the event time to ~1e-16 s
+    t_kernel = t_root + (got[j] - S(t_root)[j]) / slope[j]
+    return abs(t_kernel - t_root) / h
+
+
+def test_located_events_lie_within_the_stated_tolerance_of_the_root() -> None:
+    """Over random sliding-to-rest events (located by Newton) and break-away events (by Illinois
+    regula falsi), the kernel's event time lies within 1e-12 of the step of the root of the event
+    function on the RK4 map (:func:`_event_time_error`)."""
+    from scipy.optimize import brentq
+
+    p = ArmParams(mu=0.4, mu_s=0.6)
+    P, C, h = p.packed(), NO_LAW, 0.01
+    rng = np.random.default_rng(0)
+
+    def hold(y: np.ndarray) -> np.ndarray:
+        u = d.inverse_dynamics(p, y[:3], np.zeros(3), np.zeros(3))
+        u[2] = 0.0  # gravity on the links is compensated; only friction holds the slider
+        return u
+
+    def slack_at(theta: float, w: float) -> float:
+        y = np.array([0.2, theta, 0.05, 0.0, w, 0.0])
+        return d._accel(P, C, *y, 0.0, *hold(y))[8]
+
+    errors = {1.0: [], 0.0: []}
+    for k in range(60):
+        if k % 2 == 0:  # moving up a rod at tan(theta) < mu_s: it stops within the step, sticks
+            theta = rng.uniform(0.1, 0.5)
+            x = np.array([0.2, theta, 0.05, *rng.uniform(-0.3, 0.3, 2), rng.uniform(0.005, 0.06)])
+            mode = 1.0
+        else:  # stuck on a link turning at w, a fraction of a step before stiction gives way
+            w = rng.uniform(1.0, 3.0)
+            theta_b = brentq(slack_at, 0.3, 0.8, args=(w,))
+            x = np.array([0.2, theta_b - rng.uniform(0.1, 0.9) * w * h, 0.05, 0.0, w, 0.0])
+            mode = 0.0
+        err = _event_time_error(P, C, x, mode, hold(x), h)
+        if err is not None:
+            errors[mode].append(err)
+    assert len(errors[1.0]) >= 20 and len(errors[0.0]) >= 20, errors
+    worst = max(max(errors[1.0]), max(errors[0.0]))
+    assert worst <= EVENT_TIME_TOL, worst
+
+
 def reversals(v):
     s = np.sign(v)
     s = s[s != 0]

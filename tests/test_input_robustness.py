@@ -300,3 +300,29 @@ def test_every_refused_option_leaves_a_fresh_env_unstarted() -> None:
         env.reset(options={"target": ("1", "1", "0.05")})
     with pytest.raises(RuntimeError, match="reset"):
         env.step(np.zeros(3, np.float32))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"effort_limits": ("4", "1.5", "5")}, "effort_limits"),
+        ({"effort_limits": np.array(["4", "1.5", "5"])}, "effort_limits"),
+        ({"effort_limits": (4.0, SUBNORMAL, 5.0)}, r"effort_limits\[1\] must be >= 1e-06"),
+        ({"effort_limits": (4.0, 1.5, 1e300)}, r"effort_limits\[2\] must be >= 1e-06"),
+        ({"effort_limits": (4.0, 1.5, math.inf)}, r"effort_limits\[2\] must be finite"),
+        ({"residual_scale": SUBNORMAL}, r"residual_scale must be >= 1e-06 and <= 1e\+12"),
+        ({"residual_scale": "0.5"}, "residual_scale"),
+    ],
+)
+def test_the_settings_the_controllers_divide_by_are_real_and_of_sane_magnitude(
+    kwargs: dict[str, Any], match: str
+) -> None:
+    with pytest.raises(ValueError, match=match):
+        EnvSettings(**kwargs)
+    with pytest.raises(ValueError, match=match):
+        gym.make("PrismaticArm-v0", **kwargs)
+
+
+def test_effort_limits_of_any_real_dtype_are_taken() -> None:
+    for value in ((4, 1.5, 5), np.array([4, 2, 5]), np.array([4.0, 1.5, 5.0], np.float32)):
+        assert EnvSettings(effort_limits=value).effort_limits == tuple(float(v) for v in value)

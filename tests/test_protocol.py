@@ -206,3 +206,122 @@ def test_the_target_criteria_on_hand_made_episodes() -> None:
     assert unsettled.ratio == 30.0 / 12.0 and not unsettled.fast and not unsettled.target
     s = protocol.summarize([fast, unsettled])
     assert s["success"] == 0.5 and s["target"] == 0.5 and s["median_ratio"] == (2 / 12 + 2.5) / 2
+
+
+# ---- Faults a golden file would hide: each property on hand-made or tiny runs ----
+
+
+def test_a_baseline_that_never_settles_is_censored_at_the_horizon() -> None:
+    """The ratio censors both settling times at the horizon: a baseline that never settles
+    counts as settling at the horizon (30 s), so a policy settling in 6 s has ratio 0.2 (fast),
+    not 6 / inf = 0; and two unsettled episodes tie at 1, not inf / inf."""
+    never = _outcome(settling_time=(math.inf, 2.0, math.inf))
+    pair = protocol.Paired(_outcome(settling_time=(6.0, 1.0, 0.5)), never, 30.0)
+    assert pair.ratio == 6.0 / 30.0 and pair.fast
+    both = protocol.Paired(_outcome(settling_time=(math.inf, 1.0, 1.0)), never, 30.0)
+    assert both.ratio == 1.0 and not both.fast
+    assert protocol.summarize([pair, both])["median_ratio"] == (0.2 + 1.0) / 2
+
+
+def _split(episodes: list[protocol.Outcome], steps: int = 1000) -> protocol.SplitResult:
+    return protocol.SplitResult("p", ID, "test", {}, steps, episodes)
+
+
+def test_compare_pairs_each_episode_at_the_runs_horizon() -> None:
+    """compare: the horizon is the run's max_episode_steps times the control period."""
+    eps = [_outcome(seed=s, settling_time=(math.inf, 1.0, 1.0)) for s in (7, 8)]
+    base = [_outcome(seed=s, settling_time=(2.0, 2.0, 2.0)) for s in (7, 8)]
+    pairs = protocol.compare(_split(eps, 1000), _split(base, 1000))
+    assert [p.horizon_s for p in pairs] == [1000 * task.DT] * 2
+    assert [p.policy.seed for p in pairs] == [7, 8] and pairs[0].ratio == 10.0 / 2.0
+
+
+def test_check_same_episodes_refuses_different_seeds_in_either_order() -> None:
+    a = _split([_outcome(seed=1), _outcome(seed=2)])
+    b = _split([_outcome(seed=1), _outcome(seed=3)])
+    c = _split([_outcome(seed=1)])
+    for x, y in ((a, b), (b, a), (a, c), (c, a)):
+        with pytest.raises(ValueError, match="different episodes"):
+            protocol.check_same_episodes(x, y)
+        with pytest.raises(ValueError, match="different episodes"):
+            protocol.compare(x, y)
+    protocol.check_same_episodes(a, a)
+
+
+def test_each_split_has_exactly_its_thousand_seeds() -> None:
+    for split, (first, end) in protocol.SPLITS.items():
+        assert end - first == 1000
+        assert protocol.split_seeds(split, 1000)[-1] == first + 999
+        for bad in (0, 1001):
+            with pytest.raises(ValueError, match="n_episodes"):
+                protocol.split_seeds(split, bad)
+
+
+def test_the_final_error_is_inf_unless_a_full_window_ends_unterminated() -> None:
+    window = round(protocol.FINAL_WINDOW_S / task.DT)
+    e = np.full((window + 5, 3), 2e-4)
+    e[-window:] = [1e-4, -2e-4, 3e-4]
+    assert protocol.final_error(e, False) == pytest.approx((1e-4, 2e-4, 3e-4), rel=1e-12)
+    assert protocol.final_error(e, True) == (math.inf,) * 3  # terminated
+    assert protocol.final_error(e[: window - 1], False) == (math.inf,) * 3  # too short
+
+
+def test_an_outcomes_row_has_every_coordinate_of_every_measurement() -> None:
+    o = _outcome(max_effort=(0.1, 0.2, 0.3), final_error=(1e-5, 2e-5, 3e-5))
+    row = o.row()
+    for name in ("start", "target", "settling_time", "overshoot", "final_error", "max_effort"):
+        for j, c in enumerate(("q1", "q2", "q3")):
+            assert row[f"{name}_{c}"] == getattr(o, name)[j]
+    assert row["max_settling_time"] == 2.0 and row["bb_multiple"] == 4.0 and row["success"]
+
+
+class Recording(ConstantResidual):
+    """A ConstantResidual that records the ``deterministic`` flag it is called with."""
+
+    def __init__(self, action: tuple[float, float, float]) -> None:
+        super().__init__(action)
+        self.flags: list[bool] = []
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):  # type: ignore[no-untyped-def]
+        self.flags.append(deterministic)
+        return super().predict(obs, state, episode_start, deterministic)
+
+
+def test_policies_run_deterministic_by_default_and_baselines_are_cached() -> None:
+    pol = Recording((0.0, 0.0, 0.0))
+    kw = {"action_mode": "residual"}
+    res = protocol.run_split(pol, ID, "test", 2, env_kwargs=kw, max_episode_steps=3, bounds=False)
+    assert pol.flags == [True] * 3 and len(res.episodes) == 2
+    cache: dict[str, protocol.SplitResult] = {}
+    out = protocol.evaluate_ids(pol, "test", 2, kw, cache, max_episode_steps=3, ids=(ID,))
+    assert list(cache) == [ID] and cache[ID].name == "baseline"
+    assert [p.baseline for p in out[ID]] == cache[ID].episodes
+    again = protocol.evaluate_ids(pol, "test", 2, kw, None, max_episode_steps=3, ids=(ID,))
+    assert [p.baseline for p in again[ID]] == cache[ID].episodes
+
+
+class SwitchAt:
+    """Effort mode: row 0 pushes its slider out (ends within 10 steps), row 1 lets it slide (ends
+    after 12); from step ``t_switch`` on, full M_c01 effort in every row."""
+
+    def __init__(self, t_switch: int) -> None:
+        self.t, self.t_switch = 0, t_switch
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):  # type: ignore[no-untyped-def]
+        a = np.zeros((np.asarray(obs).shape[0], 3), np.float32)
+        a[0, 2] = 1.0
+        if self.t >= self.t_switch:
+            a[:, 0] = 1.0
+        self.t += 1
+        return a, state
+
+
+def test_an_ended_episodes_largest_effort_is_its_own() -> None:
+    """A row whose episode has ended goes on being stepped (autoreset) until every row is done:
+    the efforts of its next episode are not its episode's."""
+    kw = {"action_mode": "effort"}
+    res = protocol.run_split(SwitchAt(12), ID, "validation", 2, env_kwargs=kw, bounds=False)
+    first, second = res.episodes
+    assert first.length < 12 < second.length and first.terminated and second.terminated
+    assert first.max_effort == (0.0, 0.0, 1.0)  # M_c01 came after its end
+    assert second.max_effort[0] == 1.0  # ... and inside the other's episode
