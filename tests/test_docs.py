@@ -176,6 +176,23 @@ def test_results_are_included_not_copied() -> None:
         assert not copied, f"{path.relative_to(ROOT)} copies a results table: {copied[0]}"
 
 
+def test_the_readme_animation_is_made_by_its_script(tmp_path: Path) -> None:
+    pil = pytest.importorskip("PIL.Image")
+    out = tmp_path / "arm.gif"
+    argv = ["--out", str(out), "--seconds", "0.3", "--every", "10", "--size", "64"]
+    proc = subprocess.run(
+        [sys.executable, "scripts/render_arm.py", *argv],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=ROOT,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    with pil.open(out) as gif:
+        assert gif.size == (64, 64) and gif.n_frames == 4  # t = 0, 0.1, 0.2, 0.3 s
+    assert (ROOT / "docs" / "_static" / "arm.gif").exists()
+
+
 def test_every_public_module_is_in_the_api_reference() -> None:
     page = generate.api_page()
     for name in generate.public_modules():
