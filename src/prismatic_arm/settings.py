@@ -177,8 +177,18 @@ class EnvSettings:
     """
 
     I_C3: float | tuple[float, float] = _arm("I_C3")
-    kinematics: Kinematics = _setting(_ARM.kinematics, None, "reading of eq. 14")
-    friction: Friction = _setting(_ARM.friction, None, "friction model of the prismatic joint")
+    kinematics: Kinematics = _setting(
+        _ARM.kinematics,
+        None,
+        'reading of eq. 14: "chain", link 2 hangs from the moving joint A; "paper", eq. 14 read '
+        "literally (as if links 2 and 3 turned about O), the reading that reproduces Table 1",
+    )
+    friction: Friction = _setting(
+        _ARM.friction,
+        None,
+        'friction of the prismatic joint: "coulomb", with stiction; "bearing", Coulomb at the two '
+        'ends of a bearing of length bearing_length; "paper", eq. 17 as printed; "none"',
+    )
     bearing_length: float = _arm("bearing_length")
     L1: float = _arm("L1")
     L2: float = _arm("L2")
@@ -192,8 +202,18 @@ class EnvSettings:
     g: float = _arm("g")
     q3_min: float = _arm("q3_min")
     q3_max: float = _arm("q3_max")
-    action_mode: ActionMode = _setting("effort", _choice(ACTION_MODES), "what an action is")
-    controller: Controller = _setting("exact", _choice(CONTROLLERS), "residual mode's law")
+    action_mode: ActionMode = _setting(
+        "effort",
+        _choice(ACTION_MODES),
+        'what an action is: "effort", the efforts held over the step; "residual", an effort added '
+        "to the in-the-loop law",
+    )
+    controller: Controller = _setting(
+        "exact",
+        _choice(CONTROLLERS),
+        'residual mode\'s in-the-loop law: "exact", exact gravity and friction compensation with '
+        'break-away; "paper", eq. 19 as printed',
+    )
     gains: PDGains = _setting(PDGains(), _gains, "the in-the-loop law's gains")
     effort_limits: tuple[float, float, float] = _setting(
         DEFAULT_EFFORT_LIMITS, _positive_triple, "efforts at action ±1: N·m, N·m, N"
