@@ -43,7 +43,7 @@ def _kernel_source(cache_dir: Path):  # type: ignore[no-untyped-def]
     if str(_SRC) not in sys.path:
         sys.path.insert(0, str(_SRC))
     import prismatic_arm.dynamics
-    import prismatic_arm.vector  # noqa: F401  (imports the other compiled modules)
+    import prismatic_arm.engine  # noqa: F401  (imports the other compiled modules)
     from prismatic_arm import _jit
 
     return _jit

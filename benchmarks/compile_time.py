@@ -9,7 +9,7 @@ cache (a new temporary ``NUMBA_CACHE_DIR``) unless it says otherwise:
 1. PrismaticArm with the kernel compiled at install (``prismatic_arm._kernel``, the default): the
    first step of ``gymnasium.make("PrismaticArm-v0")`` (make, reset, step), then the first step of
    a native vector env of 64 sub-envs, then the first step of one with ``num_threads=2`` and
-   ``2 * vector.MIN_CHUNK_ROWS`` sub-envs, the fewest that step on two threads (the child checks
+   ``2 * engine.MIN_CHUNK_ROWS`` sub-envs, the fewest that step on two threads (the child checks
    that its step was split in two chunks);
 2. PrismaticArm without it (``PRISMATIC_ARM_KERNEL=jit``: numba compiles on first use, as where
    the install had no C compiler), the same make, reset and steps, then again in a process that
@@ -44,7 +44,8 @@ w0, c0 = time.perf_counter(), time.process_time()
 import gymnasium as gym
 import prismatic_arm  # noqa: F401
 from prismatic_arm import _jit
-from prismatic_arm.vector import MIN_CHUNK_ROWS, PrismaticArmVectorEnv, _chunks
+from prismatic_arm.engine import MIN_CHUNK_ROWS, chunks
+from prismatic_arm.vector import PrismaticArmVectorEnv
 w1, c1 = time.perf_counter(), time.process_time()
 env = gym.make("PrismaticArm-v0")
 env.reset(seed=0)
@@ -55,7 +56,7 @@ venv.reset(seed=0)
 venv.step(np.zeros((64, 3)))
 w3, c3 = time.perf_counter(), time.process_time()
 n = 2 * MIN_CHUNK_ROWS
-assert len(_chunks(n, 2)) == 2, "the threaded case would step on one thread"
+assert len(chunks(n, 2)) == 2, "the threaded case would step on one thread"
 tenv = PrismaticArmVectorEnv(n, num_threads=2)
 tenv.reset(seed=0)
 tenv.step(np.zeros((n, 3)))

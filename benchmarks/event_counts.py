@@ -21,15 +21,17 @@ from collections.abc import Callable  # noqa: E402
 from typing import Any  # noqa: E402
 
 import numpy as np  # noqa: E402
-from speed import WORKLOADS  # noqa: E402  (this folder: the workloads of speed.py)
+from timing import WORKLOADS  # noqa: E402  (this folder: the workloads of speed.py)
 
-from prismatic_arm import integrate, vector  # noqa: E402
+from prismatic_arm import engine, integrate  # noqa: E402
 from prismatic_arm.vector import make_vec  # noqa: E402
 
 COUNTS: Counter[str] = Counter()
 
 
 def _counting(name: str, fn: Callable[..., Any]) -> Callable[..., Any]:
+    """``fn``, counting its calls under ``name``."""
+
     def wrapped(*args: Any) -> Any:
         COUNTS[name] += 1
         return fn(*args)
@@ -42,11 +44,8 @@ def _instrument() -> None:
     # locate_block either): what is counted is the scalar stepper's work, the physics each env
     # step needs (the block steps do it in vector lanes: speculate_block where no event occurs,
     # locate_block where one is located).
-    vector.MIN_BLOCK_ROWS = 1 << 62  # type: ignore[attr-defined]
-    # The integrator looks these up in its module namespace at every call.
-    integrate._accel = _counting("rhs", integrate._accel)  # type: ignore[attr-defined]
-    integrate._rk4_from = _counting("rk4", integrate._rk4_from)  # type: ignore[attr-defined]
-    integrate._event = _counting("event_fn", integrate._event)  # type: ignore[attr-defined]
+    engine.MIN_BLOCK_ROWS = 1 << 62
+    integrate.instrument(_counting)
 
 
 def count(n: int, steps: int, scale: float, **kwargs: Any) -> dict[str, float]:
@@ -58,9 +57,9 @@ def count(n: int, steps: int, scale: float, **kwargs: Any) -> dict[str, float]:
     COUNTS.clear()
     stepped = 0
     for _ in range(steps):
-        stepped += int((~env._pending).sum())
+        stepped += int((~env.engine.pending).sum())
         env.step(rng.uniform(-scale, scale, (n, 3)))
-    # Every right-hand side goes through integrate._accel (the RK4 stages too, uncompiled).
+    # Every right-hand side goes through the wrapped one (the RK4 stages too, uncompiled).
     return {"rk4_steps": COUNTS["rk4"] / stepped, "rhs": COUNTS["rhs"] / stepped}
 
 

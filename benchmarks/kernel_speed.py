@@ -6,8 +6,8 @@ Prints the median over repeats of wall time per (state x physics step), for the 
 case (no law in the loop) and the residual case (the exact PD law evaluated at every RK4 stage),
 with one thread (step_batch) and with numba's threads (step_batch_parallel). Both are compiled by
 numba on first use here, not at install (no entry point calls them); the vector env's threaded
-step is another design (Python threads over ``vector._step_chunk``). It measures time only; the
-hand count of the work per step is in benchmarks/speed.py.
+step is another design (Python threads over the engine's compiled chunks, ``engine.Engine``). It
+measures time only; the estimate of the work per step is in benchmarks/speed_profile.py.
 """
 
 from __future__ import annotations

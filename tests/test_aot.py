@@ -24,12 +24,12 @@ import numpy as np
 import pytest
 
 import prismatic_arm
-from prismatic_arm import _jit, dynamics, integrate, metrics, task, vector
+from prismatic_arm import _jit, dynamics, engine, integrate, metrics, task
 from prismatic_arm.params import ArmParams
 from prismatic_arm.vector import PrismaticArmVectorEnv
 
 SRC = Path(prismatic_arm.__file__).resolve().parent
-MODULES = (dynamics, integrate, metrics, task, vector)
+MODULES = (dynamics, integrate, metrics, task, engine)
 needs_aot = pytest.mark.skipif(
     os.environ.get(_jit.KERNEL_ENV) == "jit", reason=f"{_jit.KERNEL_ENV}=jit refuses it"
 )
@@ -63,7 +63,7 @@ def test_python_calls_compiled_code_only_through_entry_points() -> None:
     it (and all it calls) on first use, however complete the module compiled at install."""
     trees = {path.stem: ast.parse(path.read_text()) for path in SRC.glob("*.py")}
     jitted = {stem: _jitted_names(tree) for stem, tree in trees.items()}
-    assert {"step_batch", "reset_batch"} <= jitted["task"] and "_step_chunk" in jitted["vector"]
+    assert {"step_batch", "reset_batch"} <= jitted["task"] and "_step_chunk" in jitted["engine"]
     direct = []
     for stem, tree in trees.items():
         # Names this module can call compiled functions by: its own, and those it imports.
@@ -271,11 +271,10 @@ def test_the_threaded_steps_chunks_run_without_the_gil() -> None:
         time.sleep(0.05)
         rate = (count[0] - c0) / (time.perf_counter() - t0)  # increments a second, unhindered
         A = np.random.default_rng(0).uniform(-1, 1, (n, 3))
-        Y, obs, resets, ends = venv._step_args(False)
-        arm, bundles = venv._arm, (tuple(resets), A, Y.T, obs, tuple(ends))
+        Y, obs, ends = venv.engine.outputs()
         c0, t0 = count[0], time.perf_counter()
         for _ in range(40):
-            vector.entry._step_chunk(0, n, tuple(arm), *bundles, venv._B, 0)
+            venv.engine.fused_step(A, Y, obs, ends)  # one compiled call of every row
         inside = (count[0] - c0) / (time.perf_counter() - t0)
     finally:
         stop.set()

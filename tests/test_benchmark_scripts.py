@@ -1,9 +1,8 @@
-"""The benchmark scripts that reach into private APIs still measure what they say.
+"""The benchmark scripts measure what they say, on the package's public hooks.
 
-``benchmarks/speed.py`` times the vector env's compiled step alone (``fused_step``), calling the
-env's private ``_step_chunk`` as the env does: when that call's form changes, the script must
-change with it (it once kept passing the 26 arrays of an older step). Here it must give the
-env's own states, bit for bit.
+``benchmarks/speed_profile.py`` times the vector env's compiled step alone (``fused_step``, on
+``Engine.fused_step``): it must give the env's own states, bit for bit; its quick form runs on
+the engine's hooks alone. The summary of ``speed.md`` is generated from ``speed.csv``.
 """
 
 from __future__ import annotations
@@ -17,15 +16,19 @@ from script_loading import load_script
 from prismatic_arm.vector import make_vec
 
 ROOT = Path(__file__).resolve().parents[1]
-SPEED = ROOT / "benchmarks" / "speed.py"
+BENCHMARKS = ROOT / "benchmarks"
+
+
+def _load(name: str):  # type: ignore[no-untyped-def]
+    return load_script(BENCHMARKS / f"{name}.py", f"{name}_benchmark")
 
 
 def _load_speed():  # type: ignore[no-untyped-def]
-    return load_script(SPEED, "speed_benchmark")
+    return _load("speed_summary")
 
 
 def test_speed_benchmark_fused_step_is_the_env_step() -> None:
-    speed = _load_speed()
+    speed = _load("speed_profile")
     n = 8
     timed, ref = make_vec("PrismaticArm-v0", n), make_vec("PrismaticArm-v0", n)
     timed.reset(seed=3)
@@ -69,6 +72,22 @@ def test_speed_summary_reads_its_figures_and_judges_the_targets() -> None:
     assert "(Reacher-v5 not installed)" in speed.summary_markdown(rows)
     assert speed._missed(0.08, 0.25) == "missed by 3.1×"
     assert speed._missed(1.64, 1.7) == "missed by 4 %"
+
+
+def test_the_profile_runs_on_the_public_hooks_in_its_quick_form() -> None:
+    """The profile section of ``speed.md`` on a small batch (64 rows: two blocks of lanes),
+    every case timed once: its rows carry the cases the summary reads, with plausible figures
+    (the share of lanes the block step leaves valid is a share; the locate block takes some)."""
+    profile = _load("speed_profile")
+    rows, md = profile.kernel_section(quick=True, repeats=1, n=64)
+    cases = {r["case"]: r for r in rows}
+    for prefix in ("  + end-of-step outputs", "vectorized block step", "fused compiled env step",
+                   "locate block", "whole vector env step (infos"):  # fmt: skip
+        ns = next(r for case, r in cases.items() if case.startswith(prefix))["ns_per_state_step"]
+        assert 0.0 < ns < 1e6, prefix
+    assert 0.0 < cases["block step valid share"]["share"] < 1.0
+    assert 0.0 < cases["locate block valid share"]["share"] <= 1.0
+    assert "an estimate, counted by hand" in md
 
 
 def test_event_counts_runs_the_kernel_as_python_and_counts() -> None:

@@ -4,7 +4,7 @@ and the one with a located event (``integrate.locate_block``).
 It must give, on every lane it marks valid, the bits of the scalar stepper
 (``integrate.control_step_trig``), and mark invalid every lane whose control period holds an
 event or a failure. The vector env relies on it for every block of at least
-``vector.MIN_BLOCK_ROWS`` stepping rows; ``tests/test_vector.py`` checks the env against
+``engine.MIN_BLOCK_ROWS`` stepping rows; ``tests/test_vector.py`` checks the env against
 ``SyncVectorEnv`` at such sizes.
 """
 

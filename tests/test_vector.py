@@ -152,7 +152,7 @@ def test_blocks_of_rows_equal_the_single_envs(
 ) -> None:
     # 100 rows: one full block of the vectorized speculative step and one of 36 rows (padded),
     # both at least MIN_BLOCK_ROWS; rows with events inside a period take the scalar path.
-    from prismatic_arm.vector import MIN_BLOCK_ROWS
+    from prismatic_arm.engine import MIN_BLOCK_ROWS
 
     assert 100 - 64 >= MIN_BLOCK_ROWS
     actions = scale * np.random.default_rng(2).uniform(-1, 1, (31, 100, 3)).astype(np.float32)
@@ -348,7 +348,7 @@ def test_invalid_actions_raise_and_change_nothing() -> None:
         venv.step(np.zeros((3, 3)))
     venv.reset(seed=0)
     venv.step(np.zeros((3, 3)))
-    before = (venv.states, venv._S.copy())
+    before = (venv.states, venv.engine.arm.S.copy())
     for bad in (np.zeros((3,)), np.zeros((2, 3)), np.zeros((3, 4)), np.zeros((1, 3, 3))):
         with pytest.raises(ValueError, match="shape"):
             venv.step(bad)
@@ -357,7 +357,7 @@ def test_invalid_actions_raise_and_change_nothing() -> None:
     with pytest.raises(ValueError, match=r"actions\[1\]"):
         venv.step(a)
     np.testing.assert_array_equal(venv.states, before[0])
-    np.testing.assert_array_equal(venv._S, before[1])
+    np.testing.assert_array_equal(venv.engine.arm.S, before[1])
     a[1, 2] = 1e300  # finite: clipped like 1.0
     b = copy.deepcopy(venv)
     o1 = venv.step(a)
@@ -419,13 +419,13 @@ def test_reset_options_for_all_rows_and_per_row_match_the_single_env() -> None:
     np.testing.assert_array_equal(obs[0], o)
     np.testing.assert_array_equal(info["target"][0], inf["target"])  # drawn, as in the single env
     np.testing.assert_array_equal(venv.states, np.stack([x0, x0]))
-    assert venv._S[0, task.S_MODE] == -1.0  # sliding downwards (dq3 < 0)
+    assert venv.engine.arm.S[0, task.S_MODE] == -1.0  # sliding downwards (dq3 < 0)
     states = np.stack([x0, np.r_[PAPER_START, 0.0, 0.0, 0.0]])
     obs, info = venv.reset(options={"state": states, "target": tgt, "I_C3": [0.1, 0.0]})
     np.testing.assert_array_equal(venv.states, states)
     np.testing.assert_array_equal(venv.targets, np.stack([tgt, tgt]))
     np.testing.assert_array_equal(info["I_C3"], [0.1, 0.0])
-    np.testing.assert_array_equal(venv._S[:, task.S_MODE], [-1.0, 0.0])
+    np.testing.assert_array_equal(venv.engine.arm.S[:, task.S_MODE], [-1.0, 0.0])
     obs = venv.step(np.zeros((2, 3)))[0]
     for i, (state, ic3) in enumerate(((x0, 0.1), (states[1], 0.0))):
         s = PrismaticArmEnv(I_C3=ic3)
@@ -437,7 +437,8 @@ def test_invalid_reset_options_raise_and_change_nothing() -> None:
     venv = PrismaticArmVectorEnv(2, start="random")
     venv.reset(seed=0)
     venv.step(np.zeros((2, 3)))
-    before = (venv.states, venv._S.copy(), venv._U.copy(), venv._ptr.copy())
+    arrays = (venv.engine.arm.S, venv.engine.resets.U, venv.engine.resets.ptr)
+    before = (venv.states, *(x.copy() for x in arrays))
     for opts in (
         {"state": np.zeros(5)},
         {"state": np.r_[0.0, 0.0, 0.2, 0.0, 0.0, 0.0]},
@@ -449,7 +450,7 @@ def test_invalid_reset_options_raise_and_change_nothing() -> None:
     ):
         with pytest.raises(ValueError):
             venv.reset(seed=1, options=opts)
-        for x, y in zip(before, (venv.states, venv._S, venv._U, venv._ptr), strict=True):
+        for x, y in zip(before, (venv.states, *arrays), strict=True):
             np.testing.assert_array_equal(x, y)
     venv.step(np.zeros((2, 3)))
 
@@ -544,9 +545,10 @@ def test_params_report_each_sub_envs_own_i_c3() -> None:
     _, infos = venv.reset(seed=3)
     for _ in range(2):
         params = venv.get_attr("params")
-        assert [p.I_C3 for p in params] == infos["I_C3"].tolist() == venv._P[:, P_IC3].tolist()
+        P = venv.engine.arm.P
+        assert [p.I_C3 for p in params] == infos["I_C3"].tolist() == P[:, P_IC3].tolist()
         assert len({p.I_C3 for p in params}) == 4
-        for p, row in zip(params, venv._P, strict=True):
+        for p, row in zip(params, venv.engine.arm.P, strict=True):
             np.testing.assert_array_equal(p.packed(), row)  # the whole arm, bearing included
         _, infos = venv.reset(seed=4)
     with pytest.raises(AttributeError):
@@ -747,3 +749,79 @@ def test_vector_actions_that_are_not_real_numbers_raise_valueerror(actions: Any)
         with pytest.raises(ValueError, match="actions"):
             venv.step(actions)
     np.testing.assert_array_equal(venv.states, states)
+
+
+# ---- Refused input leaves the env as it was (a twin stepped alongside stays the same) ----
+
+
+def _twins(**kwargs: Any) -> tuple[PrismaticArmVectorEnv, PrismaticArmVectorEnv]:
+    kw: dict[str, Any] = {"start": "random", "target": "random", "I_C3": (0.0, 0.15), **kwargs}
+    pair = (PrismaticArmVectorEnv(4, max_episode_steps=15, **kw) for _ in range(2))
+    a, b = pair
+    assert _identical(a.reset(seed=0), b.reset(seed=0))
+    return a, b
+
+
+def _still_twins(a: PrismaticArmVectorEnv, b: PrismaticArmVectorEnv) -> None:
+    """Both step alike (through autoresets, which draw from each sub-env's generator) and a
+    plain reset continues their generators alike."""
+    for x in np.random.default_rng(1).uniform(-1, 1, (40, 4, 3)):
+        assert _identical(a.step(x), b.step(x))
+    assert _identical(a.reset(), b.reset())
+    assert _identical(a.get_attr("params"), b.get_attr("params"))
+
+
+@pytest.mark.parametrize("seed", [[0, 1, -1, 3], -1, -3, [None, None, None, -5]])
+def test_a_negative_seed_is_refused_and_changes_nothing(seed: Any) -> None:
+    a, b = _twins()
+    with pytest.raises(ValueError, match="seed must be >= 0"):
+        a.reset(seed=seed)
+    _still_twins(a, b)
+
+
+@pytest.mark.parametrize(
+    ("name", "value", "how"),
+    [
+        ("I_C3", 0.2, "reset\\(options"),
+        ("friction", "none", "new env with friction="),
+        ("kinematics", "paper", "new env with kinematics="),
+        ("bearing_length", 0.2, "new env with bearing_length="),
+        ("n_substeps", 4, "new env with n_substeps="),
+        ("target", (0.1, 0.2, 0.05), "new env with target="),
+        ("params", None, "new env with the arm's settings"),
+        ("mu", 0.5, "new env with mu="),
+        ("m3", 2.0, "new env with m3="),
+    ],
+)
+def test_set_attr_refuses_every_setting_and_says_how_to_change_it(
+    name: str, value: Any, how: str
+) -> None:
+    a, b = _twins()
+    params = a.get_attr("params")
+    with pytest.raises(AttributeError, match=how):
+        a.set_attr(name, value)
+    assert a.get_attr("params") == params
+    assert name not in vars(a)
+    _still_twins(a, b)
+
+
+def test_the_first_reset_resets_every_sub_env() -> None:
+    """A partial reset_mask before any reset would leave sub-envs with no episode (their infos
+    NaN, their state the paper's manoeuvre whatever the id draws): refused, as SyncVectorEnv
+    refuses to step a sub-env that was never reset."""
+    a = PrismaticArmVectorEnv(4, start="random", target="random")
+    b = PrismaticArmVectorEnv(4, start="random", target="random")
+    with pytest.raises(ValueError, match="first reset"):
+        a.reset(seed=0, options={"reset_mask": np.array([True, False, True, False])})
+    with pytest.raises(RuntimeError, match="reset"):
+        a.step(np.zeros((4, 3)))  # still never reset
+    obs, infos = a.reset(seed=0, options={"reset_mask": np.ones(4, dtype=bool)})
+    assert _identical((obs, infos), b.reset(seed=0))
+    for key in INFO_KEYS:
+        assert not np.isnan(np.asarray(infos[key], dtype=np.float64)).any(), key
+    x = np.full((4, 3), 0.2)
+    assert _identical(a.step(x), b.step(x))
+    # After the first reset a partial mask is what it was: those sub-envs alone.
+    mask = np.array([False, True, False, False])
+    assert _identical(a.reset(options={"reset_mask": mask}), b.reset(options={"reset_mask": mask}))
+    assert _identical(a.step(x), b.step(x))

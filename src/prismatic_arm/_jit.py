@@ -66,7 +66,7 @@ _COMPILED_SOURCES = (
     "integrate.py",
     "metrics.py",
     "task.py",
-    "vector.py",
+    "engine.py",
 )
 #: About how long the first use compiles, measured on the 2-core machine of results/cold_start.md
 #: (``benchmarks/compile_time.py``): the single env's step, then the vector env's step.
@@ -126,7 +126,7 @@ AOT, AOT_STATUS = _load_aot()
 F8 = "float64[::1]"
 F8_2 = "float64[:, ::1]"
 #: A 2-D array with any strides: the vector env's outputs, column-major views of a block whose rows
-#: are padded (``vector.output_block``), so not F-contiguous.
+#: are padded (``engine.output_block``), so not F-contiguous.
 F8_2A = "float64[:, :]"
 F4_2 = "float32[:, ::1]"
 I8 = "int64[::1]"
@@ -368,7 +368,7 @@ def jit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
         dispatcher: Any = numba.njit(error_model="numpy", **options)(fn)
         compiled = isinstance(dispatcher, Dispatcher)  # not with NUMBA_DISABLE_JIT=1
         if compiled:
-            label = "vector" if fn.__module__.endswith(".vector") else "kernel"
+            label = "vector" if fn.__module__.endswith(".engine") else "kernel"
             dispatcher._cache = KernelCache(fn, label)
         return dispatcher
 

@@ -545,6 +545,17 @@ def _lane_put6(B, row, i, v):  # type: ignore[no-untyped-def]
     B[(row + 5) * L + i] = v5
 
 
+@_jit_inline
+def _select6(cond, a, b):  # type: ignore[no-untyped-def]
+    """The 6-tuple a where cond, else b: six selects (no branch, so the lane loop vectorizes)."""
+    a0, a1, a2, a3, a4, a5 = a
+    b0, b1, b2, b3, b4, b5 = b
+    return (
+        a0 if cond else b0, a1 if cond else b1, a2 if cond else b2,
+        a3 if cond else b3, a4 if cond else b4, a5 if cond else b5,
+    )  # fmt: skip
+
+
 @_jit
 def fill_lane(B, i, P, C, x, mode, u1, u2, u3):  # type: ignore[no-untyped-def]
     """Put one row's inputs into lane i of the block B, and mark the lane valid."""
@@ -844,12 +855,8 @@ def locate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
             B[E_GLO * L + i] = gt if act & pos else B[E_GLO * L + i]
             B[E_HI * L + i] = t if keep else hi
             B[E_GHI * L + i] = gt if act & (not pos) else B[E_GHI * L + i]
-            B[E_N * L + i] = p0 if keep else B[E_N * L + i]
-            B[(E_N + 1) * L + i] = p1 if keep else B[(E_N + 1) * L + i]
-            B[(E_N + 2) * L + i] = p2 if keep else B[(E_N + 2) * L + i]
-            B[(E_N + 3) * L + i] = p3 if keep else B[(E_N + 3) * L + i]
-            B[(E_N + 4) * L + i] = p4 if keep else B[(E_N + 4) * L + i]
-            B[(E_N + 5) * L + i] = p5 if keep else B[(E_N + 5) * L + i]
+            trial = (p0, p1, p2, p3, p4, p5)
+            _lane_put6(B, E_N, i, _select6(keep, trial, _lane_get6(B, E_N, i)))
             B[E_T * L + i] = t + correction if act & simple & (not conv) else t
             # Out of the bracket, or no simple crossing: _advance leaves it to the bracketing
             # method, which stops at once where the bracket is already below EVENT_TOL.
@@ -882,14 +889,34 @@ def locate_block(B, dt, n_sub):  # type: ignore[no-untyped-def]
         # one that stays stuck is checked at the end by _finish_block.
         again = (m1 != 0.0) & (not _holds(m1 * w5, m1)) & (remaining != 0.0)
         to_scalar = to_scalar | (located & (fails | again))
-        end = (
-            w0 if located else n0, w1 if located else n1, w2 if located else n2,
-            w3 if located else n3, w4 if located else n4, w5 if located else n5,
-        )  # fmt: skip
+        end = _select6(located, (w0, w1, w2, w3, w4, w5), (n0, n1, n2, n3, n4, n5))
         _lane_put6(B, B_X, i, end)
         B[B_MODE * L + i] = m1 if located else mode
         B[B_VALID * L + i] = 0.0 if to_scalar else B[B_VALID * L + i]
     _finish_block(B)
+
+
+# ---- Hooks for benchmarks ----
+
+#: The right-hand side that the integrator steps (``dynamics._accel``: the accelerations, N,
+#: the friction force and the stiction slack of one state, from its packed parameters, law,
+#: state, friction mode and efforts), for compiled code outside the package that times it.
+right_hand_side = _accel
+
+#: The scalar integrator's building blocks that :func:`instrument` wraps, by the names it gives
+#: them: the right-hand side, the RK4 step, the event function.
+_BLOCKS = {"rhs": "_accel", "rk4": "_rk4_from", "event_fn": "_event"}
+
+
+def instrument(wrap: Any) -> None:
+    """Replace each of the scalar integrator's building blocks ``fn`` (named ``"rhs"``,
+    ``"rk4"``, ``"event_fn"``) by ``wrap(name, fn)``, which the integrator then calls: to count
+    the work a step does. Only where the kernel runs as Python (``NUMBA_DISABLE_JIT=1``, set
+    before numba is imported) does every call go through the wrapper; compiled code has bound
+    the originals already (``benchmarks/event_counts.py``)."""
+    namespace = globals()
+    for name, attr in _BLOCKS.items():
+        namespace[attr] = wrap(name, namespace[attr])
 
 
 #: Chunks of rows per parallel batch step (a compile-time constant: numba cannot cache a
