@@ -13,7 +13,7 @@ import pytest
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from test_dynamics import NO_LAW, simulate, total_energy
 
-from prismatic_arm import bearing
+from prismatic_arm import bearing, benchmark, results
 from prismatic_arm import dynamics as d
 from prismatic_arm import integrate as it
 from prismatic_arm.env import PrismaticArmEnv
@@ -265,7 +265,7 @@ def test_vector_env_equals_the_single_env_under_bearing_friction(action_mode: st
 
 
 def test_episode_record_carries_the_contact_forces() -> None:
-    run = bearing.run_one(0.15, horizon_s=1.0)
+    run = benchmark.run_bearing(0.15, horizon_s=1.0)
     cf = run.episode.contact_forces
     assert cf.shape == (100, 2)
     np.testing.assert_allclose(cf.sum(axis=1), run.episode.N, rtol=1e-12, atol=1e-12)
@@ -281,10 +281,10 @@ def test_jam_speed_is_the_first_speed_needing_more_than_the_limit() -> None:
         for friction in ("bearing", "coulomb")
     ]
     rows += [{"s": 0.5, "friction": "coulomb", "peak_F23_N": 30.0}]  # Coulomb runs do not count
-    assert bearing.jam_speed(rows, 5.0) == 2.0
-    assert math.isnan(bearing.jam_speed(rows, 20.0))
+    assert results.jam_speed(rows, 5.0) == 2.0
+    assert math.isnan(results.jam_speed(rows, 20.0))
     # The CSV's strings read the same.
-    assert bearing.jam_speed([{k: str(v) for k, v in r.items()} for r in rows], 5.0) == 2.0
+    assert results.jam_speed([{k: str(v) for k, v in r.items()} for r in rows], 5.0) == 2.0
 
 
 def test_paper_start_is_inside_the_travel() -> None:  # the manoeuvre runs use it

@@ -1,7 +1,7 @@
 """The baseline benchmark's runs: the paper's Table 1 in several settings, the baseline on every
-registered variant, and a sweep over the speed of the motion. Their tables (Markdown and CSV)
-and figures are written by :mod:`prismatic_arm.results`, every number in their prose read off
-these runs.
+registered variant, a sweep over the speed of the motion, and the bearing's runs. Their tables
+(Markdown and CSV) and figures are written by :mod:`prismatic_arm.results`, every number in
+their prose read off these runs.
 
 Everything runs through the envs with the :class:`~prismatic_arm.controllers.PDBaseline` policy
 (:func:`prismatic_arm.evaluation.evaluate`; the continuous variants through
@@ -39,6 +39,13 @@ accelerations times s²) while gravity stays what it is. Measured per (s, I_C3):
   into turning the slider (I_C3 q̈2 = N (p - q3) is the couple the prismatic joint transmits);
 * ``settling_change``: the relative increase of the settling time (largest over coordinates)
   over the I_C3 = 0 run at the same s.
+
+**The bearing** (:func:`run_bearing_manoeuvre`, :func:`run_bearing_lengths`,
+:func:`run_bearing_speeds`; the model and its Painlevé map in :mod:`prismatic_arm.bearing`): the
+``exact`` law, continuous, on the paper's manoeuvre under the chain reading: the manoeuvre for
+the paper's four I_C3 with bearing and with Coulomb friction, the bearing's lengths
+(``BEARING_LENGTHS``) for the four I_C3 (bearing friction), and the speeds at the largest I_C3
+with bearing and with Coulomb friction.
 """
 
 from __future__ import annotations
@@ -50,11 +57,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from prismatic_arm import protocol
 from prismatic_arm.controllers import PDBaseline
 from prismatic_arm.evaluation import EpisodeRecord, evaluate
 from prismatic_arm.law import Law, PDGains
+from prismatic_arm.params import ArmParams
 from prismatic_arm.protocol import Outcome
 from prismatic_arm.scenario import DEFAULT_EFFORT_LIMITS, DT, SETTLING_BAND
 from prismatic_arm.variants import PAPER_I_C3, PAPER_MANOEUVRE, VARIANT_IDS
@@ -425,3 +434,135 @@ def run_speed_sweep(
                     f"inertial share={pt.inertial_share:.1%}  s*ts={s * pt.max_settling_time:.2f}"
                 )
     return points
+
+
+# ---- The bearing's runs ----
+
+#: Bearing lengths of the bearing's length sweep, m (the default, 26 mm, among them).
+BEARING_LENGTHS: tuple[float, ...] = (0.005, 0.010, 0.015, 0.020, 0.026, 0.040, 0.080)
+#: Horizon of the bearing's manoeuvre and length runs, s: past the slowest settling time (19.4 s).
+BEARING_HORIZON_S = 30.0
+
+
+@dataclass
+class BearingRun:
+    """One run of the exact baseline on the paper's manoeuvre."""
+
+    I_C3: float  # kg·m²
+    friction: str  # "bearing" or "coulomb"
+    bearing_length: float  # m
+    speed: float  # speed factor s (1: the paper's gains)
+    episode: EpisodeRecord
+
+    @property
+    def offset(self) -> NDArray[np.float64]:
+        """|p - q3| at each step's end, m (NaN where p is undefined)."""
+        return np.abs(self.episode.p - self.episode.q[1:, 2])
+
+    @property
+    def outside(self) -> NDArray[np.bool_]:
+        """Steps whose reaction acts outside the bearing, |p - q3| > l/2 (N1, N2 opposite)."""
+        c = self.episode.contact_forces
+        return (c[:, 0] * c[:, 1]) < 0.0
+
+    @property
+    def friction_energy(self) -> float:
+        """Energy lost to friction, J: the trapezoidal integral of |F dq3| over the step ends."""
+        power = np.abs(self.episode.friction * self.episode.v[1:, 2])
+        power = np.concatenate(([0.0], power))
+        return float(np.trapezoid(power, self.episode.t))
+
+    @property
+    def peak_friction(self) -> float:
+        return float(np.max(np.abs(self.episode.friction)))
+
+    @property
+    def peak_F23(self) -> float:
+        """Largest |F_c23| the baseline applied, N."""
+        return float(np.max(np.abs(self.episode.efforts[:, 2])))
+
+
+def run_bearing(
+    I_C3: float,
+    friction: str = "bearing",
+    bearing_length: float | None = None,
+    speed: float = 1.0,
+    gains: PDGains | None = None,
+    horizon_s: float = BEARING_HORIZON_S,
+) -> BearingRun:
+    """The exact continuous baseline on the paper's manoeuvre (chain reading) for ``horizon_s``
+    seconds; ``gains`` (default the paper's) for a run ``speed`` times faster."""
+    ell = ArmParams().bearing_length if bearing_length is None else bearing_length
+    kwargs: dict[str, Any] = {
+        "I_C3": I_C3,
+        "friction": friction,
+        "bearing_length": ell,
+        "action_mode": "residual",
+        **PAPER_MANOEUVRE,
+    }
+    if gains is not None:
+        kwargs["gains"] = gains
+    res = evaluate(
+        lambda env: PDBaseline(env, "exact"),
+        "PrismaticArm-v0",
+        env_kwargs=kwargs,
+        max_episode_steps=int(math.ceil(horizon_s / speed / DT)),
+    )
+    return BearingRun(I_C3, friction, ell, speed, res.episodes[0])
+
+
+def run_bearing_manoeuvre(
+    ic3s: Sequence[float] = PAPER_I_C3, progress: Progress | None = None
+) -> list[BearingRun]:
+    """Bearing (default length) and Coulomb friction, for each I_C3."""
+    runs = []
+    for ic3 in ic3s:
+        for friction in ("bearing", "coulomb"):
+            r = run_bearing(ic3, friction)
+            runs.append(r)
+            if progress:
+                progress(
+                    f"bearing {friction:<8} I_C3={ic3:.2f}  max|p-q3|={np.nanmax(r.offset):.4f} m"
+                    f"  outside {DT * r.outside.sum():.2f} s  W_fric={r.friction_energy:.4f} J"
+                )
+    return runs
+
+
+def run_bearing_lengths(
+    lengths: Sequence[float] = BEARING_LENGTHS,
+    ic3s: Sequence[float] = PAPER_I_C3,
+    progress: Progress | None = None,
+) -> list[BearingRun]:
+    """The bearing model at each length, for each I_C3."""
+    runs = []
+    for ell in lengths:
+        for ic3 in ic3s:
+            r = run_bearing(ic3, "bearing", ell)
+            runs.append(r)
+            if progress:
+                progress(
+                    f"bearing l={1e3 * ell:>4.0f} mm I_C3={ic3:.2f}  "
+                    f"ts={r.episode.max_settling_time:.2f} s  W_fric={r.friction_energy:.4f} J"
+                )
+    return runs
+
+
+def run_bearing_speeds(
+    speeds: Sequence[float],
+    gains_for: Callable[[float], PDGains],
+    horizon_s: float,
+    I_C3: float = max(PAPER_I_C3),
+    progress: Progress | None = None,
+) -> list[BearingRun]:
+    """Bearing and Coulomb friction at each speed factor s with gains ``gains_for(s)``."""
+    runs = []
+    for s in speeds:
+        for friction in ("bearing", "coulomb"):
+            r = run_bearing(I_C3, friction, speed=s, gains=gains_for(s), horizon_s=horizon_s)
+            runs.append(r)
+            if progress:
+                progress(
+                    f"bearing {friction:<8} s={s:<6.3g} peak|F|={r.peak_friction:.3g} N  "
+                    f"peak|F_c23|={r.peak_F23:.3g} N"
+                )
+    return runs

@@ -41,7 +41,7 @@ class SweepPoint(Protocol):
 
 
 if TYPE_CHECKING:
-    from prismatic_arm.bearing import BearingRun
+    from prismatic_arm.benchmark import BearingRun
 
 _COLORS = ("#1f5fa8", "#2a9d5c", "#e08a1e", "#c0392b")
 _DPI = 110

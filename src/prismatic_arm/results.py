@@ -1,5 +1,6 @@
-"""The benchmark's results: its runs (:mod:`prismatic_arm.benchmark`, :mod:`prismatic_arm.bearing`)
-as Markdown tables and CSV rows under ``results/``, and its figures (:mod:`prismatic_arm.figures`).
+"""The benchmark's results: its runs (:mod:`prismatic_arm.benchmark`, the bearing's analysis
+:mod:`prismatic_arm.bearing`) as Markdown tables and CSV rows under ``results/``, and its figures
+(:mod:`prismatic_arm.figures`).
 
 :func:`run_benchmark` runs everything and writes it (``prismatic-arm benchmark``). Every number in
 the tables' prose is computed from the runs, none typed in.
@@ -16,8 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from prismatic_arm import bearing, protocol
+from prismatic_arm import protocol
+from prismatic_arm.bearing import PainleveBound, painleve_map
 from prismatic_arm.benchmark import (
+    BEARING_HORIZON_S,
     E20,
     LONG_HORIZON_S,
     N_SAMPLED_EPISODES,
@@ -31,6 +34,7 @@ from prismatic_arm.benchmark import (
     SUMMARY_I_C3,
     SUMMARY_SPEEDS,
     SWEEP_HORIZON_S,
+    BearingRun,
     Progress,
     Setting,
     SweepPoint,
@@ -40,6 +44,9 @@ from prismatic_arm.benchmark import (
     find_cell,
     format_time,
     matches_printed,
+    run_bearing_lengths,
+    run_bearing_manoeuvre,
+    run_bearing_speeds,
     run_speed_sweep,
     run_table1,
     run_variants,
@@ -47,7 +54,7 @@ from prismatic_arm.benchmark import (
 )
 from prismatic_arm.evaluation import COORDS
 from prismatic_arm.params import ArmParams
-from prismatic_arm.scenario import DT, MAX_EPISODE_STEPS
+from prismatic_arm.scenario import DEFAULT_EFFORT_LIMITS, DT, MAX_EPISODE_STEPS
 from prismatic_arm.variants import PAPER_I_C3
 
 # ---- Table 1 ----
@@ -472,6 +479,320 @@ def sweep_markdown(points: Sequence[SweepPoint]) -> str:
 # ---- Writing everything ----
 
 
+# ---- The bearing ----
+
+
+def jam_speed(
+    bearing_speed_rows: Sequence[dict[str, Any]], limit: float = DEFAULT_EFFORT_LIMITS[2]
+) -> float:
+    """The smallest speed factor whose bearing run needs |F_c23| above ``limit`` (the slider's
+    actuator limit): from there the actuator cannot drive the slider through its bearing on this
+    manoeuvre. NaN if no speed does. Reads :func:`bearing_speed_rows` (values may be the CSV's
+    strings)."""
+    over = [
+        float(r["s"])
+        for r in bearing_speed_rows
+        if r["friction"] == "bearing" and float(r["peak_F23_N"]) > limit
+    ]
+    return min(over) if over else math.nan
+
+
+def settling_changes_with_length(bearing_length_rows: Sequence[dict[str, Any]]) -> list[float]:
+    """The I_C3 whose largest settling time differs between the bearing lengths of
+    :func:`bearing_length_rows` (values may be the CSV's strings); empty if none does."""
+    times: dict[float, set[float]] = {}
+    for r in bearing_length_rows:
+        times.setdefault(float(r["I_C3"]), set()).add(float(r["max_settling_time_s"]))
+    return [ic3 for ic3, ts in sorted(times.items()) if len(ts) > 1]
+
+
+def _bearing_pair(runs: Sequence[BearingRun], ic3: float) -> tuple[BearingRun, BearingRun]:
+    b = next(r for r in runs if r.friction == "bearing" and r.I_C3 == ic3)
+    c = next(r for r in runs if r.friction == "coulomb" and r.I_C3 == ic3)
+    return b, c
+
+
+def bearing_manoeuvre_rows(runs: Sequence[BearingRun]) -> list[dict[str, Any]]:
+    rows = []
+    for ic3 in sorted({r.I_C3 for r in runs}):
+        b, c = _bearing_pair(runs, ic3)
+        cf = b.episode.contact_forces
+        rows.append(
+            {
+                "I_C3": ic3,
+                "bearing_length_m": b.bearing_length,
+                "max_offset_m": float(np.nanmax(b.offset)),
+                "time_outside_s": DT * int(b.outside.sum()),
+                "peak_friction_bearing_N": b.peak_friction,
+                "peak_friction_coulomb_N": c.peak_friction,
+                "min_N1_N": float(np.min(cf[:, 0])),
+                "max_N2_N": float(np.max(cf[:, 1])),
+                "friction_energy_bearing_J": b.friction_energy,
+                "friction_energy_coulomb_J": c.friction_energy,
+                "settling_time_bearing_s": b.episode.max_settling_time,
+                "settling_time_coulomb_s": c.episode.max_settling_time,
+                "peak_F23_bearing_N": b.peak_F23,
+                "peak_F23_coulomb_N": c.peak_F23,
+            }
+        )
+    return rows
+
+
+def bearing_length_rows(runs: Sequence[BearingRun]) -> list[dict[str, Any]]:
+    return [
+        {
+            "bearing_length_m": r.bearing_length,
+            "I_C3": r.I_C3,
+            "time_outside_s": DT * int(r.outside.sum()),
+            "peak_friction_N": r.peak_friction,
+            "friction_energy_J": r.friction_energy,
+            "max_settling_time_s": r.episode.max_settling_time,
+            "terminated": r.episode.terminated,
+        }
+        for r in runs
+    ]
+
+
+def bearing_speed_rows(runs: Sequence[BearingRun]) -> list[dict[str, Any]]:
+    return [
+        {
+            "s": r.speed,
+            "I_C3": r.I_C3,
+            "friction": r.friction,
+            "max_offset_m": float(np.nanmax(r.offset)),
+            "peak_friction_N": r.peak_friction,
+            "peak_F23_N": r.peak_F23,
+            "friction_energy_J": r.friction_energy,
+            "max_settling_time_s": r.episode.max_settling_time,
+            "terminated": r.episode.terminated,
+        }
+        for r in runs
+    ]
+
+
+def painleve_rows(bounds: Sequence[PainleveBound], mu: float) -> list[dict[str, Any]]:
+    return [
+        {
+            "I_C3": b.I_C3,
+            "bearing_length_m": b.bearing_length,
+            "max_kappa": b.kappa,
+            "max_omega": b.omega,
+            "mu_star": b.mu_star,
+            "mu_star_coulomb": 1.0 / b.kappa,
+            "length_star_m_at_mu": b.length_star(mu),
+            "mu": mu,
+        }
+        for b in bounds
+    ]
+
+
+def _mm(x: float) -> str:
+    return f"{1e3 * x:.1f}"
+
+
+def bearing_markdown(
+    manoeuvre: Sequence[BearingRun],
+    lengths: Sequence[BearingRun],
+    speeds: Sequence[BearingRun],
+    bounds: Sequence[PainleveBound],
+    limit: float = DEFAULT_EFFORT_LIMITS[2],
+) -> str:
+    """The whole ``bearing.md``; every number in it is computed from the runs given."""
+    p = ArmParams()
+    ell = p.bearing_length
+    rows = bearing_manoeuvre_rows(manoeuvre)
+    edge = [r["I_C3"] for r in rows if r["time_outside_s"] > 0.0]
+    within = [r["I_C3"] for r in rows if r["time_outside_s"] == 0.0]
+    lines = [
+        "# Friction in a bearing of finite length",
+        "",
+        "Generated by `prismatic-arm benchmark` (`prismatic_arm.bearing`). The slider runs in"
+        f" a bearing of length l (default {_mm(ell)} mm) and touches link 2 at its two ends, "
+        "q3 ∓ l/2, with normal forces N1 + N2 = N and (l/2)(N2 − N1) = I_C3 q̈2. Friction is "
+        "Coulomb's at each end: −μ(|N1| + |N2|) sign(q̇3) = −μ max(|N|, 2|I_C3 q̈2|/l) "
+        "sign(q̇3). While the reaction acts within the bearing (|p − q3| ≤ l/2) that is plain"
+        " Coulomb friction; outside it N1 and N2 have opposite signs and friction grows with "
+        "the couple (the drawer effect). Runs: the `exact` law (continuous; it compensates "
+        "the same friction while sliding and breaks the slider free with the same load), the "
+        "paper's manoeuvre, chain reading, "
+        f"μ = μ_s = {p.mu:g}, {BEARING_HORIZON_S:g} s.",
+        "",
+        f"## The paper's manoeuvre, l = {_mm(ell)} mm",
+        "",
+        "The reaction leaves the bearing for I_C3 = "
+        + (", ".join(f"{x:g}" for x in edge) or "none")
+        + " kg·m² and stays within it for I_C3 = "
+        + (", ".join(f"{x:g}" for x in within) or "none")
+        + " (`results/fig_bearing.png`). Energy lost to friction: the trapezoidal integral of "
+        "|F q̇3| over the 0.01 s step ends.",
+        "",
+        "| I_C3 [kg·m²] | max \\|p − q3\\| [mm] | l/2 [mm] | time outside [s] | "
+        "peak \\|F\\| bearing / Coulomb [N] | min N1 [N] | max N2 [N] | "
+        "friction energy bearing / Coulomb [J] | max settling bearing / Coulomb [s] |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['I_C3']:g} | {_mm(r['max_offset_m'])} | {_mm(r['bearing_length_m'] / 2)} | "
+            f"{r['time_outside_s']:.2f} | {r['peak_friction_bearing_N']:.4f} / "
+            f"{r['peak_friction_coulomb_N']:.4f} | {r['min_N1_N']:.3f} | {r['max_N2_N']:.3f} | "
+            f"{r['friction_energy_bearing_J']:.5f} / {r['friction_energy_coulomb_J']:.5f} | "
+            f"{r['settling_time_bearing_s']:.2f} / {r['settling_time_coulomb_s']:.2f} |"
+        )
+    changed = settling_changes_with_length(bearing_length_rows(lengths))
+    lines += [
+        "",
+        "## Against the bearing's length",
+        "",
+        "A shorter bearing is edge-loaded longer and loses more energy to friction. "
+        + (
+            "The settling time is the same at every length for every I_C3, to the 0.01 s grid: "
+            "the `exact` law compensates the friction it meets while sliding and breaks the "
+            "slider free with the same load, so the bearing costs the actuator effort and energy, "
+            "not time."
+            if not changed
+            else "The settling time changes with the length for I_C3 = "
+            + ", ".join(f"{ic3:g}" for ic3 in changed)
+            + " kg·m²."
+        ),
+        "",
+        "| l [mm] | I_C3 [kg·m²] | time outside [s] | peak \\|F\\| [N] | friction energy [J] | "
+        "max settling [s] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in bearing_length_rows(lengths):
+        ts = r["max_settling_time_s"]
+        lines.append(
+            f"| {_mm(r['bearing_length_m'])} | {r['I_C3']:g} | {r['time_outside_s']:.2f} | "
+            f"{r['peak_friction_N']:.4f} | {r['friction_energy_J']:.5f} | "
+            + (f"{ts:.2f}" if math.isfinite(ts) else "not settled")
+            + (" (ended early)" if r["terminated"] else "")
+            + " |"
+        )
+    jam = jam_speed(bearing_speed_rows(speeds), limit)
+    ic3 = speeds[0].I_C3 if speeds else math.nan
+    lines += [
+        "",
+        f"## Against the speed of the motion, I_C3 = {ic3:g} kg·m², l = {_mm(ell)} mm",
+        "",
+        "Gains scaled as in `results/speed_sweep.md` (the manoeuvre s times faster). The "
+        f"slider's actuator limit is {limit:g} N; in residual mode the total effort is not "
+        "clipped, so the table shows what the baseline would need. "
+        + (
+            f"From s = {jam:.3g} on, the bearing's friction makes the baseline need more than "
+            f"{limit:g} N on the slider: there the actuator cannot drive it through its bearing."
+            if math.isfinite(jam)
+            else f"At no speed of the sweep does the baseline need more than {limit:g} N."
+        ),
+        "",
+        "| s | max \\|p − q3\\| [mm] | peak \\|F\\| bearing / Coulomb [N] | "
+        "peak \\|F_c23\\| bearing / Coulomb [N] | friction energy bearing / Coulomb [J] |",
+        "|---|---|---|---|---|",
+    ]
+    for s in sorted({r.speed for r in speeds}):
+        b = next(r for r in speeds if r.speed == s and r.friction == "bearing")
+        c = next(r for r in speeds if r.speed == s and r.friction == "coulomb")
+        lines.append(
+            f"| {s:.3g} | {_mm(float(np.nanmax(b.offset)))} | {b.peak_friction:.3g} / "
+            f"{c.peak_friction:.3g} | {b.peak_F23:.3g} / {c.peak_F23:.3g} | "
+            f"{b.friction_energy:.4g} / {c.friction_energy:.4g} |"
+        )
+    lines += [
+        "",
+        "## Where friction is unique: the Painlevé map",
+        "",
+        "While the slider slides, N and 2M/l respond to the friction force F by N0 + κF and "
+        "X0 + ωF, with κ and ω set by the configuration alone. Friction is unique at every state "
+        "of a configuration where μ max(|κ|, |ω|) < 1, and nowhere unique (no or two consistent "
+        "solutions: the kernel's `painleve_none` / `painleve_two`) where it is above 1 "
+        "(`prismatic_arm.bearing`'s docstring gives the argument). ω = (2/l) I_C3 × "
+        "(the response of q̈2 to F), so a shorter bearing or a larger I_C3 brings the Painlevé "
+        "case closer. Bounds over the workspace (q1 − q2 over a full turn, q3 over its travel, "
+        f"chain reading; the paper reading has κ = ω = 0), l = {_mm(ell)} mm:",
+        "",
+        "| I_C3 [kg·m²] | max \\|κ\\| | max \\|ω\\| | μ* (Painlevé from) | μ* of plain Coulomb | "
+        f"l* at μ = {p.mu:g} [mm] (Painlevé below) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in painleve_rows(bounds, p.mu):
+        lines.append(
+            f"| {r['I_C3']:g} | {r['max_kappa']:.4f} | {r['max_omega']:.4f} | "
+            f"{r['mu_star']:.3f} | {r['mu_star_coulomb']:.2f} | "
+            f"{_mm(r['length_star_m_at_mu'])} |"
+        )
+    lines += [
+        "",
+        "l* scales with μ (l* = μ max|ω| l). The region applies to friction that nothing "
+        "compensates (effort mode, the printed law): with the `exact` law in the loop, friction "
+        "is compensated while sliding and there is nothing to solve. Tested in "
+        "`tests/test_bearing.py` (detection inside the region, silence outside) and "
+        "`tests/test_bearing_derivation.py` (the case count of an independent derivation).",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def bearing_summary_markdown(
+    manoeuvre: Sequence[dict[str, Any]],
+    lengths: Sequence[dict[str, Any]],
+    speeds: Sequence[dict[str, Any]],
+    painleve: Sequence[dict[str, Any]],
+    limit: float = DEFAULT_EFFORT_LIMITS[2],
+) -> str:
+    """The paragraph on the bearing, from the rows of the four ``bearing_*.csv`` tables
+    (values may be the CSV's strings): every number in it is read from them."""
+
+    def f(row: dict[str, Any], key: str) -> float:
+        return float(row[key])
+
+    top = max(manoeuvre, key=lambda r: f(r, "I_C3"))
+    ic3 = f(top, "I_C3")
+    edge = [r for r in manoeuvre if f(r, "time_outside_s") > 0.0]
+    shortest = min(f(r, "bearing_length_m") for r in lengths)
+    short = next(r for r in lengths if f(r, "bearing_length_m") == shortest and f(r, "I_C3") == ic3)
+    same_ts = not settling_changes_with_length(lengths)
+    jam = jam_speed(speeds, limit)
+    fastest = max(f(r, "s") for r in speeds)
+    at_fast = {r["friction"]: r for r in speeds if f(r, "s") == fastest}
+    pb = next(r for r in painleve if f(r, "I_C3") == ic3)
+    parts = [
+        f"With the default bearing (l = {_mm(f(top, 'bearing_length_m'))} mm) the paper's "
+        "manoeuvre edge-loads it at I_C3 = "
+        + " and ".join(f"{f(r, 'I_C3'):g} ({f(r, 'time_outside_s'):.2f} s)" for r in edge)
+        + f" kg·m²; at I_C3 = {ic3:g} the peak friction is "
+        f"{f(top, 'peak_friction_bearing_N'):.3f} N against "
+        f"{f(top, 'peak_friction_coulomb_N'):.3f} N under Coulomb friction, and the energy "
+        f"lost to friction {f(top, 'friction_energy_bearing_J'):.4f} J against "
+        f"{f(top, 'friction_energy_coulomb_J'):.4f} J.",
+        f"A {_mm(shortest)} mm bearing at the same I_C3 is edge-loaded for "
+        f"{f(short, 'time_outside_s'):.2f} s, "
+        f"with a peak friction of {f(short, 'peak_friction_N'):.2f} N and "
+        f"{f(short, 'friction_energy_J'):.3f} J lost.",
+        (
+            "The settling times do not change with l: the `exact` law compensates the friction "
+            "it meets."
+            if same_ts
+            else "The settling times change with l."
+        ),
+        (
+            f"Run faster (the speed sweep's gains), the baseline needs more than the slider's "
+            f"{limit:g} N actuator limit from s = {jam:.3g} on; at s = {fastest:.3g} the "
+            f"friction peaks at {f(at_fast['bearing'], 'peak_friction_N'):.1f} N "
+            f"(Coulomb: {f(at_fast['coulomb'], 'peak_friction_N'):.2f} N)."
+            if math.isfinite(jam)
+            else f"Up to s = {fastest:.3g} the baseline stays within {limit:g} N on the slider."
+        ),
+        f"Friction without compensation (effort mode) has a Painlevé case from μ = "
+        f"{f(pb, 'mu_star'):.3f} at I_C3 = {ic3:g} kg·m² (plain Coulomb: "
+        f"{f(pb, 'mu_star_coulomb'):.1f}), or at the default μ = {f(pb, 'mu'):g} for bearings "
+        f"shorter than {_mm(f(pb, 'length_star_m_at_mu'))} mm; under the paper reading never.",
+    ]
+    return " ".join(parts)
+
+
+# ---- Writing ----
+
+
 def write_csv(path: Path, rows: Sequence[dict[str, Any]]) -> None:
     """Rows (dicts with the same keys) as CSV; floats with repr precision, inf as "inf"."""
     if not rows:
@@ -524,15 +845,15 @@ def run_benchmark(
     put("speed_sweep.md", sweep_markdown(sweep))
     put("speed_sweep.csv", rows=sweep_rows(sweep))
 
-    manoeuvre = bearing.run_manoeuvre(progress=say)
-    lengths = bearing.run_lengths(progress=say)
-    bearing_speeds = bearing.run_speeds(speeds, speed_gains, SWEEP_HORIZON_S, progress=say)
-    bounds = bearing.painleve_map()
-    put("bearing.md", bearing.bearing_markdown(manoeuvre, lengths, bearing_speeds, bounds))
-    put("bearing_manoeuvre.csv", rows=bearing.manoeuvre_rows(manoeuvre))
-    put("bearing_lengths.csv", rows=bearing.length_rows(lengths))
-    put("bearing_speeds.csv", rows=bearing.speed_rows(bearing_speeds))
-    put("bearing_painleve.csv", rows=bearing.painleve_rows(bounds, ArmParams().mu))
+    manoeuvre = run_bearing_manoeuvre(progress=say)
+    lengths = run_bearing_lengths(progress=say)
+    bearing_speeds = run_bearing_speeds(speeds, speed_gains, SWEEP_HORIZON_S, progress=say)
+    bounds = painleve_map()
+    put("bearing.md", bearing_markdown(manoeuvre, lengths, bearing_speeds, bounds))
+    put("bearing_manoeuvre.csv", rows=bearing_manoeuvre_rows(manoeuvre))
+    put("bearing_lengths.csv", rows=bearing_length_rows(lengths))
+    put("bearing_speeds.csv", rows=bearing_speed_rows(bearing_speeds))
+    put("bearing_painleve.csv", rows=painleve_rows(bounds, ArmParams().mu))
 
     if figures:
         written += write_figures(out, cells, sweep, manoeuvre, progress=say)
@@ -544,13 +865,13 @@ def write_figures(
     out: Path,
     cells: Sequence[Table1Cell],
     sweep: Sequence[SweepPoint],
-    manoeuvre: Sequence[bearing.BearingRun] = (),
+    manoeuvre: Sequence[BearingRun] = (),
     progress: Progress | None = None,
 ) -> list[Path]:
     """Draw ``fig3_q2.png``, ``fig_application_point.png``, ``fig_speed_sweep.png`` and (given
     the bearing's ``manoeuvre`` runs) ``fig_bearing.png`` into ``out`` from the runs of
     :func:`run_table1` (the ``paper`` and ``chain`` settings on both horizons),
-    :func:`run_speed_sweep` and :func:`prismatic_arm.bearing.run_manoeuvre`. Without matplotlib,
+    :func:`run_speed_sweep` and :func:`run_bearing_manoeuvre`. Without matplotlib,
     says so and draws nothing."""
     say = progress or (lambda _msg: None)
     try:
