@@ -1,32 +1,37 @@
-"""What the agents' scripts share: hyperparameter files in rl-baselines3-zoo's format, env
-wrappers named in them, and the run folder's config.
+"""What the agents' scripts share: hyperparameter files in rl-baselines3-zoo's format, the
+features they name, the run folder's config, and the scripts' handling of user errors.
 
-The hyperparameter files (``agents/hyperparams/<algo>.yml``) are keyed by env id and hold only
-keys the zoo understands, so ``python -m rl_zoo3.train --conf-file agents/hyperparams/ppo.yml``
-reads the same file. Their values are interpreted here as the zoo does: ``policy_kwargs`` and
+The hyperparameter files (``agents/hyperparams/<algo>.yml``) are keyed by env id and hold the
+zoo's keys. Their values are interpreted here as the zoo does: ``policy_kwargs`` and
 ``normalize`` are Python expressions in strings, ``lin_<x>`` is a linear schedule,
-``env_wrapper`` is a list of ``module.Class`` names (with optional kwargs), ``noise_type`` /
-``noise_std`` build the action noise of the off-policy algorithms, and ``n_envs``,
-``n_timesteps`` and ``normalize`` are not passed to the algorithm. Env kwargs come from the
-command line (``--env-kwargs key:value``), as in the zoo. Two keys are ours, not the zoo's: they
-are given only as overrides (``--hyperparams``, a sweep's ``hyperparams``), never in the
-committed zoo files, and are not passed to the algorithm: ``actor_init`` (SAC only), a mapping
+``noise_type`` / ``noise_std`` build the action noise of the off-policy algorithms, and
+``n_envs``, ``n_timesteps`` and ``normalize`` are not passed to the algorithm. ``env_wrapper`` is
+a list of ``agents.wrappers`` features (with optional kwargs), which wrap the native vector env
+(``agents.wrappers.wrap``), not one env at a time as the zoo's gym wrappers do. Env kwargs come
+from the command line (``--env-kwargs key:value``), as in the zoo. Two keys are ours, not the
+zoo's: they are given only as overrides (``--hyperparams``, a sweep's ``hyperparams``), never in
+the committed files, and are not passed to the algorithm: ``actor_init`` (SAC only), a mapping
 ``{mu_scale, log_std}`` that ``agents/train.py`` applies to a newly built actor
 (:func:`init_actor_output`), and ``actor_lr_scale`` (SAC only), the actor's learning rate as a
 multiple of ``learning_rate`` (:func:`scale_actor_learning_rate`; the critic and the entropy
 coefficient keep ``learning_rate``).
+
+A mistake of the user's (a missing folder or file, a corrupt model, bad YAML, an unknown
+algorithm, id or feature) raises :class:`UserError`; :func:`run_script` prints its message on one
+line and exits with status 2 (``--debug``, or ``PRISMATIC_ARM_DEBUG=1``: the traceback).
 """
 
 from __future__ import annotations
 
 import ast
 import importlib
+import os
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 import torch
 import yaml
@@ -35,6 +40,8 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
 from torch import nn
 
+from prismatic_arm import VARIANT_IDS
+
 ROOT = Path(__file__).resolve().parents[1]
 HYPERPARAMS_DIR = ROOT / "agents" / "hyperparams"
 ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
@@ -42,12 +49,32 @@ ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
 TRAINING_ONLY_ENV_KWARGS = ("max_episode_steps",)
 
 
+class UserError(ValueError):
+    """A mistake of the user's: a path, a file, a name or a value. The scripts print the message
+    (what was wrong and what to do) on one line and exit with status 2."""
+
+
+def read_yaml(path: str | Path) -> Any:
+    """The content of the YAML file ``path``; :class:`UserError` where it is missing or not
+    valid YAML."""
+    p = Path(path)
+    if not p.is_file():
+        raise UserError(f"{p}: no such file")
+    try:
+        with open(p) as f:
+            return yaml.safe_load(f)
+    except yaml.YAMLError as e:
+        where = getattr(e, "problem_mark", None)
+        line = f" (line {where.line + 1})" if where is not None else ""
+        raise UserError(f"{p}: not valid YAML{line}: fix the file or restore it") from e
+
+
 def read_hyperparams(path: str | Path, env_id: str) -> dict[str, Any]:
     """The raw entry of ``env_id`` in the zoo-format YAML file ``path`` (a fresh dict)."""
-    with open(path) as f:
-        table = yaml.safe_load(f)
-    if env_id not in table:
-        raise ValueError(f"no hyperparameters for {env_id!r} in {path}; ids there: {list(table)}")
+    table = read_yaml(path)
+    if not isinstance(table, dict) or env_id not in table:
+        ids = list(table) if isinstance(table, dict) else []
+        raise UserError(f"no hyperparameters for {env_id!r} in {path}; ids there: {ids}")
     return dict(table[env_id])
 
 
@@ -97,20 +124,6 @@ def wrapper_specs(raw: Any) -> list[tuple[str, dict[str, Any]]]:
         else:
             raise ValueError(f"invalid env_wrapper entry {item!r}")
     return specs
-
-
-def make_wrapper(specs: list[tuple[str, dict[str, Any]]]) -> Callable[[gym.Env], gym.Env] | None:  # type: ignore[type-arg]
-    """One callable that applies the wrappers of ``specs`` in order (innermost first)."""
-    if not specs:
-        return None
-    classes = [(import_name(name), kwargs) for name, kwargs in specs]
-
-    def wrap(env: gym.Env) -> gym.Env:  # type: ignore[type-arg]
-        for cls, kwargs in classes:
-            env = cls(env, **kwargs)
-        return env
-
-    return wrap
 
 
 @dataclass
@@ -242,6 +255,53 @@ def evaluation_env_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:
 
 
 def load_config(run_dir: str | Path) -> dict[str, Any]:
-    """The ``config.yml`` of a run folder or committed policy."""
-    with open(Path(run_dir) / "config.yml") as f:
-        return dict(yaml.safe_load(f))
+    """The ``config.yml`` of a run folder or committed policy; :class:`UserError` where the
+    folder or the file is missing or the file is not a YAML mapping."""
+    run = Path(run_dir)
+    if not run.is_dir():
+        raise UserError(f"{run}: no such folder (a run or policy folder holds config.yml)")
+    cfg = read_yaml(run / "config.yml")
+    if not isinstance(cfg, dict):
+        raise UserError(f"{run / 'config.yml'}: not a mapping of config keys")
+    return dict(cfg)
+
+
+def check_config(cfg: dict[str, Any], path: str | Path) -> None:
+    """:class:`UserError` unless the config ``cfg`` (read from ``path``) names a known
+    algorithm, a registered env id and existing features."""
+    from agents.wrappers import Feature
+
+    for key in ("algo", "env_id", "hyperparams"):
+        if key not in cfg:
+            raise UserError(f"{path}: no {key!r} key; is this a config.yml of agents/train.py?")
+    if cfg["algo"] not in ALGOS:
+        raise UserError(f"{path}: unknown algo {cfg['algo']!r}; one of {sorted(ALGOS)}")
+    if cfg["env_id"] not in VARIANT_IDS:
+        raise UserError(
+            f"{path}: env_id {cfg['env_id']!r} is not a registered id; one of {list(VARIANT_IDS)}"
+        )
+    for name, _ in wrapper_specs(cfg["hyperparams"].get("env_wrapper")):
+        try:
+            cls = import_name(name)
+        except (ImportError, AttributeError, ValueError):
+            cls = None
+        if not (isinstance(cls, type) and issubclass(cls, Feature)):
+            raise UserError(f"{path}: env_wrapper names {name!r}, not a feature of agents.wrappers")
+
+
+def run_script(main: Callable[[list[str]], Any], argv: Sequence[str] | None = None) -> int:
+    """Run a script's ``main(argv)``: 0 when it returns; where it raises :class:`UserError`,
+    its message on one line of stderr and 2 (with ``--debug`` in ``argv`` or
+    ``PRISMATIC_ARM_DEBUG=1`` in the environment, the exception propagates, with its
+    traceback). Programming errors always propagate."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in args or os.environ.get("PRISMATIC_ARM_DEBUG", "") not in ("", "0")
+    try:
+        main(args)
+    except UserError as e:
+        if debug:
+            raise
+        prog = Path(sys.argv[0]).name or "agents"
+        print(f"{prog}: error: {e} (--debug shows the traceback)", file=sys.stderr)
+        return 2
+    return 0

@@ -9,16 +9,20 @@ Every policy (a run folder or a committed policy folder: ``config.yml``, the mod
 ``VecNormalize`` statistics) and the baseline (the continuous exact PD + gravity + friction
 compensation law, the zero residual of ``action_mode="residual"``) run the same episodes of
 ``prismatic_arm.protocol``: the first ``--episodes`` episodes of ``--split`` on every id of
-``protocol.EVAL_IDS``. Each policy runs with the env kwargs it was trained with (without the
-training-only ``max_episode_steps``: the horizon is the registered 3000 steps). ``--model``
-picks the model file of a run folder: ``best_model.zip`` (default; chosen on the validation
-split during training, with ``best_vecnormalize.pkl``) or ``model.zip`` (the last).
+``protocol.EVAL_IDS``. Each policy runs on the env kwargs it was trained with (without the
+training-only ``max_episode_steps``: the horizon is the registered 3000 steps), inside its
+config's features, the stack it was trained on (``agents.policy.TrainedPolicy.wrap_env``).
+``--model`` picks the model file of a run folder: ``best_model.zip`` (default; chosen on the
+validation split during training, with ``best_vecnormalize.pkl``) or ``model.zip`` (the last).
 
 Printed, and with ``--write`` written to each policy folder: ``eval_<split>.csv`` (one row per
 episode and id, paired with the baseline's episode: settling times, overshoot, final error, the
 ratio to the baseline, the bang-bang multiple, the target's criteria) and ``eval_<split>.json``
-(the per-id and pooled summaries of ``protocol.summarize``, which the tests reproduce on a few
-episodes). Use the test split once per committed policy, after every choice is made.
+(the per-id and pooled summaries of ``protocol.summarize``). Use the test split once per
+committed policy, after every choice is made.
+
+A missing folder or file, a corrupt model, bad YAML or a config naming an unknown algorithm, id
+or feature ends with one line on stderr and exit status 2 (``--debug``: the traceback).
 """
 
 from __future__ import annotations
@@ -36,6 +40,7 @@ if str(ROOT) not in sys.path:
 
 import torch  # noqa: E402
 
+from agents.common import UserError, run_script  # noqa: E402
 from agents.policy import TrainedPolicy, load_policy  # noqa: E402
 from prismatic_arm import protocol  # noqa: E402
 
@@ -100,13 +105,16 @@ def main(argv: list[str] | None = None) -> dict[str, dict[str, dict[str, float]]
         help="model of a run folder (default: the best on the validation split)",
     )
     p.add_argument("--write", action="store_true", help="write eval_<split>.{csv,json}")
+    p.add_argument("--debug", action="store_true", help="show the traceback of a user error")
     args = p.parse_args(argv)
+    if not 1 <= args.episodes <= protocol.SPLITS[args.split][1] - protocol.SPLITS[args.split][0]:
+        raise UserError(f"--episodes must be between 1 and 1000, got {args.episodes}")
     torch.set_num_threads(1)
+    policies = [load(Path(folder), args.model) for folder in args.policies]  # all, before any run
     baselines: dict[str, protocol.SplitResult] = {}  # run once, for every policy
     out = {}
-    for folder in args.policies:
+    for folder, policy in zip(args.policies, policies, strict=True):
         run = Path(folder)
-        policy = load(run, args.model)
         rows, summaries = evaluate_policy(policy, args.split, args.episodes, baselines)
         out[str(run)] = summaries
         print(f"{run} ({args.split}, {args.episodes} episodes per id):")
@@ -118,4 +126,4 @@ def main(argv: list[str] | None = None) -> dict[str, dict[str, dict[str, float]]
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_script(main))

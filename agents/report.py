@@ -6,8 +6,9 @@ From the repository root, with the ``sb3``, ``plot`` and ``stats`` extras::
     # 1. copy what the report needs from the run folders of one configuration (one label),
     #    and its best seed's policy (chosen on the validation split) to agents/policies/<label>/
     python agents/report.py collect ppo-residual runs/sweeps/ppo-residual/runs/*/stage1
-    #    a fixed gain law (no network) of agents/laws/, evaluated on the test split, as one run
-    python agents/report.py collect-law agents/laws/law-scheduled3
+    #    a fixed law (no network: a controller of prismatic_arm.controllers, named in
+    #    agents/results/<label>/config.yml), evaluated on the test split, as one run
+    python agents/report.py law law-scheduled3
     # 2. the tables and figures, from agents/results/ alone
     python agents/report.py
 
@@ -26,8 +27,8 @@ test episodes, the runs are the seeds). Settling times are censored at the horiz
 that does not settle counts as settling at 30 s). ``performance_profile.png``: the share of
 test episodes that settle in less than x times the baseline's settling time, per label (rliable's
 ``create_performance_profile``, with its bootstrap band); the baseline is the step at x = 1.
-A label folder holding its own ``eval_test.csv`` (no seeds: a fixed gain law of
-``agents/laws/``, copied by ``collect-law``) is one run. ``learning_curves.png``: the
+A label folder holding its own ``eval_test.csv`` (no seeds: a fixed law, written by ``law``) is
+one run. ``learning_curves.png``: the
 validation share of episodes meeting the whole target against env steps, per label, median and
 range over seeds.
 """
@@ -36,6 +37,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import math
 import shutil
 import sys
@@ -50,6 +52,15 @@ if str(ROOT) not in sys.path:
 import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 from numpy.typing import NDArray  # noqa: E402
+
+from agents.common import UserError, read_yaml, run_script  # noqa: E402
+from prismatic_arm import protocol  # noqa: E402
+from prismatic_arm.controllers import (  # noqa: E402
+    BrakingController,
+    BrakingLaw,
+    GainSchedule,
+    ScheduledController,
+)
 
 RESULTS = ROOT / "agents" / "results"
 POLICIES = ROOT / "agents" / "policies"
@@ -66,6 +77,15 @@ METRICS: dict[str, tuple[str, str, bool]] = {
 }
 BOOTSTRAP_REPS = 5000
 COPIED = ("eval_test.csv", "eval_test.json", "best.yml", "config.yml", "learning_curve.csv")
+#: What a committed policy folder holds besides its model and statistics (its test rows are in
+#: ``results/<label>/seed<k>/``, once).
+POLICY_FILES = ("best.yml", "config.yml", "learning_curve.csv")
+#: The package controllers a fixed law's ``config.yml`` may name (``controller``), with the
+#: dataclass of their parameters (``law``).
+CONTROLLERS = {
+    "braking": (BrakingController, BrakingLaw),
+    "scheduled": (ScheduledController, GainSchedule),
+}
 
 
 def read_rows(path: Path) -> list[dict[str, Any]]:
@@ -187,9 +207,9 @@ def markdown(rows: list[dict[str, Any]]) -> str:
         "bang-bang bound; shares of episodes (means): settled; meets (settled in at most a "
         "quarter of the baseline's time, overshoot at most the baseline's or half a band); on "
         "target (final error at most a quarter band); all (meets and on target). `law-*` rows: a "
-        "fixed gain law with no network, not trained (`agents/laws/`), the law the matching "
-        "`ppo-*` networks start from; one deterministic run, so its interval, which resamples "
-        "seeds, is its point.",
+        "fixed law with no network, not trained (a controller of `prismatic_arm.controllers`), "
+        "the law the matching networks modulate; one deterministic run, so its interval, which "
+        "resamples seeds, is its point.",
         "",
         "| id | agent | seeds × episodes | ratio | × t_bb | settled | meets | on target | all |",
         "|---|---|---|---|---|---|---|---|---|",
@@ -322,7 +342,11 @@ def collect(label: str, runs: Sequence[Path], results: Path = RESULTS) -> Path:
     (``best.yml``: share meeting the whole target, then settled, then lowest median ratio),
     to ``agents/policies/<label>/``. Returns the chosen run."""
     if not runs:
-        raise ValueError("no run folders given")
+        raise UserError("no run folders given")
+    for run in runs:
+        for name in ("config.yml", "best.yml", "best_model.zip"):
+            if not (run / name).is_file():
+                raise UserError(f"{run}: no {name}; is it a run folder of agents/train.py?")
     dest = results / label
     if dest.exists():
         shutil.rmtree(dest)
@@ -347,25 +371,45 @@ def collect(label: str, runs: Sequence[Path], results: Path = RESULTS) -> Path:
     shutil.copy2(chosen / "best_model.zip", policy / "model.zip")
     if (chosen / "best_vecnormalize.pkl").exists():
         shutil.copy2(chosen / "best_vecnormalize.pkl", policy / "vecnormalize.pkl")
-    for name in COPIED:
+    for name in POLICY_FILES:
         if (chosen / name).exists():
             shutil.copy2(chosen / name, policy / name)
     return chosen
 
 
-def collect_law(law: Path, results: Path = RESULTS) -> Path:
-    """Copy a fixed gain law's ``eval_test.{csv,json}`` and ``config.yml`` (``agents/laws/<name>/``)
-    to ``results/<name>/``: one run, no seeds. Returns that folder."""
-    if not (law / "eval_test.csv").is_file():
-        raise FileNotFoundError(f"{law}: no eval_test.csv (agents/evaluate.py --split test)")
-    dest = results / law.name
-    if dest.exists():
-        shutil.rmtree(dest)
-    dest.mkdir(parents=True)
-    for name in ("eval_test.csv", "eval_test.json", "config.yml"):
-        if (law / name).exists():
-            shutil.copy2(law / name, dest / name)
-    return dest
+def law_policy(label: str, results: Path = RESULTS) -> tuple[Any, dict[str, Any]]:
+    """(policy factory ``env -> controller``, env kwargs) of the fixed law ``label``: its
+    ``results/<label>/config.yml`` names a controller of :data:`CONTROLLERS` and its ``law``
+    parameters; :class:`~agents.common.UserError` where it does not."""
+    path = results / label / "config.yml"
+    cfg = read_yaml(path)
+    if not isinstance(cfg, dict) or cfg.get("controller") not in CONTROLLERS:
+        raise UserError(f"{path}: a fixed law names its controller, one of {sorted(CONTROLLERS)}")
+    cls, params = CONTROLLERS[cfg["controller"]]
+    try:
+        law = params(**dict(cfg.get("law") or {}))
+    except (TypeError, ValueError) as e:
+        raise UserError(f"{path}: law: {e}") from e
+    return (lambda env: cls(env, law)), dict(cfg.get("env_kwargs") or {})
+
+
+def run_law(label: str, results: Path = RESULTS, n_episodes: int = protocol.N_EPISODES) -> Path:
+    """Evaluate the fixed law ``label`` (:func:`law_policy`) on the test split of every id
+    (``protocol.evaluate_ids``) and write ``results/<label>/eval_test.{csv,json}``: one run, no
+    seeds. Returns the CSV."""
+    factory, env_kwargs = law_policy(label, results)
+    by_id = protocol.evaluate_ids(factory, "test", n_episodes, env_kwargs, name=label)
+    rows = [{"policy": label, "split": "test", **p.row()} for v in by_id.values() for p in v]
+    summaries = {k: protocol.summarize(v) for k, v in by_id.items()}
+    summaries["all"] = protocol.summarize([p for v in by_id.values() for p in v])
+    dest = results / label
+    with open(dest / "eval_test.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    with open(dest / "eval_test.json", "w") as f:
+        json.dump(summaries, f, indent=1, sort_keys=True)
+    return dest / "eval_test.csv"
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -374,16 +418,17 @@ def main(argv: list[str] | None = None) -> None:
     c = sub.add_parser("collect", help="copy one label's run folders into agents/results/")
     c.add_argument("label")
     c.add_argument("runs", nargs="+", type=Path)
-    law = sub.add_parser("collect-law", help="copy a fixed law's test evaluation (agents/laws/)")
-    law.add_argument("law", type=Path)
+    law = sub.add_parser("law", help="evaluate a fixed law (results/<label>/config.yml)")
+    law.add_argument("label")
     p.add_argument("--reps", type=int, default=BOOTSTRAP_REPS, help="bootstrap repetitions")
+    p.add_argument("--debug", action="store_true", help="show the traceback of a user error")
     args = p.parse_args(argv)
     if args.command == "collect":
         chosen = collect(args.label, args.runs)
         print(f"{args.label}: {len(args.runs)} runs collected; policy from {chosen}")
         return
-    if args.command == "collect-law":
-        print(f"{args.law.name}: copied to {collect_law(args.law)}")
+    if args.command == "law":
+        print(f"{args.label}: {run_law(args.label)}")
         return
     data = load_results()
     rows = report_rows(data, args.reps)
@@ -400,4 +445,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_script(main))

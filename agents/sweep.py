@@ -20,7 +20,7 @@ A sweep file (YAML) names the grid and the stages of each trial::
       hyperparams: [{}]             # overrides of the hyperparameter entry, one dict per point
     env_kwargs: {action_mode: residual, residual_scale: 0.35, max_episode_steps: 500}
     stages:                         # run in order; each continues the previous stage's model
-      - {conf: agents/hyperparams/ppo.yml, n_timesteps: 1000000, vec_env: native}
+      - {conf: agents/hyperparams/ppo.yml, n_timesteps: 1000000}
       - {conf: agents/hyperparams/ppo.yml, n_timesteps: 1000000, hyperparams: {learning_rate: 1e-4}}
 
 A stage's ``conf`` may name the trial's algorithm as ``{algo}`` (``agents/hyperparams/{algo}.yml``).
@@ -61,6 +61,8 @@ if str(ROOT) not in sys.path:
 
 import yaml  # noqa: E402
 
+from agents.common import UserError, read_yaml, run_script  # noqa: E402
+
 #: Keys a sweep file may hold, and those it must.
 SWEEP_KEYS = {
     "name",
@@ -75,13 +77,15 @@ SWEEP_KEYS = {
 }
 REQUIRED_KEYS = {"name", "grid", "stages"}
 GRID_KEYS = {"algo", "env", "seed", "hyperparams"}
+STAGE_KEYS = {"conf", "n_timesteps", "hyperparams", "env_kwargs"}
 STATE_FILE = "sweep_state.json"
 
 
 def load_sweep(path: str | Path) -> dict[str, Any]:
-    """A sweep file, validated: unknown or missing keys and empty grids raise ``ValueError``."""
-    with open(path) as f:
-        spec = yaml.safe_load(f)
+    """A sweep file, validated: unknown or missing keys and empty grids raise ``ValueError``, a
+    missing file or bad YAML ``agents.common.UserError`` (a ``ValueError`` too), naming what is
+    wrong."""
+    spec = read_yaml(path)
     if not isinstance(spec, dict):
         raise ValueError(f"{path}: a sweep file is a mapping, got {type(spec).__name__}")
     unknown = set(spec) - SWEEP_KEYS
@@ -104,6 +108,11 @@ def load_sweep(path: str | Path) -> dict[str, Any]:
     for stage in stages:
         if not isinstance(stage, dict) or "conf" not in stage:
             raise ValueError(f"{path}: every stage needs a conf (hyperparameter file)")
+        if set(stage) - STAGE_KEYS:
+            raise ValueError(
+                f"{path}: unknown stage keys {sorted(set(stage) - STAGE_KEYS)}; a stage has "
+                f"{sorted(STAGE_KEYS)}"
+            )
     spec.setdefault("storage", "runs/sweeps")
     spec.setdefault("cpus_per_trial", 1)
     spec.setdefault("eval_freq", 200_000)
@@ -146,8 +155,6 @@ def stage_argv(
         argv += ["--eval-max-episode-steps", str(int(spec["eval_max_episode_steps"]))]
     if "n_timesteps" in st:
         argv += ["-n", str(int(st["n_timesteps"]))]
-    if st.get("vec_env"):
-        argv += ["--vec-env", str(st["vec_env"])]
     overrides = {**spec["grid"]["hyperparams"][config["hp_index"]], **st.get("hyperparams", {})}
     if overrides:
         argv += ["--hyperparams", *(f"{k}:{v!r}" for k, v in overrides.items())]
@@ -292,12 +299,16 @@ def main(argv: list[str] | None = None) -> Path:
     p.add_argument("--address", default=None, help="Ray cluster address (default: local Ray)")
     p.add_argument("--resume", action="store_true", help="continue an interrupted sweep")
     p.add_argument("--num-cpus", type=int, default=None, help="CPUs of the local Ray")
+    p.add_argument("--debug", action="store_true", help="show the traceback of a user error")
     args = p.parse_args(argv)
 
+    try:
+        spec = load_sweep(args.sweep)
+    except ValueError as e:
+        raise UserError(str(e)) from e
     import ray
     from ray import tune
 
-    spec = load_sweep(args.sweep)
     storage = str(spec["storage"])
     storage_path = storage if "://" in storage else str(_path(storage))
     experiment = Path(storage_path) / str(spec["name"])
@@ -336,4 +347,4 @@ def main(argv: list[str] | None = None) -> Path:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_script(main))

@@ -6,8 +6,11 @@ From the repository root::
         --env-kwargs action_mode:residual residual_scale:0.4 max_episode_steps:500
 
 The hyperparameters are ``agents/hyperparams/<algo>.yml`` (rl-baselines3-zoo's format, keyed by
-env id); ``--env-kwargs`` go to ``gymnasium.make`` (``max_episode_steps`` there shortens the
-training episodes only: evaluation always runs the registered 3000-step horizon). The run folder
+env id). Training runs on the native vector env (``n_envs`` sub-envs in one compiled step) inside
+the entry's ``env_wrapper`` features (``agents.train.make_train_env``, the stack the policy is
+evaluated on); ``--env-kwargs`` go to ``prismatic_arm.vector.make_vec`` (``max_episode_steps``
+there shortens the training episodes only: evaluation always runs the registered 3000-step
+horizon). The run folder
 (``--out``, default ``runs/<algo>/<env>_<seed>``) receives:
 
 * ``config.yml``: the resolved configuration (algorithm, env, seed, env kwargs, the
@@ -55,23 +58,26 @@ import stable_baselines3 as sb3  # noqa: E402
 import torch  # noqa: E402
 import yaml  # noqa: E402
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback  # noqa: E402
-from stable_baselines3.common.env_util import make_vec_env  # noqa: E402
 from stable_baselines3.common.utils import set_random_seed  # noqa: E402
-from stable_baselines3.common.vec_env import VecEnv, VecNormalize  # noqa: E402
+from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize  # noqa: E402
 
 import prismatic_arm  # noqa: E402
 from agents.common import (  # noqa: E402
     ALGOS,
     HYPERPARAMS_DIR,
+    UserError,
     init_actor_output,
-    make_wrapper,
     parse_env_kwargs,
     preprocess,
     read_hyperparams,
+    run_script,
     scale_actor_learning_rate,
 )
 from agents.policy import make_policy  # noqa: E402
+from agents.wrappers import wrap  # noqa: E402
 from prismatic_arm import protocol  # noqa: E402
+from prismatic_arm.sb3 import NativeVecEnv  # noqa: E402
+from prismatic_arm.vector import make_vec  # noqa: E402
 
 #: Pooled over the validation ids (``prismatic_arm.protocol.summarize``), then per id.
 SUMMARY_FIELDS = (
@@ -143,14 +149,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument(
         "--save-freq", type=int, default=100_000, help="checkpoint every N env steps (<= 0: never)"
     )
-    p.add_argument(
-        "--vec-env",
-        choices=("dummy", "native"),
-        default="dummy",
-        help="training VecEnv: dummy = SB3's DummyVecEnv of single envs (as the zoo), native =\n"
-        "prismatic_arm.sb3.NativeVecEnv (every sub-env in one compiled call; for PPO)",
-    )
     p.add_argument("--threads", type=int, default=1, help="torch CPU threads")
+    p.add_argument("--debug", action="store_true", help="show the traceback of a user error")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p.parse_args(argv)
 
@@ -162,25 +162,14 @@ def make_train_env(
     env_kwargs: dict[str, Any],
     wrappers: list[tuple[str, dict[str, Any]]],
     monitor_dir: Path,
-    vec_env: str,
-) -> tuple[VecEnv, str]:
-    """The training VecEnv (before normalization) and which kind it is ("dummy" or "native")."""
-    if vec_env == "native":
-        from agents.vec import make_native_env
-
-        native = make_native_env(env_id, n_envs, seed, env_kwargs, wrappers, monitor_dir)
-        if native is None:
-            raise RuntimeError("prismatic_arm.sb3.NativeVecEnv is not available")
-        return native, "native"
-    venv = make_vec_env(
-        env_id,
-        n_envs=n_envs,
-        seed=seed,
-        env_kwargs=env_kwargs,
-        wrapper_class=make_wrapper(wrappers),
-        monitor_dir=str(monitor_dir),
-    )
-    return venv, "dummy"
+) -> VecEnv:
+    """The training VecEnv (before normalization): the native vector env of ``n_envs``
+    sub-envs (same-step autoreset; sub-env ``i`` first reset with ``seed + i``) inside the
+    entry's features (``agents.wrappers.wrap``, the stack a trained policy is evaluated on), as
+    Stable-Baselines3's ``VecEnv`` (``prismatic_arm.sb3.NativeVecEnv``), with ``VecMonitor``."""
+    venv = make_vec(env_id, n_envs, autoreset_mode="same_step", **env_kwargs)
+    stack = wrap(venv, wrappers)
+    return VecMonitor(NativeVecEnv(stack, seed=seed), str(Path(monitor_dir) / "native"))
 
 
 class PeriodicEvaluation(BaseCallback):
@@ -358,14 +347,19 @@ def main(argv: list[str] | None = None, report: Any = None, resume: Path | None 
     (run / "monitor").mkdir(exist_ok=True)
 
     set_random_seed(args.seed)
-    venv, kind = make_train_env(
-        args.env, hp.n_envs, args.seed, env_kwargs, hp.wrappers, run / "monitor", args.vec_env
-    )
+    try:
+        venv = make_train_env(
+            args.env, hp.n_envs, args.seed, env_kwargs, hp.wrappers, run / "monitor"
+        )
+    except ValueError as e:  # a bad env kwarg or feature setting
+        raise UserError(f"the training env: {e}") from e
     start = None
     if resume is not None and (resume / "last" / "model.zip").exists():
         start = resume / "last" / "model.zip"
     elif args.trained_agent:
         start = Path(args.trained_agent)
+        if not start.is_file():
+            raise UserError(f"--trained-agent {start}: no such model file")
     if start is not None:
         # Continue training: the saved model and its normalization statistics, the entry's
         # hyperparameters for everything else (the zoo's --trained-agent).
@@ -408,7 +402,6 @@ def main(argv: list[str] | None = None, report: Any = None, resume: Path | None 
         "trained_agent": _relative(Path(args.trained_agent)) if args.trained_agent else None,
         "hyperparams": raw,
         "hyperparams_file": _relative(conf),
-        "vec_env": kind,
         "eval": {
             "freq": args.eval_freq,
             "split": "validation",
@@ -481,4 +474,4 @@ def main(argv: list[str] | None = None, report: Any = None, resume: Path | None 
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_script(main))

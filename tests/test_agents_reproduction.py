@@ -4,12 +4,12 @@ Which results are exact on every machine, and which are not
 -----------------------------------------------------------
 **Exact, bit for bit, on every x86-64 processor:** the episodes (each reset seed's start, target
 and I_C3), each episode's bang-bang bound, the baseline's rows, and every row of a law without a
-network (the ``law-*`` rows of ``agents/results/``). The kernel is compiled without fast-math (no
-contraction into fused multiply-adds, no reassociation) and calls no libm function (its own sin,
-cos and log1p: ``prismatic_arm._sincos``, ``prismatic_arm._log1p``), so it performs the same
-IEEE-754 operations in the same order wherever it runs; the laws are float64 NumPy on the
-kernel's outputs. Checked: the law rows, recorded on an AVX-512 machine, are reproduced bit for
-bit on an AVX2 machine without AVX-512.
+network (the ``law-*`` rows of ``agents/results/``: controllers of ``prismatic_arm.controllers``).
+The kernel is compiled without fast-math (no contraction into fused multiply-adds, no
+reassociation) and calls no libm function (its own sin, cos and log1p: ``prismatic_arm._sincos``,
+``prismatic_arm._log1p``), so it performs the same IEEE-754 operations in the same order wherever
+it runs; the laws are float64 NumPy on the kernel's outputs. Checked: the law rows, recorded on
+an AVX-512 machine, are reproduced bit for bit on an AVX2 machine without AVX-512.
 
 **Not exact across processors:** the rows of a policy with a network. Torch's float32 products
 take other SIMD kernels on another processor (another order of the sums), so the actions differ
@@ -54,14 +54,15 @@ if str(ROOT) not in sys.path:
 pytest.importorskip("stable_baselines3")
 
 from agents import common, report  # noqa: E402
-from agents.policy import LAW, load_policy  # noqa: E402
+from agents.policy import load_policy  # noqa: E402
 from prismatic_arm import protocol  # noqa: E402
 from prismatic_arm.scenario import DT  # noqa: E402
 
 torch.set_num_threads(1)
 
 POLICIES = sorted(p for p in (ROOT / "agents" / "policies").glob("*") if p.is_dir())
-LAWS = sorted(p for p in (ROOT / "agents" / "laws").glob("*") if p.is_dir())
+#: The fixed laws of the report: a package controller each (``agents.report.law_policy``).
+LAWS = sorted(p for p in report.RESULTS.glob("law-*") if (p / "config.yml").is_file())
 #: The id reproduced (one of the four, to keep the test short; its 100 test episodes run in one
 #: batch as recorded: the network's float32 products depend in their last bits on the batch
 #: size too).
@@ -92,11 +93,9 @@ def recorded_path(path: Path) -> Path:
     """The recorded test rows of a committed policy or law: its report folder's
     ``seed<k>/eval_test.csv`` (the seed of its ``config.yml``), or ``eval_test.csv`` for a law
     (one run)."""
-    cfg = common.load_config(path)
-    folder = report.RESULTS / path.name
-    if cfg["algo"] == LAW:
-        return folder / "eval_test.csv"
-    return folder / f"seed{cfg['seed']}" / "eval_test.csv"
+    if path in LAWS:
+        return path / "eval_test.csv"
+    return report.RESULTS / path.name / f"seed{common.load_config(path)['seed']}" / "eval_test.csv"
 
 
 @functools.cache
@@ -119,9 +118,13 @@ def reproduce(path: Path, env_id: str = ENV_ID) -> tuple[Rows, Rows]:
     (strings)."""
     with open(recorded_path(path)) as f:
         want = [r for r in csv.DictReader(f) if r["env_id"] == env_id]
-    policy = load_policy(path)
+    if path in LAWS:
+        policy, env_kwargs = report.law_policy(path.name)
+    else:
+        policy = load_policy(path)
+        env_kwargs = policy.env_kwargs
     base = _baseline(env_id, len(want))
-    res = protocol.run_split(policy, env_id, "test", len(want), policy.env_kwargs, name=policy.name)
+    res = protocol.run_split(policy, env_id, "test", len(want), env_kwargs, name=path.name)
     got = [{k: str(v) for k, v in p.row().items()} for p in protocol.compare(res, base)]
     assert len(got) == len(want) == protocol.N_EPISODES
     return got, want
@@ -162,7 +165,7 @@ def test_committed_policy_reproduces_its_recorded_test_evaluation(path: Path) ->
     for g, w in zip(got, want, strict=True):
         for key in EPISODE_COLUMNS:  # the episodes and the baseline: exact everywhere
             assert g[key] == w[key], (w["seed"], key)
-    if common.load_config(path)["algo"] == LAW:  # no network: every column exact everywhere
+    if path in LAWS:  # no network: every column exact everywhere
         assert got == [{k: w[k] for k in g} for g, w in zip(got, want, strict=True)]
         return
     for g, w in zip(got, want, strict=True):

@@ -97,14 +97,9 @@ def test_report_reads_every_seed_and_censors_unsettled_episodes(tmp_path: Path) 
 
 
 def test_a_fixed_law_is_one_run_without_seeds(tmp_path: Path) -> None:
-    # agents/laws/<name>/eval_test.csv, copied by collect-law to results/<name>/eval_test.csv.
-    law = tmp_path / "laws" / "law-x"
-    _eval_csv(law / "eval_test.csv", [0.1, 0.2, 0.3, 0.2], [7, 8, 9, 10])
-    (law / "config.yml").write_text("algo: law\n")
+    # results/<law>/eval_test.csv, written by `report.py law` (below), with no seed folders.
     results = tmp_path / "results"
-    results.mkdir()
-    dest = report.collect_law(law, results)
-    assert dest == results / "law-x" and (dest / "config.yml").is_file()
+    _eval_csv(results / "law-x" / "eval_test.csv", [0.1, 0.2, 0.3, 0.2], [7, 8, 9, 10])
     _eval_csv(results / "y" / "seed0" / "eval_test.csv", [0.1, 0.1, 0.2, 0.2], [7, 8, 9, 10])
     data = report.load_results(results)
     assert sorted(data) == ["law-x", "y"] and len(data["law-x"]) == 1
@@ -113,8 +108,38 @@ def test_a_fixed_law_is_one_run_without_seeds(tmp_path: Path) -> None:
     assert law_row["seeds"] == 1 and law_row["meets"] == pytest.approx(0.75)
     # One deterministic run: the interval, which resamples runs, is the point.
     assert law_row["meets_low"] == law_row["meets"] == law_row["meets_high"]
-    with pytest.raises(FileNotFoundError):
-        report.collect_law(tmp_path / "laws" / "missing", results)
+
+
+def test_a_fixed_law_is_a_package_controller_run_through_the_protocol(tmp_path: Path) -> None:
+    from prismatic_arm import protocol
+    from prismatic_arm.controllers import BrakingController, BrakingLaw
+
+    law = tmp_path / "law-b"
+    law.mkdir()
+    (law / "config.yml").write_text(
+        "controller: braking\nlaw: {omega: 30.0}\n"
+        "env_kwargs: {action_mode: residual, residual_scale: 0.35}\n"
+    )
+    path = report.run_law("law-b", tmp_path, n_episodes=2)
+    rows = list(csv.DictReader(open(path)))
+    assert len(rows) == 2 * len(protocol.EVAL_IDS) and (law / "eval_test.json").is_file()
+    direct = protocol.run_split(
+        lambda env: BrakingController(env, BrakingLaw(omega=30.0)),
+        protocol.EVAL_IDS[2],
+        "test",
+        2,
+        {"action_mode": "residual", "residual_scale": 0.35},
+    )
+    got = [r for r in rows if r["env_id"] == protocol.EVAL_IDS[2]]
+    assert [float(r["max_settling_time"]) for r in got] == [
+        e.max_settling_time for e in direct.episodes
+    ]
+    (law / "config.yml").write_text("controller: pid\n")
+    with pytest.raises(report.UserError, match="names its controller"):
+        report.law_policy("law-b", tmp_path)
+    (law / "config.yml").write_text("controller: braking\nlaw: {omega: -1}\n")
+    with pytest.raises(report.UserError, match="omega"):
+        report.law_policy("law-b", tmp_path)
 
 
 def test_committed_report_is_what_the_committed_evaluations_give() -> None:

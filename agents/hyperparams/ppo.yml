@@ -1,10 +1,10 @@
 # PPO on the PrismaticArm ids, in rl-baselines3-zoo's format (keys: env ids), residual mode.
 # Env kwargs are given on the command line (--env-kwargs), as in the zoo; the committed policies
 # used action_mode:residual residual_scale:0.35 max_episode_steps:500 (agents/README.md).
-# env_wrapper: the training env's wrappers, innermost first. GainActions makes the network's
+# env_wrapper: the features (agents.wrappers), innermost first. GainActions makes the network's
 # action 6 feedback gains (the residual -kp e - kd de/dt vanishes on the target at rest);
-# ErrorFeatures adds log-scaled errors to the observation (agents.policy.TrainedPolicy applies
-# both at evaluation); OvershootPenalty shapes the training reward only.
+# ErrorFeatures adds log-scaled errors to the observation (the same stack wraps the env the
+# policy is evaluated on); OvershootPenalty shapes the training reward only.
 PrismaticArm-v0: &ppo
   n_timesteps: !!float 1e6
   policy: 'MlpPolicy'

@@ -1,5 +1,5 @@
 # PPO in residual mode on the braking law (agents.wrappers.BrakingActions: the network's action
-# scales each coordinate's omega and zeta around agents/laws/law-braking, which its zero output
+# scales each coordinate's omega and zeta around the braking law (law-braking), which its zero output
 # is), with ppo_effort3.yml's large batches on the native vector env (128 sub-envs x 128 steps
 # per rollout, minibatches of 4096, 5 epochs), ppo.yml's overshoot penalty, the error features
 # and the episode's I_C3 observed; initial log-std -2. In rl-baselines3-zoo's format (keys: env

@@ -1,5 +1,5 @@
 # PPO in residual mode on the braking law (agents/hyperparams/ppo_braking.yml: BrakingActions at
-# agents/laws/law-braking's settings, which the network's zero output is; ppo_effort3.yml's
+# the braking law's settings (law-braking), which the network's zero output is; ppo_effort3.yml's
 # large batches on the native vector env; ppo.yml's overshoot penalty; ErrorFeatures 0.05 and
 # ObserveIC3; 5 s training episodes): 10M steps, validation every 1M. The law was chosen on the
 # validation split (agents/README.md, "Exploration for law-braking"); five seeds.
@@ -16,4 +16,3 @@ env_kwargs: {action_mode: residual, residual_scale: 0.35, max_episode_steps: 500
 stages:
   - conf: agents/hyperparams/ppo_braking.yml
     n_timesteps: 10000000
-    vec_env: native

@@ -1,5 +1,5 @@
 # ppo-braking's set-up (agents/hyperparams/ppo_braking.yml: PPO on the braking law of
-# agents/laws/law-braking, ppo_effort3.yml's large batches on the native vector env) with
+# law-braking, ppo_effort3.yml's large batches on the native vector env) with
 # ppo-scheduled3's choices for staying near the law: the env's reward alone (no overshoot
 # penalty), learning rate 1e-5; 1M steps, validation every 200k. ppo-braking (the overshoot
 # penalty, learning rate linear from 3e-4, 10M steps) moved away from the law, slower and with
@@ -17,7 +17,6 @@ env_kwargs: {action_mode: residual, residual_scale: 0.35, max_episode_steps: 500
 stages:
   - conf: agents/hyperparams/ppo_braking.yml
     n_timesteps: 1000000
-    vec_env: native
     hyperparams:
       learning_rate: 1.0e-5
       env_wrapper:

@@ -19,7 +19,6 @@ env_kwargs: {action_mode: residual, residual_scale: 0.35, max_episode_steps: 500
 stages:
   - conf: agents/hyperparams/ppo.yml
     n_timesteps: 1000000
-    vec_env: native
     hyperparams:
       learning_rate: 1.0e-4
       env_wrapper:

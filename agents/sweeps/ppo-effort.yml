@@ -11,4 +11,4 @@ grid:
   seed: [0, 1, 2]
 env_kwargs: {action_mode: effort, max_episode_steps: 500}
 stages:
-  - {conf: agents/hyperparams/ppo_effort.yml, n_timesteps: 1000000, vec_env: native}
+  - {conf: agents/hyperparams/ppo_effort.yml, n_timesteps: 1000000}

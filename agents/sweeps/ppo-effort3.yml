@@ -16,4 +16,3 @@ env_kwargs: {action_mode: effort, max_episode_steps: 1000}
 stages:
   - conf: agents/hyperparams/ppo_effort3.yml
     n_timesteps: 10000000
-    vec_env: native

@@ -12,4 +12,4 @@ grid:
   seed: [0, 1, 2, 3, 4]
 env_kwargs: {action_mode: residual, residual_scale: 0.35, max_episode_steps: 500}
 stages:
-  - {conf: agents/hyperparams/ppo.yml, n_timesteps: 1000000, vec_env: native}
+  - {conf: agents/hyperparams/ppo.yml, n_timesteps: 1000000}

@@ -19,7 +19,6 @@ env_kwargs: {action_mode: residual, residual_scale: 0.35, max_episode_steps: 500
 stages:
   - conf: agents/hyperparams/ppo.yml
     n_timesteps: 300000
-    vec_env: native
     hyperparams:
       learning_rate: 3.0e-5
       policy_kwargs: "dict(log_std_init=-2.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))"

@@ -5,7 +5,7 @@
 # 0.22-0.24, with 0.25 the criterion); unchanged where link 2 is heavier. Without the overshoot
 # penalty (the env's reward alone), learning rate 1e-5 (3e-5 for ppo-scheduled2), validation
 # every 10k steps, 150k steps. Chosen on the validation split (agents/README.md, "Exploration
-# for ppo-scheduled3"). The law alone: agents/laws/law-scheduled3.
+# for ppo-scheduled3"). The law alone: law-scheduled3.
 name: ppo-scheduled3
 storage: runs/sweeps
 cpus_per_trial: 1
@@ -19,7 +19,6 @@ env_kwargs: {action_mode: residual, residual_scale: 0.35, max_episode_steps: 500
 stages:
   - conf: agents/hyperparams/ppo.yml
     n_timesteps: 150000
-    vec_env: native
     hyperparams:
       learning_rate: 1.0e-5
       policy_kwargs: "dict(log_std_init=-2.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))"

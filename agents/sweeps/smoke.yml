@@ -12,6 +12,6 @@ grid:
     - {n_envs: 2, n_steps: 64, batch_size: 64, n_epochs: 1}
 env_kwargs: {action_mode: residual, residual_scale: 0.35, max_episode_steps: 100}
 stages:
-  - {conf: agents/hyperparams/ppo.yml, n_timesteps: 256, vec_env: native}
-  - {conf: agents/hyperparams/ppo.yml, n_timesteps: 256, vec_env: native, hyperparams: {learning_rate: 1.0e-4}}
+  - {conf: agents/hyperparams/ppo.yml, n_timesteps: 256}
+  - {conf: agents/hyperparams/ppo.yml, n_timesteps: 256, hyperparams: {learning_rate: 1.0e-4}}
 eval_max_episode_steps: 200

@@ -217,7 +217,10 @@ def run_split(
       (an SB3 model, ``agents.policy.TrainedPolicy``,
       :class:`~prismatic_arm.controllers.PDBaseline`), or a callable ``env -> policy`` called
       once on the vector env made here. A policy with ``observe_reset(info)`` gets the reset's
-      info (its ``"I_C3"`` (n,), ...) before its first ``predict``: one episode per row here.
+      info (its ``"I_C3"`` (n,), ...) before its first ``predict``: one episode per row here. A
+      policy with ``wrap_env(venv)`` (``agents.policy.TrainedPolicy``: its observation and
+      action features, as in training) is run on the env that returns: its ``predict`` sees
+      that env's observations and its actions go through it; the metrics are the vector env's.
     * ``env_kwargs``: ``make`` kwargs of the policy's env (``action_mode``, ``residual_scale``,
       ...); ``max_episode_steps``: the horizon (default the id's, 3000 = 30 s).
     * ``bounds``: compute each episode's bang-bang bound (cached per start, target and I_C3).
@@ -231,8 +234,10 @@ def run_split(
     venv = make_vec(env_id, n, max_episode_steps=horizon, **kw)
     try:
         pol = policy if hasattr(policy, "predict") else policy(venv)
+        wrap_env = getattr(pol, "wrap_env", None)
+        env = venv if wrap_env is None else wrap_env(venv)
         limits = np.asarray(venv.settings.effort_limits, dtype=np.float64)
-        obs, info = venv.reset(seed=seeds)
+        obs, info = env.reset(seed=seeds)
         observe = getattr(pol, "observe_reset", None)
         if observe is not None:  # a policy that takes the episode's parameters from its reset
             observe(info)
@@ -258,7 +263,7 @@ def run_split(
                 obs, state=state, episode_start=episode_start, deterministic=deterministic
             )
             episode_start = np.zeros(n, dtype=np.bool_)
-            obs, _, term, trunc, info = venv.step(np.asarray(action, dtype=np.float64))
+            obs, _, term, trunc, info = env.step(np.asarray(action, dtype=np.float64))
             live = ~done
             errors[t, live] = info["errors"][live]
             stepped = live & info["_efforts"]

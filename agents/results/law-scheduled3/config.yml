@@ -1,16 +1,10 @@
-# A fixed gain law, no network, not trained (algo: law; agents.policy.ZeroGains): the law that
-# the ppo-scheduled3 networks start from (agents/sweeps/ppo-scheduled3.yml), i.e. their
-# GainActions with the network's output held at 0. ppo-scheduled2's law, faster where link 2
-# is lighter than the reference (I_C3 < 0.0375 kg·m²): chosen on the validation split
-# (agents/README.md, "Exploration for ppo-scheduled3"). Evaluated as a controller, on the same
-# test episodes as the baseline and the policies:
-#   python agents/evaluate.py agents/laws/law-scheduled3 --split test --write
-algo: law
-env_id: PrismaticArm-RandomIC3-v0
+# A fixed gain law, no network, not trained: prismatic_arm.controllers.ScheduledController at the
+# package's defaults (GainSchedule), the law the ppo-scheduled3 and sac-scheduled3 networks
+# modulate (agents.wrappers.GainActions). Evaluated as a controller on the test episodes:
+#   python agents/report.py law law-scheduled3
+controller: scheduled
+law:
+  offset: [0.0, 0.0, 0.0, 0.2, 0.2, 0.2]
+  schedule: [0.0, 1.0, 0.0, 0.0, 1.0, 0.0]
+  lighter: [0.6, -0.3, 0.0, 0.8, -0.15, 0.0]
 env_kwargs: {action_mode: residual, residual_scale: 0.35}
-hyperparams:
-  env_wrapper:
-    - agents.wrappers.GainActions:
-        offset: [0.0, 0.0, 0.0, 0.2, 0.2, 0.2]
-        i_c3_schedule: [0.0, 1.0, 0.0, 0.0, 1.0, 0.0]
-        i_c3_lighter: [0.6, -0.3, 0.0, 0.8, -0.15, 0.0]
