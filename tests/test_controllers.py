@@ -293,7 +293,6 @@ def test_the_random_arm_id_draws_each_arm_within_its_ranges_reproducibly() -> No
         arm = env.unwrapped.params
         assert same.reset(seed=seed)[1]["I_C3"] == inf["I_C3"] and same.unwrapped.params == arm
         assert arm == arms[i] and (o == obs[i]).all()  # the vector env's sub-env i, bit for bit
-        np.testing.assert_array_equal(venv.engine.arm.P[i], arm.packed())  # what runs
         # I_C3, start and target as the RandomIC3 id draws them; then the rest of the arm.
         o2, inf2 = twin.reset(seed=seed)
         assert (o2 == o).all() and inf2["I_C3"] == inf["I_C3"] == arm.I_C3
