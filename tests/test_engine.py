@@ -47,6 +47,7 @@ def test_each_bundle_built_from_its_declaration_has_the_compiled_signature(
             # Draws: DRAW_BLOCK resets' worth of 1 + 3 uniforms (I_C3 and the start).
             draws = engine.DRAW_BLOCK * 4
             sizes = {"n": 300, "n_final": 300 * same_step, "chunks": 1, "draws": draws}
+            sizes["how"] = task.reset_how(settings.reset_spec()).size
             assert v.shape == bundle.shape(f, sizes) if f.shape else True, (bundle.name, f.name)
         (signature,), _ = sigutils.normalize_signature(f"void({bundle.signature})")
         assert numba.typeof(tuple(value)) == signature, bundle.name
@@ -71,6 +72,8 @@ def test_a_field_declared_once_is_in_the_type_the_signature_and_the_allocation()
     assert np.shares_memory(value.extra, block)
     with pytest.raises(ValueError, match="block field"):
         Bundle("Bad", "", (Field("x", "int64", ("n",), store="block"),))
+    with pytest.raises(ValueError, match="strided view"):
+        Bundle("Bad", "", (Field("x", "float64", ("n", 3), "C", store="block"),))
 
 
 def test_the_engine_steps_as_the_single_env_through_resets_and_refills() -> None:

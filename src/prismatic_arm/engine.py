@@ -141,6 +141,8 @@ class Bundle:
                 raise ValueError(f"{name}.{f.name}: unknown store {f.store!r}")
             if f.store == "block" and (f.dtype != "float64" or f.shape[:1] != ("n",)):
                 raise ValueError(f"{name}.{f.name}: a block field is float64 per row")
+            if f.store == "block" and f.layout != ("C" if len(f.shape) == 1 else "A"):
+                raise ValueError(f"{name}.{f.name}: a block field of (n, k) is a strided view")
             if f.store == "flags" and (f.dtype != "boolean" or f.shape != ("n",)):
                 raise ValueError(f"{name}.{f.name}: a flag is one boolean per row")
         self.type: Any = namedtuple(name, [f.name for f in self.fields], module=__name__)  # type: ignore[misc]
@@ -231,7 +233,7 @@ RESETS = Bundle(
     (
         Field("cfg", "float64", (task.N_CFG,), store="given"),
         Field("R", "float64", (task.N_RSPEC,), store="given"),
-        Field("how", "float64", (3,), store="given"),
+        Field("how", "float64", ("how",), store="given"),  # task.reset_how's codes
         Field("U", "float64", ("n", "draws"), fill=0.0),
         Field("ptr", "int64", ("n",), fill="draws"),  # every row out of draws: none fetched yet
         Field("mode0", "float64", store="given"),

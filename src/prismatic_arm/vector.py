@@ -303,7 +303,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         if name == "target":
             return tuple(C[i, C_Q1F : C_Q3F + 1].copy() for i in range(n))
         if name == "params":
-            return tuple(self.settings.params.replace(I_C3=float(v)) for v in P[:, P_IC3])
+            return tuple(self.settings.arm_of(row) for row in P)
         if name == "action_space":
             return (self.single_action_space,) * n
         if name == "observation_space":
