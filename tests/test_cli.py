@@ -162,8 +162,9 @@ def test_evaluate_prints_the_protocol_s_summary_paired_with_the_baseline(
     for key, value in want.items():
         assert got[key] == (value if math.isfinite(value) else str(value)), key
     # The baseline itself, on the paper's manoeuvre: every episode the same one.
-    assert main(["evaluate", env_id, "--paper", "--episodes", "2"]) == 0
+    assert main(["evaluate", env_id, "--paper"]) == 0
     paper = json.loads(capsys.readouterr().out)
+    assert paper["episodes"] == 1.0  # one manoeuvre: once
     assert paper["success"] == 1.0 and paper["median_ratio"] == 1.0
     assert paper["median_settling_time"] == paper["baseline_median_settling_time"]
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import gzip
 import math
 import re
 from pathlib import Path
@@ -217,22 +218,40 @@ def test_predict_keeps_each_episode_s_inertias_until_it_starts_again() -> None:
         ctrl.predict(np.zeros((3, 10)))
 
 
+def recorded_rows(name: str) -> dict[tuple[str, str], dict[str, str]]:
+    """The recorded test rows of ``agents/results/<name>`` by (env_id, seed): its per-episode
+    file (``eval_test.csv``, or gzipped), joined with the episodes' shared columns
+    (``agents/results/episodes.csv``) where those are kept apart."""
+    base = ROOT / "agents" / "results"
+    out: dict[tuple[str, str], dict[str, str]] = {}
+    for path in (base / name / "eval_test.csv", base / name / "eval_test.csv.gz"):
+        if path.exists():
+            with (gzip.open if path.suffix == ".gz" else open)(path, "rt", encoding="utf-8") as f:
+                out = {(r["env_id"], r["seed"]): r for r in csv.DictReader(f)}
+            break
+    shared = base / "episodes.csv"
+    if out and shared.exists():
+        with shared.open(encoding="utf-8") as f:
+            for r in csv.DictReader(f):
+                if (r["env_id"], r["seed"]) in out:
+                    out[r["env_id"], r["seed"]] = {**r, **out[r["env_id"], r["seed"]]}
+    return out
+
+
 def test_the_committed_law_s_test_rows_come_back_bit_for_bit() -> None:
     # The first 8 test episodes of one id (sub-envs are independent: the same rows as in the
-    # run of all 100), every field of agents/results/law-braking/eval_test.csv.
-    path = ROOT / "agents" / "results" / "law-braking" / "eval_test.csv"
-    if not path.exists():
-        pytest.skip("the committed law's rows are not here")
+    # run of all 100), every recorded field of agents/results/law-braking.
+    recorded = recorded_rows("law-braking")
+    assert recorded, "the braking law's recorded test rows are missing"
     env_id, n = protocol.EVAL_IDS[3], 8
-    want = [r for r in csv.DictReader(path.open(encoding="utf-8")) if r["env_id"] == env_id][:n]
     got = protocol.evaluate_ids(
         lambda env: BrakingController(env), "test", n, LAW_KWARGS, ids=(env_id,), name="law-braking"
     )[env_id]
-    assert len(want) == n
-    for pair, row in zip(got, want, strict=True):
-        assert {"policy": "law-braking", "split": "test"} | {
-            k: str(v) for k, v in pair.row().items()
-        } == row
+    for pair in got:
+        row = {"policy": "law-braking", "split": "test", **pair.row()}
+        want = recorded[env_id, str(row["seed"])]
+        assert {"settling_time_q1", "overshoot_q3", "final_error_q2", "return_"} <= set(want)
+        assert {k: str(row[k]) for k in want} == want
 
 
 # ---- Any arm through make ----

@@ -193,7 +193,9 @@ def _evaluate(args: argparse.Namespace) -> int:
     _checked_env(args.env_id, kw, factory)
     _checked_env(args.env_id, baseline_kw, _controller_factory("baseline", "exact"))
 
-    run = {"split": args.split, "n_episodes": args.episodes}
+    # The paper's manoeuvre is one episode, whatever the seed: once unless asked for more.
+    n_episodes = args.episodes or (1 if args.paper else protocol.N_EPISODES)
+    run = {"split": args.split, "n_episodes": n_episodes}
     run["max_episode_steps"] = args.max_episode_steps
     baseline = protocol.run_split(
         _controller_factory("baseline", "exact"), args.env_id, env_kwargs=baseline_kw,
@@ -274,8 +276,8 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument(
         "--episodes",
         type=_episodes,
-        default=N_EPISODES,
-        help=f"the split's first N episodes (default {N_EPISODES})",
+        default=None,
+        help=f"the split's first N episodes (default {N_EPISODES}; 1 with --paper)",
     )
     e.add_argument("--max-episode-steps", type=_steps, default=None, help="horizon in steps")
     e.add_argument(
