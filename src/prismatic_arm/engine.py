@@ -40,6 +40,7 @@ from collections import namedtuple
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -600,10 +601,12 @@ entry = entries(
         f"void(int64, int64, {ARM.signature}, {RESETS.signature}, {F8_2}, {F8_2A}, {F4_2}, "
         f"{ENDS.signature}, {F8_2}, int64)"
     ),
-    _fill_lanes=f"void({I8}, {ARM.signature}, {F8_2}, {F8}, {F8_2})",
-    _block_pass=f"void({F8_2}, float64, int64, boolean)",
-    _set_aside=f"void({I8}, {F8_2}, {F8_2})",
 )
+#: The block steps' hooks for benchmarks and tests (:meth:`Engine.lane_blocks`,
+#: :func:`block_step`, :func:`set_aside`, :func:`locate_step`): numba compiles them on their
+#: first use (then cached), not at install: no env step calls them, so the install need not
+#: compile them.
+hooks = SimpleNamespace(_fill_lanes=_fill_lanes, _block_pass=_block_pass, _set_aside=_set_aside)
 
 
 # ---- Allocation ----
@@ -847,7 +850,7 @@ class Engine:
         L = integrate.LANES
         blocks = np.zeros((max(1, -(-rows.size // L)), integrate.E_ROWS * L))
         U = np.ascontiguousarray(U, dtype=np.float64)
-        entry._fill_lanes(rows, tuple(self.arm), U, np.ascontiguousarray(modes), blocks)
+        hooks._fill_lanes(rows, tuple(self.arm), U, np.ascontiguousarray(modes), blocks)
         return blocks
 
     # ---- Views and accounting ----
@@ -909,7 +912,7 @@ def block_step(blocks: NDArray[np.float64], n_sub: int = 1) -> None:
     """``integrate.speculate_block`` of every block of :meth:`Engine.lane_blocks`, in place:
     the vectorized step of one control period (``n_sub`` physics steps), each lane's B_VALID
     cleared where the period holds an event it cannot take."""
-    entry._block_pass(blocks, DT, n_sub, False)
+    hooks._block_pass(blocks, DT, n_sub, False)
 
 
 def set_aside(
@@ -918,14 +921,14 @@ def set_aside(
     """Into lane j of ``located`` (:meth:`Engine.lane_blocks` of the rows ``left``), the first
     RK4 step that the block step took of row ``left[j]`` (a row of ``stepped``: blocks after
     :func:`block_step`), as the compiled step sets aside the rows the block step leaves."""
-    entry._set_aside(left, stepped, located)
+    hooks._set_aside(left, stepped, located)
 
 
 def locate_step(located: NDArray[np.float64], n_sub: int = 1) -> None:
     """``integrate.locate_block`` of every block of ``located`` (:func:`set_aside`), in place:
     one control period with one stick/slip event located in vector lanes, each lane's B_VALID
     cleared where the period needs more (those rows take the scalar step)."""
-    entry._block_pass(located, DT, n_sub, True)
+    hooks._block_pass(located, DT, n_sub, True)
 
 
 __all__ = [
