@@ -351,3 +351,28 @@ def test_braking_settles_on_a_custom_arm_made_through_make_keywords() -> None:
     assert len(res.episodes) == protocol.N_EPISODES
     share = np.mean([e.success for e in res.episodes])
     assert share >= 0.95, share
+
+
+@pytest.mark.parametrize(
+    "arm",
+    [
+        {"kinematics": "paper"},
+        {"friction": "bearing"},
+        {"friction": "none"},
+        {"m3": 1.0},
+        {"L1": 0.2, "L2": 0.15},
+        {"I_C3": 0.5},
+        {"m1": 3.0, "m2": 3.0},
+    ],
+)
+def test_both_laws_settle_on_other_arms(arm: dict[str, Any]) -> None:
+    # Measured over the first 50 validation episodes of IC3-0.10 on each of these arms: both
+    # laws settle in all of them (braking: median 0.69 to 1.39 s; scheduled: 1.38 to 2.85 s).
+    from prismatic_arm.controllers import LAW_ENV_KWARGS
+
+    for make in (BrakingController, ScheduledController):
+        res = protocol.run_split(
+            lambda env, make=make: make(env), protocol.EVAL_IDS[2], "validation", 10,
+            {**LAW_ENV_KWARGS, **arm}, bounds=False,
+        )  # fmt: skip
+        assert all(e.success for e in res.episodes), (make.__name__, arm)
