@@ -16,8 +16,14 @@ From the repository root, with the ``sb3``, ``plot`` and ``stats`` extras::
 --write``) and ``best.yml`` / ``learning_curve.csv`` (``agents/train.py``); the folders of the
 earlier stages of a run (``stage0`` beside ``stage1``) give the rest of its learning curve.
 
-The report reads ``agents/results/<label>/seed<k>/eval_test.csv`` (one row per test episode and
-id, paired with the baseline's episode) and writes ``agents/results/results.md`` (and
+``collect`` writes each run's ``eval_test.csv`` to ``results/<label>/seed<k>/eval_test.csv.gz``
+(:func:`write_evaluation`): the policy's own columns, gzip'd; the episodes' columns (start,
+target, I_C3, bang-bang bound, the baseline's settling time), the same for every policy, are
+kept once in ``results/episodes.csv``, and the derived ones (ratio, success, ...) are computed
+again on reading (:func:`read_evaluation`, which gives ``agents/evaluate.py``'s rows back).
+
+The report reads those rows (one per test episode and id, paired with the baseline's episode)
+and writes ``agents/results/results.md`` (and
 ``results.csv``): per label and id, the interquartile mean (IQM) of the ratio of the settling
 time to the baseline's on the same episode and of the multiple of the episode's bang-bang bound,
 and the means of the shares of episodes that settle, meet the target (fast and no larger
@@ -27,8 +33,8 @@ test episodes, the runs are the seeds). Settling times are censored at the horiz
 that does not settle counts as settling at 30 s). ``performance_profile.png``: the share of
 test episodes that settle in less than x times the baseline's settling time, per label (rliable's
 ``create_performance_profile``, with its bootstrap band); the baseline is the step at x = 1.
-A label folder holding its own ``eval_test.csv`` (no seeds: a fixed law, written by ``law``) is
-one run. ``learning_curves.png``: the
+A label folder holding its own ``eval_test.csv.gz`` (no seeds: a fixed law, written by ``law``)
+is one run. ``learning_curves.png``: the
 validation share of episodes meeting the whole target against env steps, per label, median and
 range over seeds.
 """
@@ -37,6 +43,8 @@ from __future__ import annotations
 
 import argparse
 import csv
+import gzip
+import io
 import json
 import math
 import shutil
@@ -76,10 +84,29 @@ METRICS: dict[str, tuple[str, str, bool]] = {
     "target": ("target", "mean", False),
 }
 BOOTSTRAP_REPS = 5000
-COPIED = ("eval_test.csv", "eval_test.json", "best.yml", "config.yml", "learning_curve.csv")
-#: What a committed policy folder holds besides its model and statistics (its test rows are in
-#: ``results/<label>/seed<k>/``, once).
-POLICY_FILES = ("best.yml", "config.yml", "learning_curve.csv")
+#: A run's files copied to its ``results/<label>/seed<k>/`` (its test rows are written there as
+#: :data:`EVAL_FILE`).
+COPIED = ("eval_test.json", "best.yml", "config.yml", "learning_curve.csv")
+#: A run's (or a fixed law's) test rows in ``results/``: the policy's own columns, gzip'd.
+EVAL_FILE = "eval_test.csv.gz"
+#: The episodes' own columns, the same for every policy (the protocol's test episodes and the
+#: baseline's settling time on each): kept once, in ``results/episodes.csv``.
+EPISODE_COLUMNS = (
+    "env_id",
+    "seed",
+    "I_C3",
+    *(f"{k}_{c}" for k in ("start", "target") for c in ("q1", "q2", "q3")),
+    "t_bb",
+    "baseline_max_settling_time",
+)
+EPISODES_FILE = "episodes.csv"
+#: Columns of ``agents/evaluate.py``'s rows that follow from the others (restored on reading;
+#: ``policy`` and ``split`` are the folder's).
+DERIVED_COLUMNS = ("policy", "split", "max_settling_time", "success", "bb_multiple", "ratio")
+#: What a committed policy folder holds besides its model and statistics: its config, moved
+#: there from its ``results/<label>/seed<k>/`` (which keeps the run's other files: no file is
+#: kept twice).
+POLICY_FILES = ("config.yml",)
 #: The package controllers a fixed law's ``config.yml`` may name (``controller``), with the
 #: dataclass of their parameters (``law``).
 CONTROLLERS = {
@@ -89,9 +116,74 @@ CONTROLLERS = {
 
 
 def read_rows(path: Path) -> list[dict[str, Any]]:
-    """The rows of an ``eval_<split>.csv``, parsed (:func:`parse_rows`)."""
+    """The rows of an ``eval_<split>.csv`` (``agents/evaluate.py``'s) or of a
+    :data:`EVAL_FILE` (:func:`read_evaluation`), parsed (:func:`parse_rows`)."""
+    if path.name.endswith(".gz"):
+        return parse_rows(read_evaluation(path))
     with open(path) as f:
         return parse_rows(csv.DictReader(f))
+
+
+def _episodes_file(path: Path) -> Path:
+    """The ``episodes.csv`` of the results folder that holds ``path``."""
+    for folder in path.resolve().parents:
+        if (folder / EPISODES_FILE).is_file():
+            return folder / EPISODES_FILE
+    raise UserError(f"{path}: no {EPISODES_FILE} in a folder above it")
+
+
+def write_evaluation(rows: Sequence[dict[str, Any]], dest: Path, results: Path = RESULTS) -> None:
+    """Write ``agents/evaluate.py``'s test rows to ``dest`` (a :data:`EVAL_FILE`): their
+    episode columns must be those of ``results/episodes.csv`` (written from them where it is
+    missing: every policy runs the same episodes); the rest, less the derived columns, as CSV,
+    gzip'd without a timestamp (the same rows give the same bytes)."""
+    episodes = results / EPISODES_FILE
+    mine = [{k: str(r[k]) for k in EPISODE_COLUMNS} for r in rows]
+    if episodes.is_file():
+        with open(episodes) as f:
+            known = {(r["env_id"], r["seed"]): r for r in csv.DictReader(f)}
+        for r in mine:
+            if known.get((r["env_id"], r["seed"])) != r:
+                raise UserError(
+                    f"{dest}: episode {r['env_id']} seed {r['seed']} is not the one of {episodes}"
+                )
+    else:
+        results.mkdir(parents=True, exist_ok=True)
+        with open(episodes, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(EPISODE_COLUMNS))
+            w.writeheader()
+            w.writerows(mine)
+    drop = set(EPISODE_COLUMNS[2:]) | set(DERIVED_COLUMNS)
+    columns = [k for k in rows[0] if k not in drop]
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=columns, extrasaction="ignore")
+    w.writeheader()
+    w.writerows({k: str(r[k]) for k in columns} for r in rows)
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    dest.write_bytes(gzip.compress(buf.getvalue().encode(), mtime=0))
+
+
+def read_evaluation(path: Path) -> list[dict[str, str]]:
+    """The rows of a :data:`EVAL_FILE` as ``agents/evaluate.py`` wrote them (strings, every
+    column but ``policy`` and ``split``): joined with their episodes (``episodes.csv``), the
+    derived columns computed again as ``prismatic_arm.protocol`` computes them."""
+    with open(_episodes_file(path)) as f:
+        episodes = {(r["env_id"], r["seed"]): r for r in csv.DictReader(f)}
+    text = gzip.decompress(path.read_bytes()).decode()
+    out = []
+    for raw in csv.DictReader(io.StringIO(text)):
+        ep = episodes[(raw["env_id"], raw["seed"])]
+        settling = [float(raw[f"settling_time_{c}"]) for c in ("q1", "q2", "q3")]
+        longest = max(settling)
+        base = float(ep["baseline_max_settling_time"])
+        success = all(math.isfinite(t) for t in settling) and raw["terminated"] == "False"
+        row = {**ep, **raw}
+        row["max_settling_time"] = str(longest)
+        row["success"] = str(success)
+        row["bb_multiple"] = str(longest / float(ep["t_bb"]))
+        row["ratio"] = str(min(longest, HORIZON_S) / min(base, HORIZON_S))
+        out.append(row)
+    return out
 
 
 def parse_rows(raw_rows: Any) -> list[dict[str, Any]]:
@@ -151,9 +243,8 @@ def interval(
 
 
 def load_results(results: Path = RESULTS) -> dict[str, list[list[dict[str, Any]]]]:
-    """label -> one list of test rows per seed, from ``results/<label>/seed*/eval_test.csv``;
-    a label folder that holds its ``eval_test.csv`` itself (a fixed law, no network: no seeds,
-    one run) gives one list."""
+    """label -> one list of test rows per seed (:func:`label_evaluations`); a label folder that
+    holds its evaluation itself (a fixed law, no network: no seeds, one run) gives one list."""
     out: dict[str, list[list[dict[str, Any]]]] = {}
     for label_dir in sorted(p for p in results.iterdir() if p.is_dir()):
         runs = label_evaluations(label_dir)
@@ -163,12 +254,16 @@ def load_results(results: Path = RESULTS) -> dict[str, list[list[dict[str, Any]]
 
 
 def label_evaluations(label_dir: Path) -> list[Path]:
-    """The test evaluations of one label folder of ``results/``: ``seed*/eval_test.csv``, or
-    its own ``eval_test.csv`` (a fixed law: one run); none for a folder that is no label."""
-    seeds = sorted(label_dir.glob("seed*/eval_test.csv"))
-    if not seeds and (label_dir / "eval_test.csv").is_file():
-        seeds = [label_dir / "eval_test.csv"]
-    return seeds
+    """The test evaluations of one label folder of ``results/``: ``seed*/`` :data:`EVAL_FILE`,
+    or its own (a fixed law: one run), or the same as ``eval_test.csv`` (``agents/evaluate.py``'s
+    rows); none for a folder that is no label."""
+    for name in (EVAL_FILE, "eval_test.csv"):
+        seeds = sorted(label_dir.glob(f"seed*/{name}"))
+        if not seeds and (label_dir / name).is_file():
+            seeds = [label_dir / name]
+        if seeds:
+            return seeds
+    return []
 
 
 def report_rows(
@@ -340,11 +435,12 @@ def collect(label: str, runs: Sequence[Path], results: Path = RESULTS) -> Path:
     """Copy each run's report files to ``results/<label>/seed<k>/`` (with the learning curves
     of its earlier stages) and the best seed's policy, chosen on the validation split
     (``best.yml``: share meeting the whole target, then settled, then lowest median ratio),
-    to ``agents/policies/<label>/``. Returns the chosen run."""
+    to ``agents/policies/<label>/``: its best model, statistics and config (:data:`POLICY_FILES`,
+    moved there from its seed folder). Returns the chosen run."""
     if not runs:
         raise UserError("no run folders given")
     for run in runs:
-        for name in ("config.yml", "best.yml", "best_model.zip"):
+        for name in ("config.yml", "best.yml", "best_model.zip", "eval_test.csv"):
             if not (run / name).is_file():
                 raise UserError(f"{run}: no {name}; is it a run folder of agents/train.py?")
     dest = results / label
@@ -355,6 +451,8 @@ def collect(label: str, runs: Sequence[Path], results: Path = RESULTS) -> Path:
         cfg = yaml.safe_load((run / "config.yml").read_text())
         seed_dir = dest / f"seed{cfg['seed']}"
         seed_dir.mkdir(parents=True)
+        with open(run / "eval_test.csv") as f:
+            write_evaluation(list(csv.DictReader(f)), seed_dir / EVAL_FILE, results)
         for name in COPIED:
             if (run / name).exists():
                 shutil.copy2(run / name, seed_dir / name)
@@ -371,9 +469,10 @@ def collect(label: str, runs: Sequence[Path], results: Path = RESULTS) -> Path:
     shutil.copy2(chosen / "best_model.zip", policy / "model.zip")
     if (chosen / "best_vecnormalize.pkl").exists():
         shutil.copy2(chosen / "best_vecnormalize.pkl", policy / "vecnormalize.pkl")
+    seed = yaml.safe_load((chosen / "config.yml").read_text())["seed"]
     for name in POLICY_FILES:
-        if (chosen / name).exists():
-            shutil.copy2(chosen / name, policy / name)
+        shutil.copy2(chosen / name, policy / name)
+        (dest / f"seed{seed}" / name).unlink()
     return chosen
 
 
@@ -395,21 +494,18 @@ def law_policy(label: str, results: Path = RESULTS) -> tuple[Any, dict[str, Any]
 
 def run_law(label: str, results: Path = RESULTS, n_episodes: int = protocol.N_EPISODES) -> Path:
     """Evaluate the fixed law ``label`` (:func:`law_policy`) on the test split of every id
-    (``protocol.evaluate_ids``) and write ``results/<label>/eval_test.{csv,json}``: one run, no
-    seeds. Returns the CSV."""
+    (``protocol.evaluate_ids``) and write ``results/<label>/`` :data:`EVAL_FILE` and
+    ``eval_test.json``: one run, no seeds. Returns the rows' file."""
     factory, env_kwargs = law_policy(label, results)
     by_id = protocol.evaluate_ids(factory, "test", n_episodes, env_kwargs, name=label)
     rows = [{"policy": label, "split": "test", **p.row()} for v in by_id.values() for p in v]
     summaries = {k: protocol.summarize(v) for k, v in by_id.items()}
     summaries["all"] = protocol.summarize([p for v in by_id.values() for p in v])
     dest = results / label
-    with open(dest / "eval_test.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_evaluation(rows, dest / EVAL_FILE, results)
     with open(dest / "eval_test.json", "w") as f:
         json.dump(summaries, f, indent=1, sort_keys=True)
-    return dest / "eval_test.csv"
+    return dest / EVAL_FILE
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -30,6 +30,8 @@ POLICIES = sorted(p for p in (ROOT / "agents" / "policies").glob("*") if p.is_di
 #: The policies the README's argument needs: RL from scratch in effort mode, the best residual
 #: on the braking law and its predecessor, the best SAC, the gain-scheduled residual.
 REPORTED = {"ppo-braking", "ppo-braking2", "ppo-effort3", "ppo-scheduled3", "sac-scheduled3"}
+#: agents/ stays small: the committed policies and the per-episode results, in bytes.
+AGENTS_BUDGET = 6_000_000
 
 
 def _tracked(folder: str) -> list[Path]:
@@ -49,13 +51,14 @@ def test_the_committed_policies_are_the_reported_ones_each_with_its_test_rows_on
         assert cfg["env_id"] == "PrismaticArm-RandomIC3-v0", p
         assert (p / "model.zip").stat().st_size < 4_000_000  # SAC's 256x256 nets: 3.2 MB
         assert not list(p.glob("eval_*")), p  # the test rows live in results/ only
-        assert (report.RESULTS / p.name / f"seed{cfg['seed']}" / "eval_test.csv").is_file()
+        assert (report.RESULTS / p.name / f"seed{cfg['seed']}" / report.EVAL_FILE).is_file()
 
 
-def test_agents_holds_no_file_twice() -> None:
+def test_agents_is_small_and_holds_no_file_twice() -> None:
     files = _tracked("agents")
     if not files:
         pytest.skip("not a git checkout")
+    assert sum(f.stat().st_size for f in files) < AGENTS_BUDGET
     seen: dict[str, Path] = {}
     for f in files:
         if f.stat().st_size < 1000:  # an empty __init__.py or a one-line config may repeat

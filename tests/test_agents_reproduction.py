@@ -91,11 +91,12 @@ EPISODE_COLUMNS = (
 
 def recorded_path(path: Path) -> Path:
     """The recorded test rows of a committed policy or law: its report folder's
-    ``seed<k>/eval_test.csv`` (the seed of its ``config.yml``), or ``eval_test.csv`` for a law
-    (one run)."""
+    ``seed<k>/eval_test.csv.gz`` (the seed of its ``config.yml``), or its own for a law (one
+    run)."""
     if path in LAWS:
-        return path / "eval_test.csv"
-    return report.RESULTS / path.name / f"seed{common.load_config(path)['seed']}" / "eval_test.csv"
+        return path / report.EVAL_FILE
+    seed = common.load_config(path)["seed"]
+    return report.RESULTS / path.name / f"seed{seed}" / report.EVAL_FILE
 
 
 @functools.cache
@@ -116,8 +117,7 @@ Rows = list[dict[str, str]]
 def reproduce(path: Path, env_id: str = ENV_ID) -> tuple[Rows, Rows]:
     """(reproduced, recorded) rows of ``env_id``'s test episodes, as the CSV holds them
     (strings)."""
-    with open(recorded_path(path)) as f:
-        want = [r for r in csv.DictReader(f) if r["env_id"] == env_id]
+    want = [r for r in report.read_evaluation(recorded_path(path)) if r["env_id"] == env_id]
     if path in LAWS:
         policy, env_kwargs = report.law_policy(path.name)
     else:

@@ -200,3 +200,30 @@ def test_a_stable_baselines3_model_goes_through_the_same_path() -> None:
         over, ts = metrics.response_metrics(ep.errors, DT)
         np.testing.assert_array_equal(ep.overshoot, over)
         np.testing.assert_array_equal(ep.settling_time, ts)
+
+
+def test_a_policy_with_its_own_features_is_sent_to_the_protocol() -> None:
+    class Featured:
+        def wrap_env(self, env):  # type: ignore[no-untyped-def]
+            return env
+
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):  # type: ignore[no-untyped-def]
+            return np.zeros(3, dtype=np.float32), state
+
+    with pytest.raises(TypeError, match="run_split"):
+        evaluate(Featured(), "PrismaticArm-v0", max_episode_steps=5)
+
+
+def test_the_bang_bang_bound_matches_a_hand_computation() -> None:
+    from prismatic_arm.bounds import bang_bang_bound
+    from prismatic_arm.params import ArmParams
+
+    b = bang_bang_bound(0.15)  # the paper's manoeuvre
+    p = ArmParams(I_C3=0.15)
+    # q2: J = m2 L2^2/4 + I_C2 + I_C3 + m3 q3^2 at q3 = 0.1 m; holding g2 = b g cos q2 at pi/4.
+    J2 = 0.25 * p.m2 * p.L2**2 + p.I_C2 + p.I_C3 + p.m3 * 0.1**2
+    g2 = (0.5 * p.m2 * p.L2 + p.m3 * 0.1) * p.g * math.cos(math.pi / 4)
+    t2 = 2 * math.sqrt((math.pi / 12) * J2 / (1.5 - g2))
+    assert b.times[1] == pytest.approx(t2, rel=1e-12)
+    assert b.t_bb == pytest.approx(t2, rel=1e-12)
+    assert bang_bang_bound(0.0).t_bb < b.t_bb < 1.0

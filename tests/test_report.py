@@ -121,8 +121,9 @@ def test_a_fixed_law_is_a_package_controller_run_through_the_protocol(tmp_path: 
         "env_kwargs: {action_mode: residual, residual_scale: 0.35}\n"
     )
     path = report.run_law("law-b", tmp_path, n_episodes=2)
-    rows = list(csv.DictReader(open(path)))
+    rows = report.read_evaluation(path)
     assert len(rows) == 2 * len(protocol.EVAL_IDS) and (law / "eval_test.json").is_file()
+    assert (tmp_path / "episodes.csv").is_file()  # the episodes' columns, once
     direct = protocol.run_split(
         lambda env: BrakingController(env, BrakingLaw(omega=30.0)),
         protocol.EVAL_IDS[2],
@@ -165,3 +166,49 @@ def test_committed_report_is_what_the_committed_evaluations_give() -> None:
             point = stats.trim_mean(m, 0.25, axis=None) if kind == "iqm" else m.mean()
             assert float(row[name]) == pytest.approx(point, rel=1e-12, abs=1e-15), name
             assert float(row[name + "_low"]) <= float(row[name]) <= float(row[name + "_high"])
+
+
+def test_an_evaluation_is_stored_once_without_what_follows_from_the_rest(tmp_path: Path) -> None:
+    # A committed evaluation read back as agents/evaluate.py's rows, written again: the same
+    # bytes, the episodes' columns checked against results/episodes.csv.
+    src = report.RESULTS / "ppo-braking2" / "seed4" / report.EVAL_FILE
+    rows = report.read_evaluation(src)
+    assert len(rows) == 400 and {"ratio", "success", "t_bb", "start_q1"} <= set(rows[0])
+    results = tmp_path / "results"
+    results.mkdir()
+    episodes = (report.RESULTS / report.EPISODES_FILE).read_text()
+    (results / report.EPISODES_FILE).write_text(episodes)
+    dest = results / "x" / "seed4" / report.EVAL_FILE
+    report.write_evaluation(rows, dest, results)
+    assert dest.read_bytes() == src.read_bytes()
+    rows[3] = {**rows[3], "t_bb": "1.0"}
+    with pytest.raises(report.UserError, match="is not the one of"):
+        report.write_evaluation(rows, dest, results)
+
+
+def test_collect_keeps_each_file_once(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    rows = report.read_evaluation(report.RESULTS / "ppo-braking2" / "seed4" / report.EVAL_FILE)
+    runs = []
+    for seed, target in ((0, 0.5), (1, 0.9)):
+        run = tmp_path / "runs" / f"r{seed}" / "stage0"
+        run.mkdir(parents=True)
+        (run / "config.yml").write_text(f"seed: {seed}\n")
+        (run / "best.yml").write_text(f"target: {target}\nsuccess: 1.0\nmedian_ratio: 0.1\n")
+        (run / "best_model.zip").write_bytes(b"model %d" % seed)
+        (run / "learning_curve.csv").write_text("timesteps,target\n1,0.5\n")
+        with open(run / "eval_test.csv", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+        runs.append(run)
+    monkeypatch.setattr(report, "POLICIES", tmp_path / "policies")
+    chosen = report.collect("lab", runs, tmp_path / "results")
+    assert chosen == runs[1]  # the better validation target
+    policy = tmp_path / "policies" / "lab"
+    assert sorted(p.name for p in policy.iterdir()) == ["config.yml", "model.zip"]
+    assert (policy / "model.zip").read_bytes() == b"model 1"
+    seed1 = tmp_path / "results" / "lab" / "seed1"
+    assert not (seed1 / "config.yml").exists() and (seed1 / "best.yml").is_file()
+    assert report.read_evaluation(seed1 / report.EVAL_FILE)[5]["ratio"] == rows[5]["ratio"]
+    with pytest.raises(report.UserError, match="run folder"):
+        report.collect("lab", [tmp_path / "runs"], tmp_path / "results")

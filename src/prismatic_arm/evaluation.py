@@ -1,11 +1,15 @@
-"""One evaluation path for every policy: the PD baseline or a trained agent, on a registered id.
+"""Episodes of one policy on one env, with their trajectories: the paper's manoeuvre (Table 1,
+the figures) and single-episode checks.
 
 :func:`evaluate` makes the env with ``gymnasium.make``, runs a policy with Stable-Baselines3's
 ``predict(obs, state=None, episode_start=None, deterministic=...) -> (action, state)`` interface
 for ``n_episodes`` episodes, records each trajectory and reads its step-response metrics from the
 env's own ``info["episode_metrics"]`` (:mod:`prismatic_arm.metrics`: overshoot past the target and
 settling time, the first output time from which ``|e_i|`` stays below ``e_i0 = 1e-3`` to the end
-of the run), so that the metrics are defined once.
+of the run), so that the metrics are defined once. Every number on the held-out episodes (the
+agents' results, the controllers' and the baseline's rows on the test split) is measured by
+:func:`prismatic_arm.protocol.run_split` instead, on the vector env, from the same metrics; a
+policy with its own features (``wrap_env``: ``agents.policy.TrainedPolicy``) runs there only.
 
 Seeds: episode ``k`` (0-based) resets with ``seed=seed + k``, so a result is reproduced by its
 ``(env_id, env_kwargs, max_episode_steps, seed, n_episodes)`` and the policy. Every id draws its
@@ -154,6 +158,11 @@ class EvaluationResult:
 
 
 def _resolve_policy(policy: Policy | PolicyFactory, env: gymnasium.Env) -> Policy:  # type: ignore[type-arg]
+    if hasattr(policy, "wrap_env"):
+        raise TypeError(
+            "this policy runs on its own features of the vector env (wrap_env): evaluate it "
+            "with prismatic_arm.protocol.run_split"
+        )
     if hasattr(policy, "predict") and not isinstance(policy, type):  # a class is a factory
         return policy  # type: ignore[return-value]
     if callable(policy):
