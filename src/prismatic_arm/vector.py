@@ -65,6 +65,11 @@ AUTORESET_MODES: dict[str, AutoresetMode] = {
     "disabled": AutoresetMode.DISABLED,
 }
 
+#: What ``step`` returns: observations, rewards, terminated, truncated, infos.
+StepReturn = tuple[
+    NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]
+]
+
 _E = task.Y_ERR
 _T = task.Y_R_ERROR
 
@@ -246,15 +251,7 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
         infos = _infos(Y, reset_now, engine.arm.P[:, P_IC3].copy(), engine.targets, _kinds(Y))
         return obs, infos
 
-    def step(
-        self, actions: NDArray[Any]
-    ) -> tuple[
-        NDArray[np.float32],
-        NDArray[np.float64],
-        NDArray[np.bool_],
-        NDArray[np.bool_],
-        dict[str, Any],
-    ]:
+    def step(self, actions: NDArray[Any]) -> StepReturn:
         if not self._running:
             raise RuntimeError("call reset() before step()")
         n, engine = self.num_envs, self.engine
@@ -304,14 +301,14 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             return tuple(C[i, C_Q1F : C_Q3F + 1].copy() for i in range(n))
         if name == "params":
             return tuple(self.settings.arm_of(row) for row in P)
-        if name == "action_space":
-            return (self.single_action_space,) * n
-        if name == "observation_space":
-            return (self.single_observation_space,) * n
-        if name == "metadata":
-            return (PrismaticArmEnv.metadata,) * n
-        if name == "target_mode":
-            return (self.settings.target,) * n
+        shared = {
+            "action_space": self.single_action_space,
+            "observation_space": self.single_observation_space,
+            "metadata": PrismaticArmEnv.metadata,
+            "target_mode": self.settings.target,
+        }
+        if name in shared:
+            return (shared[name],) * n
         if name in _SETTINGS_FIELDS:
             return (getattr(self.settings, name),) * n
         if name.startswith("_") or not hasattr(self, name):
