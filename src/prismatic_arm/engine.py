@@ -83,6 +83,15 @@ _T = task.Y_R_ERROR
 
 # ---- The bundles, each declared once ----
 
+
+def output_block(rows: int, n: int) -> NDArray[np.float64]:
+    """A fresh (rows, n) float64 array for a step's outputs, each row (one output of the n rows)
+    contiguous, rows OUTPUT_PAD apart beyond n. Unpadded, at n a power of two the rows lie a
+    multiple of 4 KiB apart, so the step's stores of one row's outputs all fall in one set of
+    the L1 cache, which the padding avoids."""
+    return np.empty((rows, n + OUTPUT_PAD))[:, :n]
+
+
 #: numba's scalar type names, with the numpy dtype of an array of each.
 _DTYPES: dict[str, type[np.generic]] = {
     "float64": np.float64,
@@ -91,6 +100,12 @@ _DTYPES: dict[str, type[np.generic]] = {
     "int8": np.int8,
     "boolean": np.bool_,
 }
+
+
+#: Names the generated allocator uses itself (:meth:`Bundle.allocate`).
+_RESERVED = frozenset(
+    ("sizes", "head", "n", "block", "flags", "np", "DTYPES", "output_block", "Bundle")
+)
 
 
 @dataclass(frozen=True)
@@ -146,32 +161,23 @@ class Bundle:
                 raise ValueError(f"{name}.{f.name}: a block field of (n, k) is a strided view")
             if f.store == "flags" and (f.dtype != "boolean" or f.shape != ("n",)):
                 raise ValueError(f"{name}.{f.name}: a flag is one boolean per row")
+            if not f.name.isidentifier() or f.name in _RESERVED:
+                raise ValueError(f"{name}.{f.name}: not a name a field can have")
         self.type: Any = namedtuple(name, [f.name for f in self.fields], module=__name__)  # type: ignore[misc]
         self.type.__doc__ = doc
         self.signature = f"Tuple(({', '.join(f.numba_type for f in self.fields)}))"
-        # Where allocate() puts each field: the rows of the output block (offset, rows) and the
-        # rows of the flags' array, in declaration order.
-        self._block: list[tuple[int, int, int]] = []  # (field index, first row, rows)
-        row = 0
-        for k, f in enumerate(self.fields):
-            if f.store == "block":
-                rows = 1 if len(f.shape) == 1 else int(f.shape[1])
-                self._block.append((k, row, rows))
-                row += rows
-        self.block_rows = row
-        self._flags = [k for k, f in enumerate(self.fields) if f.store == "flags"]
-        self._own = [k for k, f in enumerate(self.fields) if f.store == "own"]
-        # Consecutive block rows with one fill, set in one slice: (first row, end, value).
-        self._block_fills: list[tuple[int, int, float]] = []
-        for k, first, rows in self._block:
-            fill = self.fields[k].fill
-            if fill is None:
-                continue
-            last = self._block_fills[-1] if self._block_fills else None
-            if last is not None and last[1] == first and last[2] == fill:
-                self._block_fills[-1] = (last[0], first + rows, float(fill))
-            else:
-                self._block_fills.append((first, first + rows, float(fill)))
+        self.block_rows = sum(
+            1 if len(f.shape) == 1 else int(f.shape[1]) for f in self.fields if f.store == "block"
+        )
+        self.allocator_source = self._allocator_source()
+        namespace: dict[str, Any] = {
+            "np": np,
+            "DTYPES": _DTYPES,
+            "output_block": output_block,
+            "Bundle": self.type,
+        }
+        exec(self.allocator_source, namespace)
+        self._allocate = namespace["allocate"]
 
     def shape(self, f: Field, sizes: Mapping[str, int]) -> tuple[int, ...]:
         """The field's shape with the names of ``sizes`` resolved."""
@@ -184,34 +190,77 @@ class Bundle:
         ``given`` (by name), the others allocated as their fields say, with their shapes' names
         resolved by ``sizes``. The output block (:func:`output_block`: ``head`` rows for the
         caller, then the block fields' rows, of ``sizes["n"]`` columns) exists if ``head`` or a
-        block field asks for it."""
-        values: list[Any] = [None] * len(self.fields)
-        for k, f in enumerate(self.fields):
+        block field asks for it. It runs :attr:`allocator_source`, written from the fields once:
+        a step allocates its outputs this way, and a loop over the fields at every step cost as
+        much as the allocation itself at small N."""
+        return self._allocate(sizes, head, **given)  # type: ignore[no-any-return]
+
+    def _allocator_source(self) -> str:
+        """The source of ``allocate(sizes, head, <the given fields>)``: the fields' values in
+        declaration order, as :meth:`allocate` describes them."""
+
+        def dims(f: Field) -> str:
+            return (
+                "("
+                + "".join(f"sizes[{d!r}], " if isinstance(d, str) else f"{d}, " for d in f.shape)
+                + ")"
+            )
+
+        given = [f.name for f in self.fields if f.store == "given"]
+        lines = [
+            f"def allocate(sizes, head, {', '.join(given)}):"
+            if given
+            else "def allocate(sizes, head):"
+        ]
+        lines.append("    n = sizes.get('n', 0)")
+        has_block = any(f.store == "block" for f in self.fields)
+        lines.append(
+            f"    block = output_block(head + {self.block_rows}, n)"
+            if has_block
+            else "    block = output_block(head, n) if head else None"
+        )
+        values: list[str] = []
+        row = 0
+        n_flags = 0
+        fills: list[tuple[int, int, float]] = []
+        for f in self.fields:
             if f.store == "given":
-                values[k] = given[f.name]
-        block = None
-        n = sizes.get("n", 0)
-        if head or self._block:
-            block = output_block(head + self.block_rows, n)
-            for first, end, value in self._block_fills:
-                block[head + first : head + end] = value
-            for k, first, rows in self._block:
-                r = head + first
-                values[k] = block[r] if len(self.fields[k].shape) == 1 else block[r : r + rows].T
-        if self._flags:
-            flags = np.empty((len(self._flags), n), dtype=np.bool_)
-            for j, k in enumerate(self._flags):
-                values[k] = flags[j]
-        for k in self._own:
-            f = self.fields[k]
-            shape = self.shape(f, sizes)
-            dtype = _DTYPES[f.dtype]
-            if f.fill is None:
-                values[k] = np.empty(shape, dtype=dtype)
+                values.append(f.name)
+            elif f.store == "block":
+                rows = 1 if len(f.shape) == 1 else int(f.shape[1])
+                view = (
+                    f"block[head + {row}]"
+                    if rows == 1 and len(f.shape) == 1
+                    else (f"block[head + {row} : head + {row + rows}].T")
+                )
+                values.append(view)
+                if f.fill is not None:
+                    if fills and fills[-1][1] == row and fills[-1][2] == float(f.fill):
+                        fills[-1] = (fills[-1][0], row + rows, float(f.fill))
+                    else:
+                        fills.append((row, row + rows, float(f.fill)))
+                row += rows
+            elif f.store == "flags":
+                values.append(f"flags[{n_flags}]")
+                n_flags += 1
             else:
-                fill = sizes[f.fill] if isinstance(f.fill, str) else f.fill
-                values[k] = np.full(shape, fill, dtype=dtype) if fill else np.zeros(shape, dtype)
-        return self.type(*values), block
+                dtype = f"DTYPES[{f.dtype!r}]"
+                if f.fill is None:
+                    values.append(f"np.empty({dims(f)}, {dtype})")
+                elif isinstance(f.fill, str):
+                    values.append(f"np.full({dims(f)}, sizes[{f.fill!r}], {dtype})")
+                elif f.fill == 0.0:
+                    values.append(f"np.zeros({dims(f)}, {dtype})")
+                else:
+                    values.append(f"np.full({dims(f)}, {f.fill!r}, {dtype})")
+        for first, end, value in fills:
+            lines.append(f"    block[head + {first} : head + {end}] = {value!r}")
+        if n_flags:
+            lines.append(f"    flags = np.empty(({n_flags}, n), np.bool_)")
+        lines.append("    return Bundle(")
+        lines += [f"        {v}," for v in values]
+        lines.append("    ), block")
+        return "\n".join(lines) + "\n"
 
 
 ARM = Bundle(
@@ -612,14 +661,6 @@ hooks = SimpleNamespace(_fill_lanes=_fill_lanes, _block_pass=_block_pass, _set_a
 # ---- Allocation ----
 
 
-def output_block(rows: int, n: int) -> NDArray[np.float64]:
-    """A fresh (rows, n) float64 array for a step's outputs, each row (one output of the n rows)
-    contiguous, rows OUTPUT_PAD apart beyond n. Unpadded, at n a power of two the rows lie a
-    multiple of 4 KiB apart, so the step's stores of one row's outputs all fall in one set of
-    the L1 cache, which the padding avoids."""
-    return np.empty((rows, n + OUTPUT_PAD))[:, :n]
-
-
 def scratch(n_chunks: int = 1) -> NDArray[np.float64]:
     """The step's scratch for ``n_chunks`` chunks of rows: per chunk, the lanes of a speculative
     block and of two locate blocks (``task.T_ROWS`` rows of ``integrate.LANES`` each), and the
@@ -689,6 +730,11 @@ class Engine:
         self.pending = np.zeros(n, dtype=np.bool_)
         self.terminated = np.zeros(n, dtype=np.bool_)
         self.chunks = chunks(n, num_threads) if num_threads > 1 else [(0, n)]
+        # The sizes of a step's Ends, next-step (False) and same-step (True) autoreset.
+        self._sizes = {
+            same: {"n": n, "n_final": n if same else 0, "chunks": len(self.chunks)}
+            for same in (False, True)
+        }
         self._seeds: list[int | None] = [None] * n
         self._gens: list[np.random.Generator | None] = [None] * n
         # Scratch of the vectorized block steps: one per chunk of rows.
@@ -781,11 +827,10 @@ class Engine:
         by the step), the observations (n, 11) and :data:`ENDS` (autoreset ``same_step`` or
         next-step, this engine's horizon and ``pending``, one row of ``counts`` per chunk)."""
         n = self.n
-        sizes = {"n": n, "n_final": n if same_step else 0, "chunks": len(self.chunks)}
+        sizes = self._sizes[bool(same_step)]
         ends, block = ENDS.allocate(
             sizes, task.N_Y, same_step=same_step, max_steps=self.max_steps, pending=self.pending
         )
-        assert block is not None
         obs = np.empty((n, task.OBS_DIM), dtype=np.float32)
         return block[: task.N_Y], obs, ends
 
