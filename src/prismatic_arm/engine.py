@@ -730,6 +730,11 @@ class Engine:
         self.pending = np.zeros(n, dtype=np.bool_)
         self.terminated = np.zeros(n, dtype=np.bool_)
         self.chunks = chunks(n, num_threads) if num_threads > 1 else [(0, n)]
+        self._serial = len(self.chunks) == 1
+        # The step's bundles as plain tuples (see Bundle), made once: their arrays are updated
+        # in place, never rebound.
+        self._arm_args = tuple(self.arm)
+        self._resets_args = tuple(self.resets)
         # The sizes of a step's Ends, next-step (False) and same-step (True) autoreset.
         self._sizes = {
             same: {"n": n, "n_final": n if same else 0, "chunks": len(self.chunks)}
@@ -840,11 +845,11 @@ class Engine:
         """The compiled step of every row alone (kernel, task, autoreset; on this engine's
         threads): actions A (n, 3), every one of a row that steps finite (unchecked here),
         into (Y, obs, ends) of :meth:`outputs`. The draws are not refilled (:meth:`step` does)."""
-        arm = tuple(self.arm)
-        args = (tuple(self.resets), A, Y.T, obs, tuple(ends))
-        if len(self.chunks) == 1:
-            entry._step_chunk(0, self.n, arm, *args, self.scratch, 0)
+        arm, resets = self._arm_args, self._resets_args
+        if self._serial:
+            entry._step_chunk(0, self.n, arm, resets, A, Y.T, obs, tuple(ends), self.scratch, 0)
             return
+        args = (resets, A, Y.T, obs, tuple(ends))
         if self._pool is None:
             self._pool = ThreadPoolExecutor(self.num_threads - 1, "prismatic_arm")
         step, B = entry._step_chunk, self.scratch
