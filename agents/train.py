@@ -314,6 +314,43 @@ def _relative(path: Path) -> str:
     return str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else str(path)
 
 
+#: The options whose value is a path (``agents/sweep.py`` passes them absolute).
+PATH_OPTIONS = ("-c", "--conf-file", "--out", "-i", "--trained-agent")
+
+
+def _path_option(token: str) -> str | None:
+    """The path option ``token`` names (exactly, or as argparse's unique prefix of a long one)."""
+    if token in PATH_OPTIONS:
+        return token
+    if token.startswith("--") and len(token) > 2:
+        named = [o for o in PATH_OPTIONS if o.startswith("--") and o.startswith(token)]
+        return named[0] if len(named) == 1 else None
+    return None
+
+
+def recorded_command(argv: list[str]) -> str:
+    """The command line ``argv`` as run from the repository root: each path option's value
+    (:data:`PATH_OPTIONS`, as ``--out DIR``, ``--out=DIR`` or ``-cFILE``) relative to the root
+    where it lies inside it, so that a recorded ``config.yml`` names no folder of the machine it
+    ran on. Paths outside the repository are kept as given."""
+    out: list[str] = []
+    k = 0
+    while k < len(argv):
+        token = argv[k]
+        name, eq, value = token.partition("=")
+        if _path_option(token) is not None and k + 1 < len(argv):
+            out += [token, _relative(Path(argv[k + 1]))]
+            k += 1
+        elif eq and _path_option(name) is not None:
+            out.append(f"{name}={_relative(Path(value))}")
+        elif token[:2] in ("-c", "-i") and len(token) > 2 and token[1] != "-":
+            out.append(token[:2] + _relative(Path(token[2:])))
+        else:
+            out.append(token)
+        k += 1
+    return " ".join(["python", "agents/train.py"] + [shlex.quote(a) for a in out])
+
+
 def _git_commit() -> str:
     try:
         out = subprocess.run(
@@ -390,9 +427,7 @@ def main(argv: list[str] | None = None, report: Any = None, resume: Path | None 
         scale_actor_learning_rate(model, hp.actor_lr_scale)  # on resume too: not saved
     done_steps = int(model.num_timesteps) if resume is not None and start is not None else 0
 
-    command = " ".join(
-        ["python", "agents/train.py"] + [shlex.quote(a) for a in (argv or sys.argv[1:])]
-    )
+    command = recorded_command(list(argv if argv is not None else sys.argv[1:]))
     config: dict[str, Any] = {
         "algo": args.algo,
         "env_id": args.env,
