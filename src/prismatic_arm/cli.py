@@ -125,8 +125,7 @@ def _steps(text: str) -> int:
 def _controller_factory(name: str, law: str) -> Callable[[Any], Any]:
     from prismatic_arm.controllers import BrakingController, PDBaseline, ScheduledController
 
-    # Functions of the env, not the classes: protocol.run_split takes anything with a
-    # ``predict`` (a class has one) for a policy itself.
+    # Functions of the env: each builds its controller on the env protocol.run_split makes.
     if name == "braking":
         return lambda env: BrakingController(env)
     if name == "scheduled":

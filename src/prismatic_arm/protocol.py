@@ -216,8 +216,10 @@ def run_split(
       deterministic=...) -> (action, state)`` that accepts a batch ``(n, 11)`` of observations
       (an SB3 model, ``agents.policy.TrainedPolicy``,
       :class:`~prismatic_arm.controllers.PDBaseline`), or a callable ``env -> policy`` called
-      once on the vector env made here. A policy with ``observe_reset(info)`` gets the reset's
-      info (its ``"I_C3"`` (n,), ...) before its first ``predict``: one episode per row here. A
+      once on the vector env made here (a class, such as
+      :class:`~prismatic_arm.controllers.BrakingController`, is one). A policy with
+      ``observe_reset(info)`` gets the reset's info (its ``"I_C3"`` (n,), ...) before its first
+      ``predict``: one episode per row here. A
       policy with ``wrap_env(venv)`` (``agents.policy.TrainedPolicy``: its observation and
       action features, as in training) is run on the env that returns: its ``predict`` sees
       that env's observations and its actions go through it; the metrics are the vector env's.
@@ -231,9 +233,19 @@ def run_split(
     kw = dict(env_kwargs or {})
     horizon = MAX_EPISODE_STEPS if max_episode_steps is None else int(max_episode_steps)
     n = len(seeds)
+    # A class is a factory, as in evaluation.evaluate: its predict is an unbound function.
+    factory = isinstance(policy, type) or not hasattr(policy, "predict")
+    if factory and not callable(policy):
+        raise TypeError(
+            f"policy must have predict() or be a callable env -> policy, got {policy!r}"
+        )
     venv = make_vec(env_id, n, max_episode_steps=horizon, **kw)
     try:
-        pol = policy if hasattr(policy, "predict") else policy(venv)
+        pol = policy(venv) if factory else policy  # type: ignore[operator]
+        if not hasattr(pol, "predict"):
+            raise TypeError(
+                f"the policy factory {policy!r} returned {pol!r}, which has no predict()"
+            )
         wrap_env = getattr(pol, "wrap_env", None)
         env = venv if wrap_env is None else wrap_env(venv)
         limits = np.asarray(venv.settings.effort_limits, dtype=np.float64)
