@@ -3,7 +3,7 @@
 # is), with ppo_effort3.yml's large batches on the native vector env (128 sub-envs x 128 steps
 # per rollout, minibatches of 4096, 5 epochs), ppo.yml's overshoot penalty, the error features
 # and the episode's I_C3 observed; initial log-std -2. In rl-baselines3-zoo's format (keys: env
-# ids). agents/README.md, "Exploration for law-braking".
+# ids). docs/agents_lessons.md.
 PrismaticArm-v0: &ppo
   n_timesteps: !!float 1e7
   policy: 'MlpPolicy'

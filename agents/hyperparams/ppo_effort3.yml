@@ -1,8 +1,8 @@
 # PPO in effort mode (action_mode:effort: no PD law in the loop, RL from scratch) with large
 # batches on the native vector env (128 sub-envs x 128 steps per rollout, minibatches of 4096),
 # in rl-baselines3-zoo's format (keys: env ids). EffortRatePenalty charges effort chatter and
-# LastAction shows the policy the action that penalty compares with. agents/README.md,
-# "Exploration for effort mode" (ppo-c-nointegral: this file's entry as run; ErrorIntegral,
+# LastAction shows the policy the action that penalty compares with. docs/agents_lessons.md
+# (ppo-c-nointegral: this file's entry as run; an integral of the error in the observation,
 # tried there too, did not help).
 PrismaticArm-v0: &ppo
   n_timesteps: !!float 1e7

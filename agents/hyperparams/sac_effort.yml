@@ -1,5 +1,5 @@
 # SAC in effort mode (action_mode:effort: no PD law in the loop, RL from scratch), in
-# rl-baselines3-zoo's format (keys: env ids). agents/README.md, "Exploration for effort mode".
+# rl-baselines3-zoo's format (keys: env ids). docs/agents_lessons.md.
 PrismaticArm-v0: &sac
   n_timesteps: !!float 1e5
   policy: 'MlpPolicy'

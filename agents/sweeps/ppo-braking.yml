@@ -2,7 +2,7 @@
 # the braking law's settings (law-braking), which the network's zero output is; ppo_effort3.yml's
 # large batches on the native vector env; ppo.yml's overshoot penalty; ErrorFeatures 0.05 and
 # ObserveIC3; 5 s training episodes): 10M steps, validation every 1M. The law was chosen on the
-# validation split (agents/README.md, "Exploration for law-braking"); five seeds.
+# validation split (docs/agents_lessons.md); five seeds.
 name: ppo-braking
 storage: runs/sweeps
 cpus_per_trial: 1

@@ -3,7 +3,7 @@
 # ppo-scheduled3's choices for staying near the law: the env's reward alone (no overshoot
 # penalty), learning rate 1e-5; 1M steps, validation every 200k. ppo-braking (the overshoot
 # penalty, learning rate linear from 3e-4, 10M steps) moved away from the law, slower and with
-# more overshoot at I_C3 = 0 (agents/README.md, "Exploration for law-braking"); five seeds.
+# more overshoot at I_C3 = 0 (docs/agents_lessons.md); five seeds.
 name: ppo-braking2
 storage: runs/sweeps
 cpus_per_trial: 1

@@ -3,7 +3,7 @@
 # network's zero output means kd = 2 KD_REF (agents.wrappers.GainActions offset 0.2 on the
 # three kd, kp = KP_REF as before), and a learning rate of 1e-4 instead of 3e-4, so that the
 # policy stays near that law where it is good. Chosen in single-seed exploration on the
-# validation split (agents/README.md, "Exploration"): the fixed law alone meets the target in
+# validation split (docs/agents_lessons.md): the fixed law alone meets the target in
 # 99 % of the validation episodes at I_C3 = 0.05, 0.10, 0.15 and 3 % at I_C3 = 0.
 # Validation every 100k steps.
 name: ppo-damped

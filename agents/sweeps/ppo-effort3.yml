@@ -1,7 +1,7 @@
 # PPO in effort mode (no PD law in the loop, RL from scratch) with large batches on the native
 # vector env, an effort-rate penalty and the last action observed (agents/hyperparams/
 # ppo_effort3.yml): 10M steps, validation every 1M. Chosen on the validation split
-# (agents/README.md, "Exploration for effort mode"); seed 0 is that exploration's run
+# (docs/agents_lessons.md); seed 0 is that exploration's run
 # ppo-c-nointegral (agents/train.py with this entry's hyperparameters), seeds 1 and 2 this grid.
 name: ppo-effort3
 storage: runs/sweeps

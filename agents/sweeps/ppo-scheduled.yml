@@ -3,7 +3,7 @@
 # i_c3_schedule 1 on kp2 and kd2: kp2, kd2 times (m2 L2²/4 + I_C2 + I_C3) / 0.05 kg·m²) and the
 # network observes I_C3 (ObserveIC3); overshoot penalty weights (1, 1, 1), learning rate 3e-5
 # and log_std_init -2 so that PPO stays near that law. Chosen in single-seed exploration on the
-# validation split (agents/README.md, "Exploration for ppo-scheduled"): the scheduled law alone
+# validation split (docs/agents_lessons.md): the scheduled law alone
 # meets the target in 0.81 / 0.99 / 0.99 / 0.99 of the validation episodes at I_C3 = 0 / 0.05 /
 # 0.10 / 0.15; PPO from it peaked at 100k steps and declined after, so 300k steps, validation
 # every 50k.

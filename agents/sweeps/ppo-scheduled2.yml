@@ -2,8 +2,7 @@
 # J2 / 0.05 kg·m², J2 = m2 L2²/4 + I_C2 + I_C3, the network observing I_C3, penalty weights
 # (1, 1, 1), learning rate 3e-5, log_std_init -2, 300k steps) with kp1 and kd1 times J2 / 0.05
 # kg·m² too where link 2 is lighter than that (GainActions i_c3_lighter 1 on kp1, kd1: I_C3 <
-# 0.0375 kg·m²). Chosen on the validation split (agents/README.md, "Exploration for
-# ppo-scheduled"): this law alone, no network, meets the target in 0.99 of the validation
+# 0.0375 kg·m²). Chosen on the validation split (docs/agents_lessons.md): this law alone, no network, meets the target in 0.99 of the validation
 # episodes of each of the four ids; ppo-scheduled's law (q2 alone) in 0.81 at I_C3 = 0, where
 # PPO from it fell to 0.25-0.64 within 50k steps. Validation every 50k steps.
 name: ppo-scheduled2

@@ -4,8 +4,7 @@
 # baseline's settling time is 0.17-0.20 in 80 % of the validation episodes, ppo-scheduled2's law
 # 0.22-0.24, with 0.25 the criterion); unchanged where link 2 is heavier. Without the overshoot
 # penalty (the env's reward alone), learning rate 1e-5 (3e-5 for ppo-scheduled2), validation
-# every 10k steps, 150k steps. Chosen on the validation split (agents/README.md, "Exploration
-# for ppo-scheduled3"). The law alone: law-scheduled3.
+# every 10k steps, 150k steps. Chosen on the validation split (docs/agents_lessons.md). The law alone: law-scheduled3.
 name: ppo-scheduled3
 storage: runs/sweeps
 cpus_per_trial: 1

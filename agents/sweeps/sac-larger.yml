@@ -2,7 +2,7 @@
 # defaults for these, in place of sac.yml's zoo-style 64x64 / 1e-3 / 2 steps per 4): a first
 # try at making SAC work, 80k steps; the issue's Optuna tuning is still to be done. Seeds 0 and 1
 # ran as this sweep's trials; seed 2 later, alone, as agents/train.py with the trials' command
-# (agents/README.md, "Commands").
+# (agents/README.md, "Train").
 name: sac-larger
 storage: runs/sweeps
 cpus_per_trial: 1

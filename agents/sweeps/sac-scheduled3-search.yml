@@ -1,4 +1,4 @@
-# Exploration, not a tuned result (agents/README.md, "Exploration for sac-scheduled3"): a small
+# Exploration, not a tuned result (docs/agents_lessons.md): a small
 # search around sac-scheduled3 on the validation split, seed 0, 15k steps, validation every
 # 2500. hp0: the actor 3x slower (actor_lr_scale 0.001); hp1: 10x slower (0.0003); hp2: as
 # sac-scheduled3 with ppo.yml's overshoot penalty in the reward (weights 0.2, 0.2, 0.5, horizon

@@ -10,7 +10,7 @@
 # 3e-5, the untrained critic's action-gradient drove the mean to the bounds within 500 updates).
 # One gradient step per env step, tau 0.005 (SB3's defaults); 1000 warm-up steps (uniform random
 # actions, no update); validation every 2500 steps, 30k steps. Chosen from the pilots on the
-# validation split (agents/README.md, "Exploration for sac-scheduled3").
+# validation split (docs/agents_lessons.md).
 name: sac-scheduled3
 storage: runs/sweeps
 cpus_per_trial: 1

@@ -2,7 +2,7 @@
 # package's defaults (BrakingLaw), a proximate time-optimal servomechanism per coordinate (linear
 # PD near the target, the bang-bang braking parabola beyond it) with q1 and q2 decoupled, on top
 # of the env's PD + gravity + friction compensation law (residual mode). Chosen on the validation
-# split (agents/README.md, "Exploration for law-braking"); the law the ppo-braking networks
+# split (docs/agents_lessons.md); the law the ppo-braking networks
 # modulate (agents.wrappers.BrakingActions). Evaluated as a controller on the test episodes:
 #   python agents/report.py law law-braking
 controller: braking
