@@ -325,3 +325,16 @@ def test_an_ended_episodes_largest_effort_is_its_own() -> None:
     assert first.length < 12 < second.length and first.terminated and second.terminated
     assert first.max_effort == (0.0, 0.0, 1.0)  # M_c01 came after its end
     assert second.max_effort[0] == 1.0  # ... and inside the other's episode
+
+
+def test_the_refusal_of_training_seeds_names_the_range_they_reach() -> None:
+    with pytest.raises(ValueError, match=r"training seeds 999990 \.\. 1000005 leave"):
+        protocol.check_training_seeds(999_990, 16)
+
+
+def test_outcomes_and_pairs_cannot_be_changed_after_the_fact() -> None:
+    o = _outcome()
+    pair = protocol.Paired(o, _outcome(), 30.0)
+    for record, name in ((o, "settling_time"), (pair, "horizon_s")):
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(record, name, 0.0)
