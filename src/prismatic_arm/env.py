@@ -285,8 +285,11 @@ class PrismaticArmEnv(gymnasium.Env[NDArray[np.float32], NDArray[np.float32]]):
     `start="paper"`: the paper's `q(0) = (π/6, π/4, 0.01 m)` at rest.
     `target="random"` (default): `q1f, q2f ~ U[π/6, π/2]`, `q3f ~ U[0.02, 0.1] m`;
     `target="paper"`: `(π/3, π/3, 0.1 m)` (`scenario.START_RANGE`, `scenario.TARGET_RANGE`).
+    `I_C3`, `m3`, `mu` and `mu_s` given as a `(low, high)` range are drawn uniformly at every
+    reset (`PrismaticArm-RandomArm-v0`); `env.unwrapped.params` is the episode's arm.
     Draws come from the env's `np_random`, seeded through `reset(seed=...)`, in the order I_C3
-    (if random), start, target; only what is random is drawn. `reset(options=...)` (a dict) can
+    (if random), start, target, then `(m3, mu, mu_s)` together where any of them is a range;
+    only what is random is drawn. `reset(options=...)` (a dict) can
     set exactly `"state"` (6 finite values: rad, rad, m, rad/s, rad/s, m/s; q3 inside the
     travel; q1, q2 outside [-π, π) are reduced to it modulo 2π), `"target"` (3 values; q3f
     inside the travel; q1f, q2f reduced likewise) and `"I_C3"` (kg·m²); what an option sets
