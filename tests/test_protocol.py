@@ -338,3 +338,11 @@ def test_outcomes_and_pairs_cannot_be_changed_after_the_fact() -> None:
     for record, name in ((o, "settling_time"), (pair, "horizon_s")):
         with pytest.raises(dataclasses.FrozenInstanceError):
             setattr(record, name, 0.0)
+
+
+def test_a_split_has_a_hundred_episodes_and_their_bounds_by_default() -> None:
+    """The results tables' defaults: 100 episodes per split and id, each with its bang-bang
+    bound (run_split's own defaults, not run_baseline's)."""
+    assert protocol.split_seeds("test") == list(range(2_000_000, 2_000_100))
+    res = protocol.run_split(ConstantResidual((0.0, 0.0, 0.0)), ID, "test", 2, max_episode_steps=2)
+    assert all(math.isfinite(e.t_bb) and e.t_bb > 0.0 for e in res.episodes)
