@@ -5,7 +5,7 @@
 # Extra arguments go to pytest after these (`-n 0` runs it in this process alone).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-PRISMATIC_ARM_BYTECODE=lazy bash scripts/setup.sh "test,sb3,plot,sweep,stats,clients,docs"
+PRISMATIC_ARM_BYTECODE=lazy bash scripts/setup.sh "test,sb3,plot,sweep,stats,clients,docs,learners"
 # The install byte-compiled nothing: Python writes the bytecode of what it imports (where this
 # machine's PYTHONDONTWRITEBYTECODE would stop it), first of the heavy libraries, in two processes
 # at once, so that the two pytest workers and the tests' subprocesses find them compiled.
