@@ -42,8 +42,7 @@ import json, time
 import numpy as np
 w0, c0 = time.perf_counter(), time.process_time()
 import gymnasium as gym
-import prismatic_arm  # noqa: F401
-from prismatic_arm import _jit
+import prismatic_arm
 from prismatic_arm.engine import MIN_CHUNK_ROWS, chunks
 from prismatic_arm.vector import PrismaticArmVectorEnv
 w1, c1 = time.perf_counter(), time.process_time()
@@ -63,7 +62,7 @@ tenv.step(np.zeros((n, 3)))
 w4, c4 = time.perf_counter(), time.process_time()
 print(json.dumps({"import": [w1 - w0, c1 - c0], "single": [w2 - w1, c2 - c1],
                   "vector": [w3 - w2, c3 - c2], "threads": [w4 - w3, c4 - c3],
-                  "threads_n": n, "kernel": _jit.AOT_STATUS}))
+                  "threads_n": n, "kernel": prismatic_arm.kernel_status()}))
 """
 
 PEER = """
@@ -81,8 +80,8 @@ print(json.dumps({{"import": [w1 - w0, c1 - c0], "single": [w2 - w1, c2 - c1]}})
 
 STATUS = """
 import json
-from prismatic_arm import _jit
-print(json.dumps({"kernel": _jit.AOT_STATUS}))
+import prismatic_arm
+print(json.dumps({"kernel": prismatic_arm.kernel_status()}))
 """
 
 DEFAULT_OUT = Path(__file__).resolve().parents[1] / "results" / "cold_start.md"

@@ -38,6 +38,7 @@ needs_aot = pytest.mark.skipif(
 @needs_aot
 def test_the_install_compiled_the_kernel_and_it_is_used() -> None:
     assert _jit.AOT_STATUS == "loaded", _jit.AOT_STATUS
+    assert prismatic_arm.kernel_status() == "loaded"  # the public report of the same
     assert _jit.AOT.source_hash() == _jit.SOURCE_HASH_INT
     assert len(_jit.ENTRY_POINTS) >= 15  # every module's entries (15 since one vector step)
     for module in MODULES:
@@ -280,3 +281,11 @@ def test_the_threaded_steps_chunks_run_without_the_gil() -> None:
         stop.set()
         spinner.join()
     assert inside > 0.2 * rate, (inside, rate)
+
+
+def test_kernel_status_names_why_the_module_is_not_used() -> None:
+    code = "import prismatic_arm; print(prismatic_arm.kernel_status())"
+    env = {**os.environ, _jit.KERNEL_ENV: "jit"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == f"refused by {_jit.KERNEL_ENV}=jit"
