@@ -73,7 +73,9 @@ def summary_markdown(rows: list[dict[str, str]]) -> str:
     busy = [num("vector", f"N={n}", "two_threads_cores_busy") for n in (1024, 4096, 16384)]
     reacher = f", {vs_reacher:.2f}×" if has_reacher else " (Reacher-v5 not installed)"
     make_ok = _missed(vs_pend, TARGET_MAKE_PENDULUM)
-    if has_reacher and vs_reacher < TARGET_MAKE_REACHER:
+    if not has_reacher:
+        make_ok += " for Pendulum-v1; Reacher-v5 not measured"
+    elif vs_reacher < TARGET_MAKE_REACHER:
         make_ok += "; Reacher-v5: " + _missed(vs_reacher, TARGET_MAKE_REACHER)
     sync_ns = ns * sync / 1e3
     cart_ns = ns * cart

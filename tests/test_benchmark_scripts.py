@@ -69,7 +69,11 @@ def test_speed_summary_reads_its_figures_and_judges_the_targets() -> None:
     # And without MuJoCo the Reacher-v5 column is absent: the row says so instead of failing.
     for r in rows:
         r.pop("vs Reacher-v5", None)
-    assert "(Reacher-v5 not installed)" in speed.summary_markdown(rows)
+    text = speed.summary_markdown(rows)
+    assert "(Reacher-v5 not installed)" in text
+    # ... and the verdict does not claim the Reacher-v5 target it did not measure.
+    line = next(x for x in text.splitlines() if x.startswith("| one env through `make`, effort"))
+    assert line.endswith("Reacher-v5 not measured |"), line
     assert speed._missed(0.08, 0.25) == "missed by 3.1×"
     assert speed._missed(1.64, 1.7) == "missed by 4 %"
 
