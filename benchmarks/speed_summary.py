@@ -22,7 +22,8 @@ def _missed(measured: float, target: float) -> str:
     if measured >= target:
         return "met"
     if measured >= target / 2:
-        return f"missed by {100 * (1 - measured / target):.0f} %"
+        short = 100 * (1 - measured / target)
+        return f"missed by {short:.1f} %" if short < 1 else f"missed by {short:.0f} %"
     return f"missed by {target / measured:.1f}×"
 
 

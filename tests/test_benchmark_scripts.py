@@ -76,6 +76,7 @@ def test_speed_summary_reads_its_figures_and_judges_the_targets() -> None:
     assert line.endswith("Reacher-v5 not measured |"), line
     assert speed._missed(0.08, 0.25) == "missed by 3.1×"
     assert speed._missed(1.64, 1.7) == "missed by 4 %"
+    assert speed._missed(1.69, 1.7) == "missed by 0.6 %"  # not "by 0 %"
 
 
 def test_the_profile_runs_on_the_public_hooks_in_its_quick_form() -> None:
