@@ -13,6 +13,8 @@ from prismatic_arm import protocol, task
 from prismatic_arm.bounds import bang_bang_bound
 from prismatic_arm.controllers import PDBaseline
 from prismatic_arm.evaluation import evaluate
+from prismatic_arm.params import ArmParams
+from prismatic_arm.vector import make_vec
 
 ID = "PrismaticArm-IC3-0.15-v0"
 
@@ -346,3 +348,38 @@ def test_a_split_has_a_hundred_episodes_and_their_bounds_by_default() -> None:
     assert protocol.split_seeds("test") == list(range(2_000_000, 2_000_100))
     res = protocol.run_split(ConstantResidual((0.0, 0.0, 0.0)), ID, "test", 2, max_episode_steps=2)
     assert all(math.isfinite(e.t_bb) and e.t_bb > 0.0 for e in res.episodes)
+
+
+def test_each_episode_is_bounded_on_its_own_arm_and_effort_limits() -> None:
+    # The bound of an episode is that of the arm the env ran (here a heavier slider) under the
+    # env's effort limits, not the paper's arm under the default limits.
+    limits = (5.0, 2.0, 6.0)
+    kw = {**protocol.BASELINE_ENV_KWARGS, "m3": 0.3, "effort_limits": limits}
+    res = protocol.run_split(
+        PDBaseline, "PrismaticArm-IC3-0.10-v0", "test", 3, kw, max_episode_steps=5
+    )
+    for ep in res.episodes:
+        arm = ArmParams(m3=0.3, I_C3=ep.I_C3)
+        want = bang_bang_bound(ep.I_C3, ep.start, ep.target, limits, protocol.BOUND_GRID, arm)
+        paper = bang_bang_bound(ep.I_C3, ep.start, ep.target, grid=protocol.BOUND_GRID)
+        assert ep.t_bb == want.t_bb != paper.t_bb
+        assert want.inertia[2] == pytest.approx(0.3, rel=1e-12)  # M33 is the slider's mass
+
+
+def test_random_arm_episodes_are_bounded_on_the_drawn_arm() -> None:
+    res = protocol.run_split(
+        PDBaseline,
+        "PrismaticArm-RandomArm-v0",
+        "test",
+        4,
+        protocol.BASELINE_ENV_KWARGS,
+        max_episode_steps=5,
+    )
+    venv = make_vec("PrismaticArm-RandomArm-v0", 4, **protocol.BASELINE_ENV_KWARGS)
+    venv.reset(seed=res.seeds)
+    arms = venv.get_attr("params")
+    venv.close()
+    assert len({a.m3 for a in arms}) == 4  # the id draws the slider's mass
+    for ep, arm in zip(res.episodes, arms, strict=True):
+        want = bang_bang_bound(arm.I_C3, ep.start, ep.target, grid=protocol.BOUND_GRID, arm=arm)
+        assert ep.t_bb == want.t_bb

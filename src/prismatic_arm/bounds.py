@@ -23,14 +23,15 @@ of the decoupled joints, not a proof about the coupled arm; it is the yardstick 
 every settling time to be reported against.
 
 The evaluation protocol (:mod:`prismatic_arm.protocol`) computes it for every episode's own start,
-target and I_C3. ``python -m prismatic_arm.bounds`` prints the table of the paper's manoeuvre for
-every fixed I_C3 of Table 1.
+target and arm (the I_C3, slider mass and the other parameters an id draws at reset) under the
+env's effort limits. ``python -m prismatic_arm.bounds`` prints the table of the paper's manoeuvre
+for every fixed I_C3 of Table 1.
 """
 
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -64,14 +65,16 @@ def bang_bang_bound(
     target: tuple[float, float, float] = PAPER_TARGET,
     effort_limits: tuple[float, float, float] = DEFAULT_EFFORT_LIMITS,
     grid: int = 21,
+    arm: ArmParams | None = None,
 ) -> BangBangBound:
-    """The bound from ``start`` to ``target`` for slider inertia ``I_C3`` [kg·m²] on the default
-    (chain/Coulomb) model.
+    """The bound from ``start`` to ``target`` for slider inertia ``I_C3`` [kg·m²] on ``arm``
+    (its masses, lengths, inertias, g and kinematics; its ``I_C3`` is replaced by ``I_C3``),
+    by default the paper's arm on the default (chain) kinematics.
 
     ``start``, ``target``: (q1, q2, q3) in rad, rad, m; ``effort_limits`` in N·m, N·m, N;
     ``grid``: samples per coordinate of the configuration box (the maxima are taken over it).
     """
-    params = ArmParams(I_C3=I_C3)
+    params = ArmParams(I_C3=I_C3) if arm is None else replace(arm, I_C3=I_C3)
     q0 = np.asarray(start, dtype=np.float64)
     qf = np.asarray(target, dtype=np.float64)
     axes = [np.linspace(min(a, b), max(a, b), grid) for a, b in zip(q0, qf, strict=True)]

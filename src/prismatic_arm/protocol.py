@@ -21,7 +21,8 @@ training (:func:`check_training_seeds`, which ``agents/train.py`` calls).
 Per episode (:class:`Outcome`): the settling time and overshoot of each coordinate (the env's own
 metrics, :mod:`prismatic_arm.metrics`), the final error (mean ``|e_i|`` over the episode's last
 second, also in bands), success (all three settled, not terminated), the largest applied effort
-over its limit, and the bang-bang bound ``t_bb`` for the episode's own start, target and I_C3
+over its limit, and the bang-bang bound ``t_bb`` for the episode's own start, target and arm (I_C3
+and whatever else the id draws) under the env's effort limits
 (:mod:`prismatic_arm.bounds`). Against the baseline on the same episode (:func:`compare`): the
 ratio of the largest settling times and the criteria of the agents' target.
 
@@ -42,6 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from prismatic_arm.bounds import bang_bang_bound
+from prismatic_arm.params import ArmParams
 from prismatic_arm.scenario import DT, MAX_EPISODE_STEPS, SETTLING_BAND
 from prismatic_arm.settings import check_integer
 from prismatic_arm.variants import PAPER_I_C3
@@ -108,8 +110,20 @@ def final_error(after_step_errors: ArrayLike, terminated: bool) -> tuple[float, 
 
 
 @functools.lru_cache(maxsize=65536)
-def _t_bb(I_C3: float, start: tuple[float, ...], target: tuple[float, ...]) -> float:
-    return bang_bang_bound(I_C3, start, target, grid=BOUND_GRID).t_bb  # type: ignore[arg-type]
+def _t_bb(
+    arm: ArmParams,
+    start: tuple[float, ...],
+    target: tuple[float, ...],
+    effort_limits: tuple[float, ...],
+) -> float:
+    return bang_bang_bound(
+        arm.I_C3,
+        start,  # type: ignore[arg-type]
+        target,  # type: ignore[arg-type]
+        effort_limits,  # type: ignore[arg-type]
+        grid=BOUND_GRID,
+        arm=arm,
+    ).t_bb
 
 
 @dataclass(frozen=True)
@@ -129,7 +143,7 @@ class Outcome:
     return_: float
     length: int  #: steps
     max_effort: tuple[float, float, float]  #: largest |applied effort| / its limit
-    t_bb: float  #: bang-bang bound for this start, target and I_C3, s (NaN if not computed)
+    t_bb: float  #: bang-bang bound for this start, target and arm, s (NaN if not computed)
 
     @property
     def success(self) -> bool:
@@ -225,7 +239,8 @@ def run_split(
       that env's observations and its actions go through it; the metrics are the vector env's.
     * ``env_kwargs``: ``make`` kwargs of the policy's env (``action_mode``, ``residual_scale``,
       ...); ``max_episode_steps``: the horizon (default the id's, 3000 = 30 s).
-    * ``bounds``: compute each episode's bang-bang bound (cached per start, target and I_C3).
+    * ``bounds``: compute each episode's bang-bang bound (cached per start, target, arm and
+      effort limits).
     """
     from prismatic_arm.vector import STATUS_CODES, make_vec
 
@@ -256,6 +271,9 @@ def run_split(
         start = venv.states[:, :3]
         target = venv.targets
         ic3 = np.asarray(info["I_C3"], dtype=np.float64)
+        # Each episode's own arm (an id may draw I_C3, m3, mu, mu_s at reset), for its bound.
+        arms = venv.get_attr("params") if bounds else None
+        bound_limits = tuple(float(x) for x in limits)
         errors = np.full((horizon, n, 3), np.nan)
         max_effort = np.zeros((n, 3))
         done = np.zeros(n, dtype=np.bool_)
@@ -314,7 +332,7 @@ def run_split(
                 return_=float(metrics["return"][i]),
                 length=length,
                 max_effort=tuple(float(x) for x in max_effort[i]),  # type: ignore[arg-type]
-                t_bb=_t_bb(float(ic3[i]), s0, tg) if bounds else math.nan,
+                t_bb=_t_bb(arms[i], s0, tg, bound_limits) if arms is not None else math.nan,
             )
         )
     return result
