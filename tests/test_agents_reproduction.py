@@ -78,15 +78,9 @@ STEP_TOLERANCE = DT
 FLIPS = 2
 CRITERIA = ("success", "meets", "on_target", "target")
 SETTLING = ("settling_time_q1", "settling_time_q2", "settling_time_q3")
-#: Columns fixed by the episode and the baseline alone: exact on every machine.
-EPISODE_COLUMNS = (
-    "env_id",
-    "seed",
-    "I_C3",
-    *(f"{k}_{c}" for k in ("start", "target") for c in ("q1", "q2", "q3")),
-    "t_bb",
-    "baseline_max_settling_time",
-)
+#: Columns fixed by the episode and the baseline alone (the report keeps them once, in
+#: ``results/episodes.csv``): exact on every machine.
+EPISODE_COLUMNS = report.EPISODE_COLUMNS
 
 
 def recorded_path(path: Path) -> Path:
