@@ -45,6 +45,16 @@ from prismatic_arm.task import OBS_DIM
 from prismatic_arm.vector import PrismaticArmVectorEnv
 
 
+def _observation_batch(obs: NDArray[Any]) -> tuple[NDArray[Any], bool]:
+    """``(batch (n, 11), single)`` for an observation (11,) or a batch (n, 11) of them; a
+    ``ValueError`` for any other shape. ``single``: the caller returns one action."""
+    single = obs.ndim == 1
+    batch = obs.reshape(1, -1) if single else obs
+    if batch.ndim != 2 or batch.shape[1] != OBS_DIM:
+        raise ValueError(f"observation must have shape (11,) or (n, 11), got {obs.shape}")
+    return batch, single
+
+
 class PDBaseline:
     """The paper's baseline (eq. 19, PD on q_i - q_if with gravity and friction compensation) as a
     policy with Stable-Baselines3's ``predict`` interface, so that it goes through the same
@@ -105,7 +115,6 @@ class PDBaseline:
         if gains is not None and not isinstance(gains, PDGains):
             raise ValueError(f"gains must be a PDGains or None, got {gains!r}")
         self.env = arm
-        self._obs_dim = OBS_DIM
         self._packed_for: Any = None  # the ArmParams that _packed holds (efforts)
         self._packed = np.empty(0)
         self.law: Law = law
@@ -146,11 +155,7 @@ class PDBaseline:
         The policy is deterministic and stateless: ``state`` comes back unchanged and
         ``episode_start`` and ``deterministic`` are ignored.
         """
-        obs = np.asarray(observation, dtype=np.float64)
-        single = obs.ndim == 1
-        batch = obs.reshape(1, -1) if single else obs
-        if batch.ndim != 2 or batch.shape[1] != self._obs_dim:
-            raise ValueError(f"observation must have shape (11,) or (n, 11), got {obs.shape}")
+        batch, single = _observation_batch(np.asarray(observation, dtype=np.float64))
         if not self.sampled:
             actions = np.zeros((batch.shape[0], 3), dtype=np.float32)
         else:
@@ -161,7 +166,7 @@ class PDBaseline:
         """The law's total efforts (M_c01 N·m, M_c12 N·m, F_c23 N) at the state an observation
         (11,) describes, before scaling and clipping."""
         o = np.asarray(observation, dtype=np.float64)
-        if o.shape != (self._obs_dim,):
+        if o.shape != (OBS_DIM,):
             raise ValueError(f"observation must have shape (11,), got {o.shape}")
         q1, q2, q3 = math.atan2(o[1], o[0]), math.atan2(o[3], o[2]), float(o[4])
         v1, v2, v3 = float(o[5]), float(o[6]), float(o[7])
@@ -435,11 +440,7 @@ class _ResidualController:
         their episode's arm from the env then. With ``state`` None (or of another batch size)
         every row starts an episode. ``deterministic`` is ignored: the law is deterministic.
         """
-        obs = np.asarray(observation)
-        single = obs.ndim == 1
-        batch = obs.reshape(1, -1) if single else obs
-        if batch.ndim != 2 or batch.shape[1] != OBS_DIM:
-            raise ValueError(f"observation must have shape (11,) or (n, 11), got {obs.shape}")
+        batch, single = _observation_batch(np.asarray(observation))
         n = batch.shape[0]
         if not isinstance(state, EpisodeState) or state.values.shape[0] != n:
             state = self.episode_state(batch, self._params_for(n))
