@@ -7,12 +7,11 @@ From the repository root::
     python agents/time_to_solve.py --check    # exit 1 where the committed page is not current
 
 **Time to solve.** Each run's ``learning_curve.csv`` (``agents/results/<label>/seed<k>/``; a
-committed policy's ``agents/policies/<name>/`` where its curve is not one of those) holds one row
+committed policy's folder holds only its model, statistics and config) holds one row
 per validation: the env steps trained (``timesteps``), the wall-clock seconds since training
 started (``time_s``: training and the validations before it, on the machine of that run) and the
 shares of the validation episodes pooled over the four fixed-I_C3 ids (``success``: settled) and
-per id (``target_<id>``: settled, met the speed and overshoot criteria and rested on target); a
-policy's curve that is a copy of a seed's is not counted twice. Per
+per id (``target_<id>``: settled, met the speed and overshoot criteria and rested on target). Per
 run: the first validation with ``success`` >= 95 %, and the first with every id's
 ``target_<id>`` >= 95 % (the whole target on every id; it implies each of its three criteria at
 >= 95 % per id). Per configuration: the median and range over its seeds of those steps and
@@ -48,7 +47,6 @@ if str(ROOT) not in sys.path:
 from prismatic_arm.scenario import DT  # noqa: E402
 
 RESULTS = ROOT / "agents" / "results"
-POLICIES = ROOT / "agents" / "policies"
 OUT = RESULTS / "time_to_solve.md"
 #: The share of validation episodes that counts as reaching a criterion (the agents' target).
 SOLVED = 0.95
@@ -117,29 +115,13 @@ def run_of(name: str, path: Path) -> Run:
     return Run(name, rows, first(rows, ["success"]), first(rows, ids))
 
 
-def collect_runs(
-    results: Path = RESULTS, policies: Path = POLICIES
-) -> tuple[dict[str, list[Run]], dict[str, str]]:
-    """Per configuration label, its runs (seed folders, sorted); and for each committed policy
-    whose curve is a run's curve, that run's name (the others become one-run configurations
-    ``policies/<name>``)."""
+def collect_runs(results: Path = RESULTS) -> dict[str, list[Run]]:
+    """Per configuration label, its runs (the seed folders' curves, sorted)."""
     configs: dict[str, list[Run]] = {}
     for path in sorted(results.glob("*/seed*/learning_curve.csv")):
         label = path.parent.parent.name
         configs.setdefault(label, []).append(run_of(f"{label}/{path.parent.name}", path))
-    texts = {
-        (results / run.name / "learning_curve.csv").read_text(): run.name
-        for runs in configs.values()
-        for run in runs
-    }
-    same: dict[str, str] = {}
-    for path in sorted(policies.glob("*/learning_curve.csv")):
-        name = path.parent.name
-        if path.read_text() in texts:
-            same[name] = texts[path.read_text()]
-        else:
-            configs[f"policies/{name}"] = [run_of(f"policies/{name}", path)]
-    return configs, same
+    return configs
 
 
 def _spread(values: Sequence[float], fmt: str) -> str:
@@ -296,8 +278,8 @@ def residual_policies(
 # ---- the page ----
 
 
-def page(results: Path = RESULTS, policies: Path = POLICIES) -> str:
-    configs, _ = collect_runs(results, policies)
+def page(results: Path = RESULTS) -> str:
+    configs = collect_runs(results)
     law = read_episodes(results / LAW, results)
     residuals = residual_policies(results)
     untimed = [k for k, runs in configs.items() if not all(r.timed for r in runs)]
