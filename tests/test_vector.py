@@ -25,6 +25,7 @@ from prismatic_arm import dynamics, task
 from prismatic_arm.env import INFO_KEYS, EpisodeMetrics, PrismaticArmEnv
 from prismatic_arm.params import P_IC3
 from prismatic_arm.scenario import PAPER_START, PAPER_TARGET
+from prismatic_arm.settings import SETTING_VIEWS
 from prismatic_arm.variants import MAX_EPISODE_STEPS, PAPER_MANOEUVRE
 from prismatic_arm.vector import DRAW_BLOCK, STATUS_CODES, PrismaticArmVectorEnv, make_vec
 
@@ -698,8 +699,8 @@ def test_get_attr_and_call_give_what_syncvectorenv_gives() -> None:
         for x, y in zip(mine.get_attr(name), ref.get_attr(name), strict=True):
             np.testing.assert_array_equal(x, y, err_msg=name)
     assert mine.get_attr("params") == ref.get_attr("params")
-    for name in ("action_space", "observation_space", "action_mode", "n_substeps", "dt"):
-        assert mine.get_attr(name) == ref.get_attr(name), name
+    for name in ("action_space", "observation_space", "dt", *SETTING_VIEWS.values()):
+        assert mine.get_attr(name) == ref.get_attr(name), name  # every setting view
     assert mine.get_attr("target_mode") == ref.get_attr("target_mode") == ("random",) * 3
     assert mine.get_attr("metadata") == ref.get_attr("metadata")
     for x, y in zip(mine.call("render"), ref.call("render"), strict=True):

@@ -52,6 +52,7 @@ from prismatic_arm.integrate import O_F23, O_FRICTION, O_M01, O_N, O_N1, O_N2, O
 from prismatic_arm.params import P_IC3, ArmParams
 from prismatic_arm.scenario import DT, MAX_EPISODE_STEPS
 from prismatic_arm.settings import (
+    SETTING_VIEWS,
     SETTINGS_NAMES,
     EnvSettings,
     check_integer,
@@ -305,12 +306,11 @@ class PrismaticArmVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], 
             "action_space": self.single_action_space,
             "observation_space": self.single_observation_space,
             "metadata": PrismaticArmEnv.metadata,
-            "target_mode": self.settings.target,
         }
         if name in shared:
             return (shared[name],) * n
-        if name in _SETTINGS_FIELDS:
-            return (getattr(self.settings, name),) * n
+        if name in _SETTING_OF_VIEW:
+            return (getattr(self.settings, _SETTING_OF_VIEW[name]),) * n
         if name.startswith("_") or not hasattr(self, name):
             raise AttributeError(
                 f"the sub-envs of {type(self).__name__} have no attribute {name!r}"
@@ -577,17 +577,9 @@ def make_vec(env_id: str, num_envs: int = 1, **kwargs: Any) -> PrismaticArmVecto
     return env
 
 
-#: EnvSettings fields that get_attr reads from the settings (the single env has them too).
-_SETTINGS_FIELDS = (
-    "action_mode",
-    "controller",
-    "gains",
-    "effort_limits",
-    "residual_scale",
-    "n_substeps",
-    "start",
-    "alive_bonus",
-)
+#: The single env's read-only setting views (``target_mode`` and the others), by attribute name:
+#: the setting each reads, which get_attr gives for every sub-env.
+_SETTING_OF_VIEW = {attr: setting for setting, attr in SETTING_VIEWS.items()}
 #: The arm's parameters (``ArmParams``' fields): fixed at construction, as the settings are.
 _ARM_NAMES = frozenset(f.name for f in dataclasses.fields(ArmParams))
 #: Instance attributes of the vector env that set_attr leaves alone.
