@@ -23,7 +23,6 @@ num_envs, **env_kwargs)``, or :func:`make_vec` (a registered id's kwargs and hor
 from __future__ import annotations
 
 import copy
-import dataclasses
 import importlib
 import math
 import os
@@ -539,13 +538,12 @@ def _check_reset_mask(mask: Any, n: int, running: bool) -> NDArray[np.bool_]:
 def _check_settable(cls: type, name: str) -> None:
     """Refuse (``AttributeError``, saying how to change it) a ``set_attr`` of an attribute of
     the env itself: a setting, an arm parameter, its state or spaces, or a private name."""
-    if name in SETTINGS_NAMES or name in _ARM_NAMES or name == "params":
+    # The arm's parameters are settings too (EnvSettings declares every ArmParams field).
+    if name in SETTINGS_NAMES or name == "params":
         if name == "params":
             how = "make a new env with the arm's settings as keywords (I_C3=..., friction=...)"
-        elif name in SETTINGS_NAMES:
-            how = f"make a new env with {name}=..."
         else:
-            how = "make a new env with params=ArmParams(...)"
+            how = f"make a new env with {name}=..."
         if name == "I_C3":
             how += ", or reset(options={'I_C3': value}) for the next episodes"
         raise AttributeError(
@@ -580,8 +578,6 @@ def make_vec(env_id: str, num_envs: int = 1, **kwargs: Any) -> PrismaticArmVecto
 #: The single env's read-only setting views (``target_mode`` and the others), by attribute name:
 #: the setting each reads, which get_attr gives for every sub-env.
 _SETTING_OF_VIEW = {attr: setting for setting, attr in SETTING_VIEWS.items()}
-#: The arm's parameters (``ArmParams``' fields): fixed at construction, as the settings are.
-_ARM_NAMES = frozenset(f.name for f in dataclasses.fields(ArmParams))
 #: Instance attributes of the vector env that set_attr leaves alone.
 _PROTECTED = frozenset(
     (
