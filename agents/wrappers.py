@@ -421,6 +421,52 @@ def overshoot_penalty(
     return np.sum(np.where(past > 0.0, weight * graded, 0.0), axis=-1)
 
 
+class PeakOvershootPenalty(Feature):
+    """Training-time shaping on the episode's largest overshoot, the quantity the target's
+    overshoot criterion reads: per coordinate, with ``o_i(t) = max(0, -sign(e_i(0)) e_i(t))``
+    the excursion past the target and ``M_i(t) = max_{s<=t} o_i(s)`` its running maximum,
+
+        reward - sum_i [ weight_i (M_i(t) - M_i(t-1)) / b_i
+                         + exceed_i * 1(M_i(t) > allowance_i b_i >= M_i(t-1)) ]
+
+    ``b_i`` the settling band. Over an episode the penalty sums to ``sum_i weight_i M_i / b_i``
+    plus ``exceed_i`` for each coordinate whose overshoot passed ``allowance_i b_i``: a function
+    of the episode's peak overshoot only, paid at the step that sets it. Unlike a per-step
+    penalty it is bounded per episode, so ending an episode early never avoids it, and it
+    charges an overshoot once, however slowly the arm returns. A coordinate that starts on its
+    target (``e_i(0) = 0``) is not penalized. ``weight``, ``exceed`` and ``allowance`` (in
+    bands) are one number or one per coordinate (q1, q2, q3)."""
+
+    def __init__(
+        self,
+        env: VectorEnv,  # type: ignore[type-arg]
+        weight: Any = 1.0,
+        exceed: Any = 0.0,
+        allowance: Any = 0.5,
+    ) -> None:
+        super().__init__(env)
+        self.weight, self.exceed, self.allowance = (
+            _three("PeakOvershootPenalty", k, v)
+            for k, v in (("weight", weight), ("exceed", exceed), ("allowance", allowance))
+        )
+        self._direction = np.zeros((env.num_envs, 3))
+        self._peak = np.zeros((env.num_envs, 3))
+
+    def start(self, rows: NDArray[np.bool_], obs: NDArray[Any], info: dict[str, Any]) -> None:
+        self._direction[rows] = -np.sign(np.asarray(info["errors"], dtype=np.float64)[rows])
+        self._peak[rows] = 0.0
+
+    def reward(
+        self, rewards: NDArray[Any], obs: NDArray[Any], errors: NDArray[np.float64]
+    ) -> NDArray[Any]:
+        past = np.maximum(0.0, self._direction * np.asarray(errors, dtype=np.float64)) / _BAND
+        peak = np.maximum(self._peak, past)
+        crossed = (peak > self.allowance) & (self._peak <= self.allowance)
+        penalty = self.weight * (peak - self._peak) + np.where(crossed, self.exceed, 0.0)
+        self._peak = peak
+        return rewards - penalty.sum(axis=-1)
+
+
 class PrecisionBonus(Feature):
     """Training-time shaping for coming to rest *on* the target, not at the band's edge:
     ``reward + weight * (1/3) sum_i max(0, 1 - |e_i| / b_i)``, linear inside the settling band

@@ -27,6 +27,7 @@ from agents.wrappers import (  # noqa: E402
     GainActions,
     ObserveIC3,
     OvershootPenalty,
+    PeakOvershootPenalty,
     PrecisionBonus,
     error_features,
     overshoot_penalty,
@@ -48,6 +49,7 @@ STACK = [
     ("agents.wrappers.OvershootPenalty", {"weight": [0.2, 0.2, 0.5], "horizon": 0.05}),
     ("agents.wrappers.PrecisionBonus", {"weight": 1.0}),
     ("agents.wrappers.EffortRatePenalty", {"weight": 0.1}),
+    ("agents.wrappers.PeakOvershootPenalty", {"weight": 1.0, "exceed": 5.0, "allowance": 0.3}),
     ("agents.wrappers.ErrorFeatures", {"horizon": 0.05}),
     ("agents.wrappers.ObserveIC3", {}),
     ("agents.wrappers.LastAction", {}),
@@ -238,6 +240,40 @@ def test_overshoot_penalty_is_zero_before_the_target_and_positive_past_it() -> N
     assert allow == 0.0 and margin > 0.0
 
 
+def test_peak_overshoot_penalty_sums_to_the_episode_s_overshoot_metric() -> None:
+    # Over an episode the penalty is weight * (peak overshoot / band) plus `exceed` for each
+    # coordinate past its allowance: checked against the env's own overshoot metric.
+    weight, exceed, allowance = np.array([1.0, 2.0, 0.5]), np.array([7.0, 3.0, 11.0]), 0.3
+    b = np.asarray(SETTLING_BAND)
+    for mode in ("next_step", "same_step"):
+        kw = {"action_mode": "effort", "autoreset_mode": mode, "max_episode_steps": 150}
+        env = PeakOvershootPenalty(
+            make_vec("PrismaticArm-RandomIC3-v0", 3, **kw), weight, exceed, allowance
+        )
+        ref = make_vec("PrismaticArm-RandomIC3-v0", 3, **kw)
+        env.reset(seed=[3, 4, 5])
+        _, info = ref.reset(seed=[3, 4, 5])
+        rng = np.random.default_rng(4)
+        charged, done, positive = np.zeros(3), np.zeros(3, dtype=np.bool_), 0
+        for _ in range(150):
+            # full effort towards the target, and noise: every coordinate crosses it
+            a = np.clip(-0.8 * np.sign(info["errors"]) + rng.normal(0.0, 0.3, (3, 3)), -1, 1)
+            _, r, term, trunc, info = env.step(a)
+            _, r0, *_ = ref.step(a)
+            charged += np.where(done, 0.0, r0 - r)
+            ended = (term | trunc) & ~done
+            if ended.any():
+                ended_info = info["final_info"] if mode == "same_step" else info
+                peak = np.asarray(ended_info["episode_metrics"]["overshoot"])[ended] / b
+                expect = (weight * peak + np.where(peak > allowance, exceed, 0.0)).sum(axis=-1)
+                np.testing.assert_allclose(charged[ended], expect, rtol=1e-9, atol=1e-9)
+                positive += int(np.sum(expect > 0.0))
+                done |= ended
+            if done.all():
+                break
+        assert done.all() and positive == 3  # each episode overshoots: the sums are not 0
+
+
 def test_reward_features_shape_the_reward_and_leave_the_env_s_return() -> None:
     base, env = _vec(2, steps=30), wrap(_vec(2, steps=30), STACK[1:4])
     base.reset(seed=[1, 2])
@@ -275,6 +311,8 @@ def test_effort_rate_penalty_charges_changes_of_the_action_only_from_the_second_
     [
         (OvershootPenalty, {"weight": -1.0}, "weight"),
         (OvershootPenalty, {"horizon": -0.1}, "horizon"),
+        (PeakOvershootPenalty, {"exceed": -1.0}, "exceed"),
+        (PeakOvershootPenalty, {"allowance": [0.1, 0.2]}, "allowance"),
         (PrecisionBonus, {"weight": math.nan}, "weight"),
         (EffortRatePenalty, {"weight": -1.0}, "weight"),
         (BrakingActions, {"omega": -1.0}, "omega"),
