@@ -381,50 +381,45 @@ def label_colors(labels: Any) -> dict[str, Any]:
 
 
 def learning_curves(results: Path, path: Path) -> None:
-    """Validation share meeting the whole target against env steps: median and range over
-    seeds, per label (every stage of a run, steps accumulated)."""
+    """Validation share meeting the whole target and median ratio to the baseline, against env
+    steps and against wall-clock minutes of training: median and range over seeds, per label
+    (every stage of a run, steps and time accumulated: ``time_to_solve.run_curve``; the minutes
+    panels leave out curves that record no time)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    from agents.time_to_solve import run_curve
+
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
     label_dirs = sorted(p for p in results.iterdir() if p.is_dir())
     # Every label's color as in the performance profile (the laws' too), not the sweeps folder.
     colors = label_colors([p.name for p in label_dirs if label_evaluations(p)])
     for label_dir in label_dirs:
-        curves = []
-        for seed_dir in sorted(label_dir.glob("seed*")):
-            steps: list[float] = []
-            target: list[float] = []
-            ratio: list[float] = []
-            offset = 0.0
-            for f in sorted(seed_dir.glob("*learning_curve.csv")):
-                with open(f) as fh:
-                    rows = list(csv.DictReader(fh))
-                for r in rows:
-                    steps.append(offset + float(r["timesteps"]))
-                    target.append(float(r["target"]))
-                    ratio.append(float(r["median_ratio"]))
-                if rows:
-                    offset = steps[-1]
-            if steps:
-                curves.append((np.array(steps), np.array(target), np.array(ratio)))
-        if not curves:
-            continue
-        grid = np.geomspace(max(c[0][0] for c in curves), min(c[0][-1] for c in curves), 60)
-        for ax, j in ((axes[0], 1), (axes[1], 2)):
-            ys = np.array([np.interp(grid, c[0], c[j]) for c in curves])
-            color = colors[label_dir.name]
-            ax.plot(grid, np.median(ys, axis=0), label=f"{label_dir.name} ({len(ys)})", color=color)
-            ax.fill_between(grid, ys.min(axis=0), ys.max(axis=0), alpha=0.2, color=color)
-    axes[0].set_ylabel("validation share meeting the whole target")
-    axes[1].set_ylabel("validation median ratio to the baseline")
-    axes[1].set_yscale("log")
-    for ax in axes:
-        ax.set_xscale("log")
-        ax.set_xlabel("env steps (all stages), from the first validation")
-        ax.legend(fontsize=7)
+        curves = [run_curve(d) for d in sorted(label_dir.glob("seed*"))]
+        curves = [c for c in curves if c]
+        for col, key, scale in ((0, "timesteps", 1.0), (1, "time_s", 60.0)):
+            if not curves or not all(key in c[0] for c in curves):
+                continue
+            xs = [np.array([float(r[key]) / scale for r in c]) for c in curves]
+            grid = np.geomspace(max(x[0] for x in xs), min(x[-1] for x in xs), 60)
+            for row, name in ((0, "target"), (1, "median_ratio")):
+                ys = np.array(
+                    [np.interp(grid, x, [float(r[name]) for r in c]) for x, c in zip(xs, curves)]
+                )
+                ax, color = axes[row][col], colors[label_dir.name]
+                ax.plot(grid, np.median(ys, axis=0), label=f"{label_dir.name} ({len(ys)})",
+                        color=color)  # fmt: skip
+                ax.fill_between(grid, ys.min(axis=0), ys.max(axis=0), alpha=0.2, color=color)
+    for col, xlabel in ((0, "env steps (all stages)"), (1, "minutes of training (all stages)")):
+        axes[0][col].set_ylabel("validation share meeting the whole target")
+        axes[1][col].set_ylabel("validation median ratio to the baseline")
+        axes[1][col].set_yscale("log")
+        for row in (0, 1):
+            axes[row][col].set_xscale("log")
+            axes[row][col].set_xlabel(xlabel + ", from the first validation")
+            axes[row][col].legend(fontsize=6)
     fig.suptitle("median and range over seeds", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

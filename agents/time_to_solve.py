@@ -6,8 +6,9 @@ From the repository root::
     python agents/time_to_solve.py            # writes agents/results/time_to_solve.md
     python agents/time_to_solve.py --check    # exit 1 where the committed page is not current
 
-**Time to solve.** Each run's ``learning_curve.csv`` (``agents/results/<label>/seed<k>/``; a
-committed policy's folder holds only its model, statistics and config) holds one row
+**Time to solve.** Each run's ``learning_curve.csv`` (``agents/results/<label>/seed<k>/``,
+with its earlier stages' ``<k>-learning_curve.csv``, :func:`run_curve`; a committed policy's
+folder holds only its model, statistics and config) holds one row
 per validation: the env steps trained (``timesteps``), the wall-clock seconds since training
 started (``time_s``: training and the validations before it, on the machine of that run) and the
 shares of the validation episodes pooled over the four fixed-I_C3 ids (``success``: settled) and
@@ -94,6 +95,28 @@ def read_curve(path: Path) -> list[dict[str, str]]:
     return rows
 
 
+def run_curve(seed_dir: Path) -> list[dict[str, str]]:
+    """A run's whole learning curve: its stages' curves in order (``<k>-learning_curve.csv``,
+    then the last stage's ``learning_curve.csv``), each stage's ``timesteps`` and ``time_s``
+    (counted from that stage's start) offset by the earlier stages' last row, so that both
+    count from the start of the first stage. ``time_s`` is dropped unless every stage has it."""
+    stages = [read_curve(f) for f in sorted(seed_dir.glob("*learning_curve.csv"))]
+    if not stages:
+        raise ValueError(f"{seed_dir}: no learning_curve.csv")
+    timed = all("time_s" in rows[0] for rows in stages)
+    out: list[dict[str, str]] = []
+    steps = seconds = 0.0
+    for rows in stages:
+        for r in rows:
+            row = {k: v for k, v in r.items() if timed or k != "time_s"}
+            row["timesteps"] = str(int(steps + float(r["timesteps"])))
+            if timed:
+                row["time_s"] = f"{seconds + float(r['time_s']):.1f}"
+            out.append(row)
+        steps, seconds = float(out[-1]["timesteps"]), float(out[-1].get("time_s", 0.0))
+    return out
+
+
 def target_columns(rows: Sequence[dict[str, str]]) -> list[str]:
     return [k for k in rows[0] if k.startswith("target_")]
 
@@ -107,20 +130,20 @@ def first(rows: Iterable[dict[str, str]], columns: Sequence[str]) -> Crossing | 
     return None
 
 
-def run_of(name: str, path: Path) -> Run:
-    rows = read_curve(path)
+def run_of(name: str, seed_dir: Path) -> Run:
+    rows = run_curve(seed_dir)
     ids = target_columns(rows)
     if not ids:
-        raise ValueError(f"{path}: no target_<id> columns")
+        raise ValueError(f"{seed_dir}: no target_<id> columns")
     return Run(name, rows, first(rows, ["success"]), first(rows, ids))
 
 
 def collect_runs(results: Path = RESULTS) -> dict[str, list[Run]]:
-    """Per configuration label, its runs (the seed folders' curves, sorted)."""
+    """Per configuration label, its runs (the seed folders' curves, every stage, sorted)."""
     configs: dict[str, list[Run]] = {}
     for path in sorted(results.glob("*/seed*/learning_curve.csv")):
         label = path.parent.parent.name
-        configs.setdefault(label, []).append(run_of(f"{label}/{path.parent.name}", path))
+        configs.setdefault(label, []).append(run_of(f"{label}/{path.parent.name}", path.parent))
     return configs
 
 

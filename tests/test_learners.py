@@ -119,12 +119,25 @@ def test_each_learner_trains_on_the_env(learner: object) -> None:
 
 
 def _literal_curves() -> dict[str, list[list[dict[str, str]]]]:
+    """Each run's rows, its stages in order (``0-learning_curve.csv``, ..., then
+    ``learning_curve.csv``), steps and seconds counted on from the previous stage's last row."""
     out: dict[str, list[list[dict[str, str]]]] = {}
-    for path in sorted(RESULTS.glob("*/seed*/learning_curve.csv")):
-        lines = path.read_text().splitlines()
-        names = lines[0].split(",")
-        rows = [dict(zip(names, line.split(","), strict=True)) for line in lines[1:] if line]
-        out.setdefault(path.parent.parent.name, []).append(rows)
+    for last in sorted(RESULTS.glob("*/seed*/learning_curve.csv")):
+        earlier = sorted(last.parent.glob("[0-9]-learning_curve.csv"))
+        rows: list[dict[str, str]] = []
+        steps, seconds = 0, 0.0
+        for path in [*earlier, last]:
+            lines = path.read_text().splitlines()
+            names = lines[0].split(",")
+            stage = [dict(zip(names, line.split(","), strict=True)) for line in lines[1:] if line]
+            for row in stage:
+                row["timesteps"] = str(steps + int(row["timesteps"]))
+                if "time_s" in row:
+                    row["time_s"] = str(seconds + float(row["time_s"]))
+            rows += stage
+            steps = int(rows[-1]["timesteps"])
+            seconds = float(rows[-1].get("time_s", "0"))
+        out.setdefault(last.parent.parent.name, []).append(rows)
     return out
 
 
@@ -150,6 +163,17 @@ def _md_rows(text: str, first_cell: str) -> dict[str, list[str]]:
 
 def test_committed_page_is_current() -> None:
     assert tts.main(["--check"]) == 0
+
+
+def test_a_run_s_stages_make_one_curve_on_from_each_other(tmp_path: Path) -> None:
+    head = "timesteps,time_s,success,target_A"
+    (tmp_path / "0-learning_curve.csv").write_text(f"{head}\n100,10.0,0.5,0.1\n200,21.5,0.9,0.2\n")
+    (tmp_path / "learning_curve.csv").write_text(f"{head}\n100,12.0,0.96,0.97\n")
+    rows = tts.run_curve(tmp_path)
+    assert [r["timesteps"] for r in rows] == ["100", "200", "300"]
+    assert [float(r["time_s"]) for r in rows] == [10.0, 21.5, 33.5]
+    run = tts.run_of("x", tmp_path)
+    assert run.settled == run.solved == tts.Crossing(300, 33.5)
 
 
 def test_time_to_solve_recomputed_from_the_curves() -> None:
