@@ -87,6 +87,7 @@ def test_the_generated_blocks_are_found() -> None:
     assert found == {
         ("README.md", "env-card"),
         ("README.md", "headline"),
+        ("README.md", "time-to-solve"),
         ("envs/README.md", "ids"),
     }
 

@@ -11,6 +11,8 @@ already says:
 * :func:`env_card`: the README's one-screen card, from the same sources.
 * :func:`headline`: the README's headline table, from ``agents/results/results.csv`` and the
   baseline's test episodes in ``results/baseline_variants.csv``.
+* :func:`time_to_solve`: the README's time to a solved policy of the headline's agents, from
+  their committed learning curves.
 * :func:`substitutions`: values the docs' prose quotes (``{{ name }}``), read from the package.
 
 ``python docs/_scripts/generate.py NAME`` prints one of them; ``--write`` rewrites the generated
@@ -204,10 +206,38 @@ def _mode(label: str) -> str:
     raise ValueError(f"no committed config.yml says the action mode of agent {label!r}")
 
 
+#: The share of the pooled test episodes meeting every criterion that counts as meeting the
+#: target (the agents' target: 95 %).
+TARGET_SHARE = 0.95
+#: The headline's kinds of controller: (action mode, what the table calls it).
+KINDS = (
+    ("law", "fixed law, no network"),
+    ("effort", "RL from scratch (efforts)"),
+    ("residual", "residual RL on a law"),
+)
+
+
+def headline_rows() -> list[dict[str, str]]:
+    """The pooled rows of ``agents/results/results.csv`` the headline shows, one per kind of
+    :data:`KINDS` that has one: among the labels of that kind meeting every criterion on at
+    least :data:`TARGET_SHARE` of the pooled test episodes, the lowest IQM multiple of the
+    bang-bang bound; where none does, the highest share meeting every criterion."""
+    with open(ROOT / "agents" / "results" / "results.csv", newline="", encoding="utf-8") as f:
+        pooled = [r for r in csv.DictReader(f) if r["env_id"] == "all"]
+    chosen = []
+    for mode, _ in KINDS:
+        group = [r for r in pooled if _mode(r["label"]) == mode]
+        meeting = [r for r in group if float(r["target"]) >= TARGET_SHARE]
+        if meeting:
+            chosen.append(min(meeting, key=lambda r: float(r["bb_multiple"])))
+        elif group:
+            chosen.append(max(group, key=lambda r: (float(r["target"]), -float(r["bb_multiple"]))))
+    return chosen
+
+
 def headline() -> str:
-    """At most five rows: the baseline, then the best fixed law, the best agent trained from
-    scratch (effort mode) and the best residual agent, each the lowest IQM multiple of the
-    bang-bang bound on the pooled test episodes."""
+    """At most five rows: the baseline, then one fixed law, one agent trained from scratch
+    (effort mode) and one residual agent (:func:`headline_rows`)."""
     from prismatic_arm.protocol import EVAL_IDS, split_seeds
 
     def fmt(point: float, low: float, high: float, digits: int) -> str:
@@ -215,8 +245,6 @@ def headline() -> str:
             return f"{point:.{digits}f}"
         return f"{point:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
-    with open(ROOT / "agents" / "results" / "results.csv", newline="", encoding="utf-8") as f:
-        pooled = [r for r in csv.DictReader(f) if r["env_id"] == "all"]
     seeds = {str(s) for s in split_seeds("test")}
     with open(ROOT / "results" / "baseline_variants.csv", newline="", encoding="utf-8") as f:
         base = [
@@ -235,13 +263,9 @@ def headline() -> str:
         f"| baseline (`PDBaseline`, eq. 19 with exact compensation) | law in the loop | "
         f"{_trim_mean(bb):.2f} | 1 | {settled:.2f} | — |",
     ]
-    kinds = (("law", "fixed law, no network"), ("effort", "RL from scratch (efforts)"))
-    kinds += (("residual", "residual RL on a law"),)
-    for mode, kind in kinds:
-        group = [r for r in pooled if _mode(r["label"]) == mode]
-        if not group:
-            continue
-        best = min(group, key=lambda r: float(r["bb_multiple"]))
+    kinds = dict(KINDS)
+    for best in headline_rows():
+        kind = kinds[_mode(best["label"])]
         rows.append(
             f"| `{best['label']}` | {kind} | "
             f"{fmt(*(float(best[f'bb_multiple{s}']) for s in ('', '_low', '_high')), 2)} | "
@@ -249,6 +273,18 @@ def headline() -> str:
             f"{float(best['success']):.2f} | {float(best['target']):.2f} |"
         )
     return "\n".join(rows) + "\n"
+
+
+def time_to_solve() -> str:
+    """The headline's trained agents' time to a solved policy (``agents/time_to_solve.py``'s
+    table, from the committed learning curves, for the labels of :func:`headline_rows` that
+    were trained)."""
+    sys.path.insert(0, str(ROOT))
+    from agents import time_to_solve as tts
+
+    configs = tts.collect_runs()
+    labels = [r["label"] for r in headline_rows() if r["label"] in configs]
+    return "\n".join(tts.time_table({k: configs[k] for k in labels})) + "\n"
 
 
 def bearing_summary() -> str:
@@ -319,6 +355,7 @@ COMMANDS = {
     "env-page": env_page,
     "env-card": env_card,
     "headline": headline,
+    "time-to-solve": time_to_solve,
     "ids": lambda: ids_table() + "\n",
 }
 
