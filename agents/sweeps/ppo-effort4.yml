@@ -1,7 +1,8 @@
-# PPO in effort mode from scratch (no PD law in the loop) with ppo_effort3.yml's large batches,
-# shaping and features, on training episodes of 300 steps (3 s) so that more of the samples are
-# approaches and arrivals: 10M steps, validation every 1M, five seeds. Chosen on the validation
-# split (docs/agents_lessons.md). Evaluation always uses the registered horizon.
+# PPO in effort mode from scratch (no PD law in the loop) on training episodes of 300 steps (3 s),
+# so that more of the samples are approaches and arrivals: 10M steps of ppo_effort3.yml's large
+# batches, shaping and features, then 4M steps with the peak-overshoot penalty added
+# (ppo_effort4.yml); validation every 1M, five seeds. Chosen on the validation split
+# (docs/agents_lessons.md). Evaluation always uses the registered horizon.
 name: ppo-effort4
 storage: runs/sweeps
 cpus_per_trial: 1
@@ -15,3 +16,5 @@ env_kwargs: {action_mode: effort, max_episode_steps: 300}
 stages:
   - conf: agents/hyperparams/ppo_effort3.yml
     n_timesteps: 10000000
+  - conf: agents/hyperparams/ppo_effort4.yml
+    n_timesteps: 4000000
