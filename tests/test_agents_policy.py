@@ -29,7 +29,7 @@ torch.set_num_threads(1)
 POLICIES = sorted(p for p in (ROOT / "agents" / "policies").glob("*") if p.is_dir())
 #: The policies the README's argument needs: RL from scratch in effort mode, the best residual
 #: on the braking law and its predecessor, the best SAC, the gain-scheduled residual.
-REPORTED = {"ppo-braking", "ppo-braking2", "ppo-effort3", "ppo-scheduled3", "sac-scheduled3"}
+REPORTED = {"ppo-braking", "ppo-braking2", "ppo-effort4", "ppo-scheduled3", "sac-scheduled3"}
 #: agents/ stays small: the committed policies and the per-episode results, in bytes.
 AGENTS_BUDGET = 6_000_000
 

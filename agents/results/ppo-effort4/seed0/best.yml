@@ -1,0 +1,14 @@
+timesteps: 4000000.0
+time_s: 191.9
+success: 1.0
+meets: 0.8775
+on_target: 0.96
+target: 0.86
+median_ratio: 0.05455595992372121
+median_settling_time: 0.625
+median_bb_multiple: 1.676261350188191
+max_effort: 1.0
+target_PrismaticArm-IC3-0.00-v0: 0.58
+target_PrismaticArm-IC3-0.05-v0: 0.95
+target_PrismaticArm-IC3-0.10-v0: 0.96
+target_PrismaticArm-IC3-0.15-v0: 0.95

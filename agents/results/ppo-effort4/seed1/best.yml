@@ -1,0 +1,14 @@
+timesteps: 3000064.0
+time_s: 147.3
+success: 0.9875
+meets: 0.78
+on_target: 0.7725
+target: 0.7375
+median_ratio: 0.052395060139934606
+median_settling_time: 0.63
+median_bb_multiple: 1.5648788123889004
+max_effort: 1.0
+target_PrismaticArm-IC3-0.00-v0: 0.07
+target_PrismaticArm-IC3-0.05-v0: 0.95
+target_PrismaticArm-IC3-0.10-v0: 0.96
+target_PrismaticArm-IC3-0.15-v0: 0.97

@@ -1,0 +1,14 @@
+timesteps: 4000000.0
+time_s: 225.0
+success: 1.0
+meets: 0.935
+on_target: 0.98
+target: 0.925
+median_ratio: 0.056040853650121986
+median_settling_time: 0.67
+median_bb_multiple: 1.7099697690488393
+max_effort: 1.0
+target_PrismaticArm-IC3-0.00-v0: 0.74
+target_PrismaticArm-IC3-0.05-v0: 0.98
+target_PrismaticArm-IC3-0.10-v0: 0.99
+target_PrismaticArm-IC3-0.15-v0: 0.99

@@ -1,0 +1,14 @@
+timesteps: 2000000.0
+time_s: 103.9
+success: 0.9975
+meets: 0.885
+on_target: 0.9
+target: 0.8175
+median_ratio: 0.053732771365147064
+median_settling_time: 0.65
+median_bb_multiple: 1.6811226874951521
+max_effort: 1.0
+target_PrismaticArm-IC3-0.00-v0: 0.47
+target_PrismaticArm-IC3-0.05-v0: 0.93
+target_PrismaticArm-IC3-0.10-v0: 0.94
+target_PrismaticArm-IC3-0.15-v0: 0.93

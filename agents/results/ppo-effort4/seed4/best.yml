@@ -1,0 +1,14 @@
+timesteps: 2000000.0
+time_s: 103.3
+success: 1.0
+meets: 0.7925
+on_target: 0.885
+target: 0.735
+median_ratio: 0.052047063652221504
+median_settling_time: 0.635
+median_bb_multiple: 1.6063571371587257
+max_effort: 1.0
+target_PrismaticArm-IC3-0.00-v0: 0.37
+target_PrismaticArm-IC3-0.05-v0: 0.85
+target_PrismaticArm-IC3-0.10-v0: 0.86
+target_PrismaticArm-IC3-0.15-v0: 0.86
