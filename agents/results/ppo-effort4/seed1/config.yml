@@ -1,13 +1,13 @@
 algo: ppo
 env_id: PrismaticArm-RandomIC3-v0
 seed: 1
-n_timesteps: 4000000
+n_timesteps: 3000000
 env_kwargs:
   action_mode: effort
-  max_episode_steps: 300
-trained_agent: runs/sweeps/ppo-effort4/runs/ppo_PrismaticArm-RandomIC3-v0_1_hp0/stage0/model.zip
+  max_episode_steps: 1000
+trained_agent: runs/sweeps/ppo-effort4/runs/ppo_PrismaticArm-RandomIC3-v0_1_hp0/stage1/model.zip
 hyperparams:
-  n_timesteps: 4000000
+  n_timesteps: 3000000
   policy: MlpPolicy
   n_envs: 128
   normalize: dict(norm_obs=True, norm_reward=True)
@@ -46,9 +46,9 @@ eval:
   max_episode_steps: null
 command: python agents/train.py --algo ppo --env PrismaticArm-RandomIC3-v0 --seed
   1 --conf-file agents/hyperparams/ppo_effort4.yml --eval-freq 1000000 --eval-episodes
-  100 --save-freq 0 --no-progress --out runs/sweeps/ppo-effort4/runs/ppo_PrismaticArm-RandomIC3-v0_1_hp0/stage1
-  -n 4000000 --env-kwargs 'action_mode:'"'"'effort'"'"'' max_episode_steps:300 --trained-agent
-  runs/sweeps/ppo-effort4/runs/ppo_PrismaticArm-RandomIC3-v0_1_hp0/stage0/model.zip
+  100 --save-freq 0 --no-progress --out runs/sweeps/ppo-effort4/runs/ppo_PrismaticArm-RandomIC3-v0_1_hp0/stage2
+  -n 3000000 --env-kwargs 'action_mode:'"'"'effort'"'"'' max_episode_steps:1000 --trained-agent
+  runs/sweeps/ppo-effort4/runs/ppo_PrismaticArm-RandomIC3-v0_1_hp0/stage1/model.zip
 versions:
   python: 3.11.7
   torch: 2.13.0+cpu
@@ -56,5 +56,5 @@ versions:
   gymnasium: 1.4.0
   numpy: 2.4.6
   git_commit: b75da0c5ceec83a8d8c8a31f79b675ff642fe1f0
-wall_time_s: 201.3
-steps_per_s: 19875.8
+wall_time_s: 150.3
+steps_per_s: 19957.1
