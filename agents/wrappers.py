@@ -334,7 +334,19 @@ class GainActions(_ResidualLaw):
 # ---- Reward features (training-time shaping) ----
 
 
-class OvershootPenalty(Feature):
+class _TravelDirection(Feature):
+    """A reward feature that reads each coordinate's direction of travel ``d_i = -sign(e_i(0))``,
+    recorded at every episode's start (``0`` for a coordinate that starts on its target)."""
+
+    def __init__(self, env: VectorEnv) -> None:  # type: ignore[type-arg]
+        super().__init__(env)
+        self._direction = np.zeros((env.num_envs, 3))
+
+    def start(self, rows: NDArray[np.bool_], obs: NDArray[Any], info: dict[str, Any]) -> None:
+        self._direction[rows] = -np.sign(np.asarray(info["errors"], dtype=np.float64)[rows])
+
+
+class OvershootPenalty(_TravelDirection):
     """Training-time shaping against overshoot: ``reward - sum_i p_i`` with, per coordinate,
 
         p_i = w_i * (1 + min(o_i / b_i, cap))   if o_i > 0,   else 0,
@@ -373,10 +385,6 @@ class OvershootPenalty(Feature):
             if not (np.isfinite(value) and value >= 0.0):
                 raise ValueError(f"OvershootPenalty: {key} must be >= 0, got {value!r}")
         self.weight, self.horizon, self.offset, self.cap = w, float(horizon), m - a, float(cap)
-        self._direction = np.zeros((env.num_envs, 3))
-
-    def start(self, rows: NDArray[np.bool_], obs: NDArray[Any], info: dict[str, Any]) -> None:
-        self._direction[rows] = -np.sign(np.asarray(info["errors"], dtype=np.float64)[rows])
 
     def reward(
         self, rewards: NDArray[Any], obs: NDArray[Any], errors: NDArray[np.float64]
@@ -421,7 +429,7 @@ def overshoot_penalty(
     return np.sum(np.where(past > 0.0, weight * graded, 0.0), axis=-1)
 
 
-class PeakOvershootPenalty(Feature):
+class PeakOvershootPenalty(_TravelDirection):
     """Training-time shaping on the episode's largest overshoot, the quantity the target's
     overshoot criterion reads: per coordinate, with ``o_i(t) = max(0, -sign(e_i(0)) e_i(t))``
     the excursion past the target and ``M_i(t) = max_{s<=t} o_i(s)`` its running maximum,
@@ -449,11 +457,10 @@ class PeakOvershootPenalty(Feature):
             _three("PeakOvershootPenalty", k, v)
             for k, v in (("weight", weight), ("exceed", exceed), ("allowance", allowance))
         )
-        self._direction = np.zeros((env.num_envs, 3))
         self._peak = np.zeros((env.num_envs, 3))
 
     def start(self, rows: NDArray[np.bool_], obs: NDArray[Any], info: dict[str, Any]) -> None:
-        self._direction[rows] = -np.sign(np.asarray(info["errors"], dtype=np.float64)[rows])
+        super().start(rows, obs, info)
         self._peak[rows] = 0.0
 
     def reward(
