@@ -28,7 +28,7 @@ import importlib
 import os
 import sys
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -41,12 +41,20 @@ from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckA
 from torch import nn
 
 from prismatic_arm import VARIANT_IDS
+from prismatic_arm.params import ArmParams
 
 ROOT = Path(__file__).resolve().parents[1]
 HYPERPARAMS_DIR = ROOT / "agents" / "hyperparams"
 ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
-#: Env kwargs that shape training only; evaluation runs the registered horizon.
-TRAINING_ONLY_ENV_KWARGS = ("max_episode_steps",)
+#: Env kwargs that shape training only: evaluation runs each evaluated id as registered, with its
+#: horizon, its arm (every ``ArmParams`` field, I_C3 and its range included) and its draws of the
+#: start and target.
+TRAINING_ONLY_ENV_KWARGS: tuple[str, ...] = (
+    "max_episode_steps",
+    "start",
+    "target",
+    *(f.name for f in fields(ArmParams)),
+)
 
 
 class UserError(ValueError):
@@ -250,7 +258,8 @@ def preprocess(raw: dict[str, Any], n_actions: int = 3) -> Preprocessed:
 
 
 def evaluation_env_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:
-    """The training env kwargs without the training-only ones (``max_episode_steps``)."""
+    """The training env kwargs without the training-only ones (:data:`TRAINING_ONLY_ENV_KWARGS`):
+    what the policy's interface needs (``action_mode``, the law in the loop, its scale)."""
     return {k: v for k, v in env_kwargs.items() if k not in TRAINING_ONLY_ENV_KWARGS}
 
 

@@ -9,8 +9,9 @@ The hyperparameters are ``agents/hyperparams/<algo>.yml`` (rl-baselines3-zoo's f
 env id). Training runs on the native vector env (``n_envs`` sub-envs in one compiled step) inside
 the entry's ``env_wrapper`` features (``agents.train.make_train_env``, the stack the policy is
 evaluated on); ``--env-kwargs`` go to ``prismatic_arm.vector.make_vec`` (``max_episode_steps``
-there shortens the training episodes only: evaluation always runs the registered 3000-step
-horizon). The run folder
+there shortens the training episodes and the arm's keywords, ``I_C3`` or its range among them,
+set the training arms; evaluation always runs each id as registered, with its 3000-step horizon
+and its arm: ``agents.common.TRAINING_ONLY_ENV_KWARGS``). The run folder
 (``--out``, default ``runs/<algo>/<env>_<seed>``) receives:
 
 * ``config.yml``: the resolved configuration (algorithm, env, seed, env kwargs, the

@@ -150,6 +150,30 @@ def test_ppo_trains_on_the_native_vector_env_and_resumes(tmp_path: Path) -> None
         assert [int(r["timesteps"]) for r in csv.DictReader(f)] == [128, 256, 256, 384, 512, 512]
 
 
+def test_training_arms_set_by_env_kwargs_leave_the_evaluated_ids_as_registered(
+    tmp_path: Path,
+) -> None:
+    # An I_C3 range (and any arm keyword) sets the training arms only: the periodic evaluation
+    # and the policy run each evaluated id's own arm, paired with the baseline's episodes.
+    raw = common.read_hyperparams(common.HYPERPARAMS_DIR / "ppo.yml", "PrismaticArm-v0")
+    raw.update(TINY["ppo"])
+    conf = tmp_path / "ppo.yml"
+    conf.write_text(yaml.safe_dump({"PrismaticArm-RandomIC3-v0": raw}))
+    run = tmp_path / "run"
+    argv = ["--algo", "ppo", "--env", "PrismaticArm-RandomIC3-v0", "-n", "128"]
+    argv += ["--conf-file", str(conf), "--out", str(run), "--eval-freq", "128", *SMOKE_EVAL]
+    argv += ["--save-freq", "0", "--no-progress", "--env-kwargs", *ENV_KWARGS]
+    reported: list[dict] = []
+    train.main(
+        argv + ["I_C3:(0.0,0.05)", "m3:0.25"], report=lambda row, _run: reported.append(row)
+    )
+    assert [r["timesteps"] for r in reported] == [128, 128]
+    assert common.load_config(run)["env_kwargs"]["I_C3"] == [0.0, 0.05]
+    policy = load_policy(run)
+    assert policy.env_kwargs == {"action_mode": "residual", "residual_scale": 0.35}
+    assert set(common.TRAINING_ONLY_ENV_KWARGS) >= {"I_C3", "m3", "mu", "start", "target"}
+
+
 def test_sac_trains_in_effort_mode_from_its_committed_entry(tmp_path: Path) -> None:
     # Effort mode: no law in the loop, the network's action is the three efforts; the entry's
     # low entropy target (the exploration noise below the settling band) reaches SAC.
