@@ -45,7 +45,13 @@ from prismatic_arm.params import ArmParams
 
 ROOT = Path(__file__).resolve().parents[1]
 HYPERPARAMS_DIR = ROOT / "agents" / "hyperparams"
+#: SB3's algorithms by ``--algo`` name.
 ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
+#: sbx's (SB3's API on JAX, ``pip install -e ".[learners]"``) by ``--algo`` name: the class
+#: name in ``sbx``. Imported when named (:func:`algo_class`), on one XLA CPU thread.
+SBX_ALGOS: dict[str, str] = {"sbx-sac": "SAC", "sbx-tqc": "TQC", "sbx-crossq": "CrossQ"}
+#: Every ``--algo`` name.
+ALGO_NAMES: tuple[str, ...] = (*ALGOS, *SBX_ALGOS)
 #: Env kwargs that shape training only: evaluation runs each evaluated id as registered, with its
 #: horizon, its arm (every ``ArmParams`` field, I_C3 and its range included) and its draws of the
 #: start and target.
@@ -60,6 +66,24 @@ TRAINING_ONLY_ENV_KWARGS: tuple[str, ...] = (
 class UserError(ValueError):
     """A mistake of the user's: a path, a file, a name or a value. The scripts print the message
     (what was wrong and what to do) on one line and exit with status 2."""
+
+
+def algo_class(name: str) -> type[BaseAlgorithm]:
+    """The algorithm class of an ``--algo`` name (:data:`ALGO_NAMES`); :class:`UserError` for an
+    unknown name, or an sbx one where ``sbx-rl`` is not installed."""
+    if name in ALGOS:
+        return ALGOS[name]
+    if name not in SBX_ALGOS:
+        raise UserError(f"unknown algo {name!r}; one of {list(ALGO_NAMES)}")
+    # One XLA CPU thread, as torch gets one: read when jax is first imported.
+    os.environ.setdefault(
+        "XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
+    )
+    try:
+        import sbx
+    except ImportError as e:
+        raise UserError(f'algo {name!r} needs sbx-rl: pip install -e ".[learners]" ({e})') from e
+    return getattr(sbx, SBX_ALGOS[name])  # type: ignore[no-any-return]
 
 
 def read_yaml(path: str | Path) -> Any:
@@ -283,8 +307,8 @@ def check_config(cfg: dict[str, Any], path: str | Path) -> None:
     for key in ("algo", "env_id", "hyperparams"):
         if key not in cfg:
             raise UserError(f"{path}: no {key!r} key; is this a config.yml of agents/train.py?")
-    if cfg["algo"] not in ALGOS:
-        raise UserError(f"{path}: unknown algo {cfg['algo']!r}; one of {sorted(ALGOS)}")
+    if cfg["algo"] not in ALGO_NAMES:
+        raise UserError(f"{path}: unknown algo {cfg['algo']!r}; one of {list(ALGO_NAMES)}")
     if cfg["env_id"] not in VARIANT_IDS:
         raise UserError(
             f"{path}: env_id {cfg['env_id']!r} is not a registered id; one of {list(VARIANT_IDS)}"

@@ -23,8 +23,8 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import VecNormalize
 
 from agents.common import (
-    ALGOS,
     UserError,
+    algo_class,
     check_config,
     evaluation_env_kwargs,
     load_config,
@@ -105,7 +105,7 @@ def load_model(path: Path, algo: str) -> BaseAlgorithm:
     if not zipfile.is_zipfile(path):
         raise UserError(f"{path} is not a Stable-Baselines3 model (not a zip archive)")
     try:
-        return ALGOS[algo].load(path, device="cpu")
+        return algo_class(algo).load(path, device="cpu")
     except (KeyError, ValueError, RuntimeError, zipfile.BadZipFile, EOFError) as e:
         raise UserError(f"{path}: cannot load a {algo} model from it ({e})") from e
 

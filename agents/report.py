@@ -406,7 +406,10 @@ def learning_curves(results: Path, path: Path) -> None:
             grid = np.geomspace(max(x[0] for x in xs), min(x[-1] for x in xs), 60)
             for row, name in ((0, "target"), (1, "median_ratio")):
                 ys = np.array(
-                    [np.interp(grid, x, [float(r[name]) for r in c]) for x, c in zip(xs, curves)]
+                    [
+                        np.interp(grid, x, [float(r[name]) for r in c])
+                        for x, c in zip(xs, curves, strict=True)
+                    ]
                 )
                 ax, color = axes[row][col], colors[label_dir.name]
                 ax.plot(grid, np.median(ys, axis=0), label=f"{label_dir.name} ({len(ys)})",

@@ -1,4 +1,5 @@
-"""Train SAC, TD3 or PPO on a registered PrismaticArm id, with hyperparameters from a YAML file.
+"""Train PPO, SAC or TD3 (Stable-Baselines3's) or SAC, TQC or CrossQ (sbx's: SB3's API on JAX,
+the ``learners`` extra) on a registered PrismaticArm id, with hyperparameters from a YAML file.
 
 From the repository root::
 
@@ -24,11 +25,11 @@ and its arm: ``agents.common.TRAINING_ONLY_ENV_KWARGS``). The run folder
   training episodes' returns (``monitor.csv``); ``best.yml``: the best evaluation's row;
   ``last/``: the model at the latest evaluation (what a resumed run continues).
 
-``actor_init`` (a hyperparameter override, SAC only, e.g. ``-params "actor_init:{'mu_scale': 0.0,
-'log_std': -3.0}"``): the new actor's output layers re-initialised by
-``agents.common.init_actor_output`` (mean 0: with gain actions the step-0 policy is the
-``GainActions`` law; a small initial std), not on ``--trained-agent`` or resume;
-``actor_lr_scale`` (SAC only): the actor's learning rate as a multiple of ``learning_rate``
+``actor_init`` (a hyperparameter override, SB3's SAC only, e.g.
+``-params "actor_init:{'mu_scale': 0.0, 'log_std': -3.0}"``): the new actor's output layers
+re-initialised by ``agents.common.init_actor_output`` (mean 0: with gain actions the step-0
+policy is the ``GainActions`` law; a small initial std), not on ``--trained-agent`` or resume;
+``actor_lr_scale`` (SB3's SAC only): the actor's learning rate as a multiple of ``learning_rate``
 (``agents.common.scale_actor_learning_rate``), applied on resume too.
 
 Seeds: ``--seed s`` seeds the algorithm (torch, numpy, the action sampling) and the training envs
@@ -64,9 +65,11 @@ from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize  #
 
 import prismatic_arm  # noqa: E402
 from agents.common import (  # noqa: E402
-    ALGOS,
+    ALGO_NAMES,
     HYPERPARAMS_DIR,
+    SBX_ALGOS,
     UserError,
+    algo_class,
     init_actor_output,
     parse_env_kwargs,
     preprocess,
@@ -98,7 +101,7 @@ CURVE_FIELDS = ["timesteps", "time_s", *SUMMARY_FIELDS] + [
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("--algo", required=True, choices=sorted(ALGOS), help="algorithm")
+    p.add_argument("--algo", required=True, choices=ALGO_NAMES, help="algorithm")
     p.add_argument("--env", required=True, choices=prismatic_arm.VARIANT_IDS, help="env id")
     p.add_argument("--seed", type=int, default=0, help="seed of the algorithm and envs")
     p.add_argument(
@@ -412,13 +415,13 @@ def main(argv: list[str] | None = None, report: Any = None, resume: Path | None 
             venv.norm_reward = bool(hp.normalize_kwargs.get("norm_reward", True))
         # The network (policy, policy_kwargs) is the saved one.
         kwargs = {k: v for k, v in hp.algo_kwargs.items() if k not in ("policy", "policy_kwargs")}
-        model = ALGOS[args.algo].load(
+        model = algo_class(args.algo).load(
             start, env=venv, seed=args.seed, device="cpu", verbose=0, **kwargs
         )
     else:
         if hp.normalize_kwargs is not None:
             venv = VecNormalize(venv, **hp.normalize_kwargs)
-        model = ALGOS[args.algo](
+        model = algo_class(args.algo)(
             env=venv, seed=args.seed, device="cpu", verbose=0, **hp.algo_kwargs
         )
         if hp.actor_init is not None:
@@ -455,6 +458,11 @@ def main(argv: list[str] | None = None, report: Any = None, resume: Path | None 
             "git_commit": _git_commit(),
         },
     }
+    if args.algo in SBX_ALGOS:
+        import jax
+        import sbx
+
+        config["versions"].update(sbx=sbx.__version__, jax=jax.__version__)
     with open(run / "config.yml", "w") as f:
         yaml.safe_dump(config, f, sort_keys=False)
 

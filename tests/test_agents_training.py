@@ -67,7 +67,7 @@ def test_hyperparameter_files_cover_every_id_with_zoo_keys_only(name: str) -> No
     # Registered ids only, and every id the committed configurations train or are evaluated on.
     assert set(table) <= set(prismatic_arm.VARIANT_IDS)
     assert {*protocol.EVAL_IDS, "PrismaticArm-v0", "PrismaticArm-RandomIC3-v0"} <= set(table)
-    algo = common.ALGOS[name.split("_")[0]]
+    algo = common.algo_class(name.split("_")[0])
 
     accepted = set(inspect.signature(algo.__init__).parameters) | ZOO_KEYS
     for env_id, entry in table.items():
@@ -164,9 +164,7 @@ def test_training_arms_set_by_env_kwargs_leave_the_evaluated_ids_as_registered(
     argv += ["--conf-file", str(conf), "--out", str(run), "--eval-freq", "128", *SMOKE_EVAL]
     argv += ["--save-freq", "0", "--no-progress", "--env-kwargs", *ENV_KWARGS]
     reported: list[dict] = []
-    train.main(
-        argv + ["I_C3:(0.0,0.05)", "m3:0.25"], report=lambda row, _run: reported.append(row)
-    )
+    train.main(argv + ["I_C3:(0.0,0.05)", "m3:0.25"], report=lambda row, _run: reported.append(row))
     assert [r["timesteps"] for r in reported] == [128, 128]
     assert common.load_config(run)["env_kwargs"]["I_C3"] == [0.0, 0.05]
     policy = load_policy(run)
@@ -192,6 +190,38 @@ def test_sac_trains_in_effort_mode_from_its_committed_entry(tmp_path: Path) -> N
     assert policy.model.action_space.shape == (3,)  # the network's action is the efforts
     assert float(policy.model.target_entropy) == -9.0
     assert 0 < _smoke_episode_length(policy) <= 50  # untrained in effort mode: may leave travel
+
+
+@pytest.mark.parametrize("algo", list(common.SBX_ALGOS))
+def test_sbx_learners_train_from_their_committed_entries(algo: str, tmp_path: Path) -> None:
+    # sbx (SB3's API on JAX) through the same script: run folder, validation, a policy that
+    # loads and goes through the protocol on its own features.
+    pytest.importorskip("sbx")
+    path = common.HYPERPARAMS_DIR / f"{algo}_effort.yml"  # TQC takes SAC's entry
+    if not path.exists():
+        path = common.HYPERPARAMS_DIR / "sbx-sac_effort.yml"
+    entry = common.read_hyperparams(path, "PrismaticArm-v0")
+    entry.update({**TINY["sac"], "n_envs": 2, "policy_kwargs": "dict(net_arch=[16, 16])"})
+    conf = tmp_path / "entry.yml"
+    conf.write_text(yaml.safe_dump({"PrismaticArm-v0": entry}))
+    run = tmp_path / "run"
+    argv = ["--algo", algo, "--env", "PrismaticArm-v0", "--seed", "3", "-n", "300"]
+    argv += ["--conf-file", str(conf), "--out", str(run), "--eval-freq", "200", *SMOKE_EVAL]
+    argv += ["--save-freq", "0", "--no-progress"]
+    train.main(argv + ["--env-kwargs", "action_mode:effort", "max_episode_steps:100"])
+    assert (run / "model.zip").is_file() and (run / "best.yml").is_file()
+    policy = load_policy(run)
+    assert type(policy.model) is common.algo_class(algo)
+    assert policy.model.action_space.shape == (3,)
+    assert 0 < _smoke_episode_length(policy) <= 50
+
+
+def test_unknown_and_missing_learners_are_user_errors(monkeypatch: pytest.MonkeyPatch) -> None:
+    with pytest.raises(common.UserError, match="unknown algo 'a2c'"):
+        common.algo_class("a2c")
+    monkeypatch.setitem(sys.modules, "sbx", None)  # as if sbx-rl were not installed
+    with pytest.raises(common.UserError, match=r"needs sbx-rl: pip install"):
+        common.algo_class("sbx-sac")
 
 
 def test_sac_actor_init_starts_from_the_gain_law_and_round_trips(
