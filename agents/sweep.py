@@ -24,6 +24,9 @@ A sweep file (YAML) names the grid and the stages of each trial::
       - {conf: agents/hyperparams/ppo.yml, n_timesteps: 1000000, hyperparams: {learning_rate: 1e-4}}
 
 A stage's ``conf`` may name the trial's algorithm as ``{algo}`` (``agents/hyperparams/{algo}.yml``).
+A later stage continues the previous stage's final model (``model.zip``), or with ``start: best``
+its best validation checkpoint (``best_model.zip``: for learners whose final policy may be worse
+than an earlier one).
 Each trial runs ``agents/train.py``'s ``main`` once per stage, in the run folder
 ``<storage>/<name>/runs/<algo>_<env>_<seed>_hp<k>/stage<j>``; after every validation it reports
 the validation row (``prismatic_arm.protocol``: shares settled / meeting the target / on target,
@@ -77,7 +80,9 @@ SWEEP_KEYS = {
 }
 REQUIRED_KEYS = {"name", "grid", "stages"}
 GRID_KEYS = {"algo", "env", "seed", "hyperparams"}
-STAGE_KEYS = {"conf", "n_timesteps", "hyperparams", "env_kwargs"}
+STAGE_KEYS = {"conf", "n_timesteps", "hyperparams", "env_kwargs", "start"}
+#: What a later stage continues: the previous stage's final model, or its best checkpoint.
+STAGE_STARTS = {"last": "model.zip", "best": "best_model.zip"}
 STATE_FILE = "sweep_state.json"
 
 
@@ -112,6 +117,10 @@ def load_sweep(path: str | Path) -> dict[str, Any]:
             raise ValueError(
                 f"{path}: unknown stage keys {sorted(set(stage) - STAGE_KEYS)}; a stage has "
                 f"{sorted(STAGE_KEYS)}"
+            )
+        if stage.get("start", "last") not in STAGE_STARTS:
+            raise ValueError(
+                f"{path}: a stage's start is one of {sorted(STAGE_STARTS)}, got {stage['start']!r}"
             )
     spec.setdefault("storage", "runs/sweeps")
     spec.setdefault("cpus_per_trial", 1)
@@ -162,7 +171,7 @@ def stage_argv(
     if kwargs:
         argv += ["--env-kwargs", *(f"{k}:{v!r}" for k, v in kwargs.items())]
     if previous is not None:
-        argv += ["--trained-agent", str(previous / "model.zip")]
+        argv += ["--trained-agent", str(previous / STAGE_STARTS[st.get("start", "last")])]
     return argv
 
 

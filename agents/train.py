@@ -404,7 +404,9 @@ def main(argv: list[str] | None = None, report: Any = None, resume: Path | None 
     if start is not None:
         # Continue training: the saved model and its normalization statistics, the entry's
         # hyperparameters for everything else (the zoo's --trained-agent).
-        stats = start.with_name("vecnormalize.pkl")
+        # The statistics saved beside it (best_vecnormalize.pkl beside best_model.zip).
+        best = start.name == "best_model.zip"
+        stats = start.with_name("best_vecnormalize.pkl" if best else "vecnormalize.pkl")
         if hp.normalize_kwargs is not None:
             venv = (
                 VecNormalize.load(str(stats), venv)

@@ -24,6 +24,7 @@ if str(ROOT) not in sys.path:
 pytest.importorskip("stable_baselines3")
 
 from stable_baselines3 import PPO  # noqa: E402
+from stable_baselines3.common.vec_env import VecNormalize  # noqa: E402
 
 import prismatic_arm  # noqa: E402
 from agents import common, train  # noqa: E402
@@ -170,6 +171,39 @@ def test_training_arms_set_by_env_kwargs_leave_the_evaluated_ids_as_registered(
     policy = load_policy(run)
     assert policy.env_kwargs == {"action_mode": "residual", "residual_scale": 0.35}
     assert set(common.TRAINING_ONLY_ENV_KWARGS) >= {"I_C3", "m3", "mu", "start", "target"}
+
+
+def test_training_continues_a_best_checkpoint_with_its_own_statistics(tmp_path: Path) -> None:
+    # --trained-agent best_model.zip: the statistics saved with that checkpoint
+    # (best_vecnormalize.pkl), not the final model's (vecnormalize.pkl).
+    raw = common.read_hyperparams(common.HYPERPARAMS_DIR / "ppo.yml", "PrismaticArm-v0")
+    raw.update(TINY["ppo"])
+    conf = tmp_path / "ppo.yml"
+    conf.write_text(yaml.safe_dump({"PrismaticArm-v0": raw}))
+    first = tmp_path / "first"
+    argv = ["--algo", "ppo", "--env", "PrismaticArm-v0", "-n", "128", "--conf-file", str(conf)]
+    argv += [*SMOKE_EVAL, "--eval-freq", "128", "--save-freq", "0", "--no-progress"]
+    argv += ["--env-kwargs", *ENV_KWARGS]
+    train.main([*argv, "--out", str(first)])
+    venv = train.make_train_env(
+        "PrismaticArm-v0", 2, 0, common.parse_env_kwargs(ENV_KWARGS),
+        common.preprocess(raw).wrappers, tmp_path / "monitor",
+    )  # fmt: skip
+
+    def stats(path: Path) -> VecNormalize:
+        return VecNormalize.load(str(path), venv)
+
+    marked = stats(first / "best_vecnormalize.pkl")
+    marked.obs_rms.count = 1e9  # a count no training reaches: which statistics continued
+    marked.save(str(first / "best_vecnormalize.pkl"))
+
+    def count(start: str) -> float:
+        run = tmp_path / start
+        train.main([*argv, "--out", str(run), "--trained-agent", str(first / start)])
+        return float(stats(run / "vecnormalize.pkl").obs_rms.count)
+
+    assert 1e9 < count("best_model.zip") < 1e9 + 1e4
+    assert count("model.zip") < 1e4
 
 
 def test_sac_trains_in_effort_mode_from_its_committed_entry(tmp_path: Path) -> None:

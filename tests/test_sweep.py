@@ -59,6 +59,28 @@ def test_bad_sweep_files_are_refused(tmp_path: Path) -> None:
             sweep.load_sweep(path)
 
 
+def test_a_later_stage_continues_the_final_model_or_the_best_checkpoint(tmp_path: Path) -> None:
+    spec = yaml.safe_load(SMOKE.read_text())
+    spec["stages"] = [spec["stages"][0], dict(spec["stages"][0]), dict(spec["stages"][0])]
+    spec["stages"][2]["start"] = "best"
+    path = tmp_path / "two.yml"
+    path.write_text(yaml.safe_dump(spec))
+    spec = sweep.load_sweep(path)
+    config = {"algo": "ppo", "env": spec["grid"]["env"][0], "seed": 0, "hp_index": 0}
+    starts = [
+        sweep.stage_argv(spec, config, k, tmp_path / f"stage{k}", tmp_path / f"stage{k - 1}")
+        for k in (1, 2)
+    ]
+    assert [a[a.index("--trained-agent") + 1] for a in starts] == [
+        str(tmp_path / "stage0" / "model.zip"),
+        str(tmp_path / "stage1" / "best_model.zip"),
+    ]
+    spec["stages"][2]["start"] = "first"
+    path.write_text(yaml.safe_dump(spec))
+    with pytest.raises(ValueError, match="start is one of"):
+        sweep.load_sweep(path)
+
+
 def test_an_interrupted_sweep_resumes_from_its_checkpoints_then_reruns_nothing(
     tmp_path: Path, local_ray
 ) -> None:
