@@ -146,7 +146,7 @@ def wrapper_specs(raw: Any) -> list[tuple[str, dict[str, Any]]]:
     if raw is None:
         return []
     items = raw if isinstance(raw, list) else [raw]
-    specs = []
+    specs: list[tuple[str, dict[str, Any]]] = []
     for item in items:
         if isinstance(item, str):
             specs.append((item, {}))

@@ -61,9 +61,9 @@ class TrainedPolicy:
         """The network's input for observations of the wrapped env: the saved statistics
         applied (if any)."""
         x = np.asarray(observation, dtype=np.float32)
-        if self.vec_normalize is not None:
-            x = self.vec_normalize.normalize_obs(x)
-        return np.asarray(x, dtype=np.float32)
+        if self.vec_normalize is None:
+            return x
+        return np.asarray(self.vec_normalize.normalize_obs(x), dtype=np.float32)
 
     def predict(
         self,

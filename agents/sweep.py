@@ -346,7 +346,7 @@ def main(argv: list[str] | None = None) -> Path:
         )
     results = tuner.fit()
     write_results(spec, experiment)
-    errors = [r.error for r in results if r.error is not None]
+    errors = [results[i].error for i in range(len(results)) if results[i].error is not None]
     if started:
         ray.shutdown()
     print(f"{len(results)} trials, {len(errors)} errored -> {experiment / 'results.md'}")

@@ -266,9 +266,11 @@ def gain_lines(law: dict[tuple[str, str], float]) -> list[str]:
 
 
 def residual_lines(
-    law: dict[tuple[str, str], float], policies: dict[str, dict[tuple[str, str], float]]
+    law: dict[tuple[str, str], float],
+    policies: dict[str, dict[str, dict[tuple[str, str], float]]],
 ) -> list[str]:
-    """Per residual configuration (seeds pooled): the paired ratio of its settling time to the
+    """Per residual configuration (``label -> seed -> (id, reset seed) -> multiple``, seeds
+    pooled): the paired ratio of its settling time to the
     law's on the same episode (the bound cancels), and the IQM of its multiple."""
     head = "| policy | seeds | paired episodes | IQM multiple | median policy / law | "
     head += "faster than the law | slower than the law |"
