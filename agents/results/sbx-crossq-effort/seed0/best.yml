@@ -1,0 +1,14 @@
+timesteps: 1250000.0
+time_s: 1591.0
+success: 0.9975
+meets: 0.7925
+on_target: 0.9225
+target: 0.725
+median_ratio: 0.047448204997950716
+median_settling_time: 0.585
+median_bb_multiple: 1.4825970143537939
+max_effort: 1.0
+target_PrismaticArm-IC3-0.00-v0: 0.54
+target_PrismaticArm-IC3-0.05-v0: 0.72
+target_PrismaticArm-IC3-0.10-v0: 0.79
+target_PrismaticArm-IC3-0.15-v0: 0.85

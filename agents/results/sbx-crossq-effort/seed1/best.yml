@@ -1,0 +1,14 @@
+timesteps: 1250000.0
+time_s: 1520.4
+success: 1.0
+meets: 0.6925
+on_target: 0.9825
+target: 0.6875
+median_ratio: 0.04822183789440028
+median_settling_time: 0.6
+median_bb_multiple: 1.4965203592032728
+max_effort: 0.9999978542327881
+target_PrismaticArm-IC3-0.00-v0: 0.53
+target_PrismaticArm-IC3-0.05-v0: 0.73
+target_PrismaticArm-IC3-0.10-v0: 0.74
+target_PrismaticArm-IC3-0.15-v0: 0.75

@@ -1,0 +1,14 @@
+timesteps: 1500000.0
+time_s: 1848.9
+success: 1.0
+meets: 0.505
+on_target: 0.975
+target: 0.4925
+median_ratio: 0.04553707014564741
+median_settling_time: 0.56
+median_bb_multiple: 1.4019583409489615
+max_effort: 0.999948263168335
+target_PrismaticArm-IC3-0.00-v0: 0.26
+target_PrismaticArm-IC3-0.05-v0: 0.49
+target_PrismaticArm-IC3-0.10-v0: 0.6
+target_PrismaticArm-IC3-0.15-v0: 0.62

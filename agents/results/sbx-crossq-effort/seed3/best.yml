@@ -1,0 +1,14 @@
+timesteps: 1750000.0
+time_s: 2147.8
+success: 0.9875
+meets: 0.6675
+on_target: 0.8875
+target: 0.66
+median_ratio: 0.042584795360200996
+median_settling_time: 0.545
+median_bb_multiple: 1.2645587489028145
+max_effort: 0.9993491172790527
+target_PrismaticArm-IC3-0.00-v0: 0.26
+target_PrismaticArm-IC3-0.05-v0: 0.75
+target_PrismaticArm-IC3-0.10-v0: 0.82
+target_PrismaticArm-IC3-0.15-v0: 0.81

@@ -1,0 +1,14 @@
+timesteps: 1750000.0
+time_s: 1867.0
+success: 1.0
+meets: 0.695
+on_target: 0.87
+target: 0.6275
+median_ratio: 0.04437791084497671
+median_settling_time: 0.52
+median_bb_multiple: 1.3293232865809483
+max_effort: 0.9999920129776001
+target_PrismaticArm-IC3-0.00-v0: 0.41
+target_PrismaticArm-IC3-0.05-v0: 0.66
+target_PrismaticArm-IC3-0.10-v0: 0.72
+target_PrismaticArm-IC3-0.15-v0: 0.72
