@@ -50,6 +50,16 @@ TINY = {
 }
 
 
+def _tiny_entry(tmp_path: Path, algo: str, env_id: str = "PrismaticArm-v0") -> tuple[dict, Path]:
+    """A copy of ``algo``'s committed PrismaticArm-v0 entry with :data:`TINY` sizes, written as
+    the ``env_id`` entry of a hyperparameter file in ``tmp_path``: (entry, file)."""
+    raw = common.read_hyperparams(common.HYPERPARAMS_DIR / f"{algo}.yml", "PrismaticArm-v0")
+    raw.update(TINY[algo])
+    conf = tmp_path / f"{algo}.yml"
+    conf.write_text(yaml.safe_dump({env_id: raw}))
+    return raw, conf
+
+
 def _smoke_episode_length(policy: TrainedPolicy) -> int:
     """The length of one validation episode of 50 steps of ``policy`` through the protocol."""
     res = protocol.run_split(
@@ -91,10 +101,7 @@ def test_env_kwargs_parse_like_the_zoo() -> None:
 
 @pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
 def test_training_script_runs_and_writes_its_run_folder(algo: str, tmp_path: Path) -> None:
-    raw = common.read_hyperparams(common.HYPERPARAMS_DIR / f"{algo}.yml", "PrismaticArm-v0")
-    raw.update(TINY[algo])
-    conf = tmp_path / f"{algo}.yml"
-    conf.write_text(yaml.safe_dump({"PrismaticArm-v0": raw}))
+    raw, conf = _tiny_entry(tmp_path, algo)
     run = tmp_path / "run"
     argv = ["--algo", algo, "--env", "PrismaticArm-v0", "--seed", "3", "-n", "300"]
     argv += ["--conf-file", str(conf), "--out", str(run), "--eval-freq", "200", *SMOKE_EVAL]
@@ -129,10 +136,7 @@ def test_training_refuses_seeds_of_the_held_out_episodes(tmp_path: Path) -> None
 
 def test_ppo_trains_on_the_native_vector_env_and_resumes(tmp_path: Path) -> None:
     pytest.importorskip("prismatic_arm.sb3")
-    raw = common.read_hyperparams(common.HYPERPARAMS_DIR / "ppo.yml", "PrismaticArm-v0")
-    raw.update(TINY["ppo"])
-    conf = tmp_path / "ppo.yml"
-    conf.write_text(yaml.safe_dump({"PrismaticArm-v0": raw}))
+    raw, conf = _tiny_entry(tmp_path, "ppo")
     run = tmp_path / "run"
     argv = ["--algo", "ppo", "--env", "PrismaticArm-v0", "-n", "256", "--conf-file", str(conf)]
     argv += ["--out", str(run), "--eval-freq", "128", *SMOKE_EVAL, "--save-freq", "0"]
@@ -156,10 +160,7 @@ def test_training_arms_set_by_env_kwargs_leave_the_evaluated_ids_as_registered(
 ) -> None:
     # An I_C3 range (and any arm keyword) sets the training arms only: the periodic evaluation
     # and the policy run each evaluated id's own arm, paired with the baseline's episodes.
-    raw = common.read_hyperparams(common.HYPERPARAMS_DIR / "ppo.yml", "PrismaticArm-v0")
-    raw.update(TINY["ppo"])
-    conf = tmp_path / "ppo.yml"
-    conf.write_text(yaml.safe_dump({"PrismaticArm-RandomIC3-v0": raw}))
+    _, conf = _tiny_entry(tmp_path, "ppo", "PrismaticArm-RandomIC3-v0")
     run = tmp_path / "run"
     argv = ["--algo", "ppo", "--env", "PrismaticArm-RandomIC3-v0", "-n", "128"]
     argv += ["--conf-file", str(conf), "--out", str(run), "--eval-freq", "128", *SMOKE_EVAL]
@@ -176,10 +177,7 @@ def test_training_arms_set_by_env_kwargs_leave_the_evaluated_ids_as_registered(
 def test_training_continues_a_best_checkpoint_with_its_own_statistics(tmp_path: Path) -> None:
     # --trained-agent best_model.zip: the statistics saved with that checkpoint
     # (best_vecnormalize.pkl), not the final model's (vecnormalize.pkl).
-    raw = common.read_hyperparams(common.HYPERPARAMS_DIR / "ppo.yml", "PrismaticArm-v0")
-    raw.update(TINY["ppo"])
-    conf = tmp_path / "ppo.yml"
-    conf.write_text(yaml.safe_dump({"PrismaticArm-v0": raw}))
+    raw, conf = _tiny_entry(tmp_path, "ppo")
     first = tmp_path / "first"
     argv = ["--algo", "ppo", "--env", "PrismaticArm-v0", "-n", "128", "--conf-file", str(conf)]
     argv += [*SMOKE_EVAL, "--eval-freq", "128", "--save-freq", "0", "--no-progress"]
