@@ -52,6 +52,8 @@ ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
 SBX_ALGOS: dict[str, str] = {"sbx-sac": "SAC", "sbx-tqc": "TQC", "sbx-crossq": "CrossQ"}
 #: Every ``--algo`` name.
 ALGO_NAMES: tuple[str, ...] = (*ALGOS, *SBX_ALGOS)
+#: ``XLA_FLAGS`` of one XLA CPU thread, as torch gets one (read when jax is first imported).
+XLA_ONE_THREAD = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
 #: Env kwargs that shape training only: evaluation runs each evaluated id as registered, with its
 #: horizon, its arm (every ``ArmParams`` field, I_C3 and its range included) and its draws of the
 #: start and target.
@@ -75,10 +77,7 @@ def algo_class(name: str) -> type[BaseAlgorithm]:
         return ALGOS[name]
     if name not in SBX_ALGOS:
         raise UserError(f"unknown algo {name!r}; one of {list(ALGO_NAMES)}")
-    # One XLA CPU thread, as torch gets one: read when jax is first imported.
-    os.environ.setdefault(
-        "XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
-    )
+    os.environ.setdefault("XLA_FLAGS", XLA_ONE_THREAD)
     try:
         import sbx
     except ImportError as e:

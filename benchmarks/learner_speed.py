@@ -42,11 +42,6 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-# One XLA CPU thread, as torch gets one: set before jax is imported.
-os.environ.setdefault(
-    "XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
-)
-
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
@@ -58,10 +53,19 @@ import torch  # noqa: E402
 from stable_baselines3.common.base_class import BaseAlgorithm  # noqa: E402
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize  # noqa: E402
 
-from agents.common import HYPERPARAMS_DIR, preprocess, read_hyperparams  # noqa: E402
+from agents.common import (  # noqa: E402
+    HYPERPARAMS_DIR,
+    XLA_ONE_THREAD,
+    preprocess,
+    read_hyperparams,
+)
 from agents.wrappers import wrap  # noqa: E402
 from prismatic_arm.sb3 import NativeVecEnv  # noqa: E402
 from prismatic_arm.vector import make_vec  # noqa: E402
+
+# One XLA CPU thread, as torch gets one: set before jax is imported (by sbx, when a learner is
+# built).
+os.environ.setdefault("XLA_FLAGS", XLA_ONE_THREAD)
 
 ENV_ID = "PrismaticArm-RandomIC3-v0"
 ENV_KWARGS: dict[str, Any] = {"action_mode": "effort", "max_episode_steps": 1000}
